@@ -1,0 +1,3 @@
+"""shockenv: semi-active suspension RL environment with a physical monotube damper model."""
+
+__version__ = "0.1.0"
