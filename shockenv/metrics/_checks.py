@@ -1,0 +1,207 @@
+"""Argument checks shared by the metrics modules.
+
+Every error names the offending argument, so a bad series is found where it is passed, not as
+a NaN several reductions later.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["flags", "one_of", "positive", "same_length", "series", "skip_samples"]
+
+
+def positive(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise unless it is a finite real number > 0.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    value : float
+        Value to check.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number (``bool`` is rejected too).
+    ValueError
+        If ``value`` is NaN, infinite or <= 0.
+    """
+    # bool is an int subclass; True as a sample rate is always a mistake.
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    result = float(value)
+    if not math.isfinite(result) or result <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return result
+
+
+def one_of(name: str, value: str, options: Collection[str]) -> str:
+    """Return ``value`` if it is one of ``options``, else raise ``ValueError``.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    value : str
+        Value to check.
+    options : Collection[str]
+        Accepted values.
+
+    Returns
+    -------
+    str
+        ``value`` unchanged.
+    """
+    if value not in options:
+        raise ValueError(f"{name} must be one of {sorted(options)}, got {value!r}")
+    return value
+
+
+def series(name: str, values: ArrayLike) -> NDArray[np.float64]:
+    """Return ``values`` as a non-empty, finite, 1-D float64 array.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    values : array_like
+        Uniformly sampled time series.
+
+    Returns
+    -------
+    numpy.ndarray
+        The series as float64 (a view when no conversion is needed).
+
+    Raises
+    ------
+    ValueError
+        If the series is not 1-D, is empty, is not numeric, or holds NaN or inf.
+    """
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric 1-D array: {exc}") from exc
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        index = int(np.argmax(bad))
+        raise ValueError(f"{name} contains a non-finite value ({arr[index]!r}) at index {index}")
+    return arr
+
+
+def flags(name: str, values: ArrayLike) -> NDArray[np.bool_]:
+    """Return ``values`` as a non-empty 1-D boolean array.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    values : array_like
+        Booleans, or numbers that are all exactly 0 or 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        The flags as ``bool``.
+
+    Raises
+    ------
+    ValueError
+        If the series is not 1-D, is empty, or holds values other than 0/1 (NaN included).
+    """
+    arr = np.asarray(values)
+    if arr.dtype != np.bool_:
+        # A float series here is most likely a force or a pressure passed by mistake, so
+        # anything but exact 0/1 is refused rather than thresholded.
+        num = series(name, arr)
+        if not np.all((num == 0.0) | (num == 1.0)):
+            raise ValueError(f"{name} must be boolean (or only 0 and 1)")
+        return num == 1.0
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty")
+    return arr
+
+
+def same_length(**arrays: NDArray[np.generic] | None) -> int:
+    """Check that all given (non-``None``) series have the same number of samples.
+
+    Parameters
+    ----------
+    **arrays : numpy.ndarray or None
+        Series by argument name; ``None`` entries are skipped.
+
+    Returns
+    -------
+    int
+        The common length.
+
+    Raises
+    ------
+    ValueError
+        Naming the first series whose length differs from the first one given, or if none given.
+    """
+    ref_name: str | None = None
+    ref_len = 0
+    for name, arr in arrays.items():
+        if arr is None:
+            continue
+        if ref_name is None:
+            ref_name, ref_len = name, len(arr)
+        elif len(arr) != ref_len:
+            raise ValueError(
+                f"{name} has {len(arr)} samples but {ref_name} has {ref_len}; "
+                "all series must share one time base"
+            )
+    if ref_name is None:
+        raise ValueError("no series given")
+    return ref_len
+
+
+def skip_samples(skip_s: float, fs_hz: float, n: int, *, name: str = "skip_s") -> int:
+    """Number of leading samples covered by a settling time ``skip_s``.
+
+    Parameters
+    ----------
+    skip_s : float
+        Initial duration to leave out, s (>= 0).
+    fs_hz : float
+        Sample rate, Hz (already checked).
+    n : int
+        Record length, samples.
+    name : str, optional
+        Argument name used in error messages.
+
+    Returns
+    -------
+    int
+        ``round(skip_s * fs_hz)``, guaranteed < ``n``.
+
+    Raises
+    ------
+    ValueError
+        If ``skip_s`` is negative or not finite, or leaves no sample.
+    """
+    if isinstance(skip_s, bool) or not isinstance(skip_s, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {skip_s!r}")
+    if not (math.isfinite(skip_s) and skip_s >= 0.0):
+        raise ValueError(f"{name} must be finite and >= 0, got {skip_s!r}")
+    start = int(round(float(skip_s) * float(fs_hz)))
+    if start >= n:
+        raise ValueError(f"{name} = {skip_s!r} s leaves no sample of the {n}-sample record")
+    return start
