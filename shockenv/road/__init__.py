@@ -1,0 +1,66 @@
+"""Road profiles for the quarter-car simulation (SI units: m, m/s, s, cycles/m).
+
+- :class:`RoadProfile`: sampled height over distance with ``height``, ``slope``, ``preview`` and
+  ``at_speed`` (a :class:`TimeProfile` giving ``z_r(t)`` and ``dz_r/dt``).
+- ISO 8608 random roads: :data:`ISO8608_GD_N0`, :func:`psd_displacement`,
+  :func:`displacement_rms`, :func:`generate_iso8608` (randomness only from a caller's
+  ``numpy.random.Generator``).
+- Deterministic events: :func:`flat`, :func:`bump`, :func:`speed_hump`, :func:`pothole`,
+  :func:`step`, :func:`sine`, :func:`swept_sine`.
+- Composition and I/O: :func:`concatenate`, :func:`sequence`, :func:`from_csv`,
+  :meth:`RoadProfile.to_csv`.
+
+Example
+-------
+>>> import numpy as np
+>>> from shockenv import road
+>>> rng = np.random.default_rng(0)
+>>> track = road.sequence([road.generate_iso8608(rng, "C", 500.0), road.speed_hump()],
+...                       gap_m=20.0, lead_in_m=10.0, lead_out_m=20.0)
+>>> t_s, z_m, zdot_mps = track.at_speed(15.0, dt_s=0.001)
+"""
+
+from shockenv.road.events import (
+    EDGES,
+    bump,
+    flat,
+    pothole,
+    sequence,
+    sine,
+    speed_hump,
+    step,
+    swept_sine,
+)
+from shockenv.road.iso8608 import (
+    DEFAULT_N_MAX,
+    ISO8608_GD_N0,
+    N0,
+    WAVINESS,
+    displacement_rms,
+    generate_iso8608,
+    psd_displacement,
+)
+from shockenv.road.profile import RoadProfile, TimeProfile, concatenate, from_csv
+
+__all__ = [
+    "DEFAULT_N_MAX",
+    "EDGES",
+    "ISO8608_GD_N0",
+    "N0",
+    "WAVINESS",
+    "RoadProfile",
+    "TimeProfile",
+    "bump",
+    "concatenate",
+    "displacement_rms",
+    "flat",
+    "from_csv",
+    "generate_iso8608",
+    "pothole",
+    "psd_displacement",
+    "sequence",
+    "sine",
+    "speed_hump",
+    "step",
+    "swept_sine",
+]
