@@ -12,7 +12,47 @@ from collections.abc import Collection
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["flags", "one_of", "positive", "same_length", "series", "skip_samples"]
+__all__ = [
+    "finite",
+    "flags",
+    "non_negative",
+    "one_of",
+    "positive",
+    "same_length",
+    "series",
+    "skip_samples",
+]
+
+
+def finite(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise unless it is a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    value : float
+        Value to check.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number (``bool`` is rejected too).
+    ValueError
+        If ``value`` is NaN or infinite.
+    """
+    # bool is an int subclass; True as a sample rate is always a mistake.
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    result = float(value)
+    if not math.isfinite(result):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return result
 
 
 def positive(name: str, value: float) -> float:
@@ -37,12 +77,37 @@ def positive(name: str, value: float) -> float:
     ValueError
         If ``value`` is NaN, infinite or <= 0.
     """
-    # bool is an int subclass; True as a sample rate is always a mistake.
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
-    result = float(value)
-    if not math.isfinite(result) or result <= 0.0:
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    result = finite(name, value)
+    if result <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    return result
+
+
+def non_negative(name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise unless it is a finite real number >= 0.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    value : float
+        Value to check.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number (``bool`` is rejected too).
+    ValueError
+        If ``value`` is NaN, infinite or < 0.
+    """
+    result = finite(name, value)
+    if result < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
     return result
 
 
@@ -197,11 +262,7 @@ def skip_samples(skip_s: float, fs_hz: float, n: int, *, name: str = "skip_s") -
     ValueError
         If ``skip_s`` is negative or not finite, or leaves no sample.
     """
-    if isinstance(skip_s, bool) or not isinstance(skip_s, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {skip_s!r}")
-    if not (math.isfinite(skip_s) and skip_s >= 0.0):
-        raise ValueError(f"{name} must be finite and >= 0, got {skip_s!r}")
-    start = int(round(float(skip_s) * float(fs_hz)))
+    start = int(round(non_negative(name, skip_s) * float(fs_hz)))
     if start >= n:
         raise ValueError(f"{name} = {skip_s!r} s leaves no sample of the {n}-sample record")
     return start

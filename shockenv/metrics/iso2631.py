@@ -477,11 +477,7 @@ def comfort_category(a_w_rms: float) -> str:
     ValueError
         If ``a_w_rms`` is negative, NaN or infinite.
     """
-    if isinstance(a_w_rms, bool) or not isinstance(a_w_rms, (int, float, np.integer, np.floating)):
-        raise TypeError(f"a_w_rms must be a real number, got {a_w_rms!r}")
-    value = float(a_w_rms)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise ValueError(f"a_w_rms must be finite and >= 0, got {a_w_rms!r}")
+    value = _checks.non_negative("a_w_rms", a_w_rms)
     label = COMFORT_CATEGORIES[0][1]
     for lower, name in COMFORT_CATEGORIES:
         if value >= lower:

@@ -16,7 +16,6 @@ Conventions (as in the rest of shockenv, see MODEL.md):
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -24,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from shockenv.metrics import _checks
-from shockenv.metrics.iso2631 import WkMethod, crest_factor, vdv, wk_filter
+from shockenv.metrics.iso2631 import WkMethod, _rms, crest_factor, vdv, wk_filter
 
 __all__ = [
     "DamperForceSign",
@@ -63,8 +62,7 @@ def rms(x: ArrayLike) -> float:
     float
         r.m.s. in the unit of ``x``.
     """
-    arr = _checks.series("x", x)
-    return math.sqrt(float(np.mean(arr * arr)))
+    return _rms(_checks.series("x", x))
 
 
 def peak_abs(x: ArrayLike) -> float:
@@ -83,10 +81,6 @@ def peak_abs(x: ArrayLike) -> float:
     return float(np.max(np.abs(_checks.series("x", x))))
 
 
-def _static_force(static_force_n: float) -> float:
-    return _checks.positive("static_force_n", static_force_n)
-
-
 def dynamic_tyre_load(tyre_force_n: ArrayLike, static_force_n: float) -> NDArray[np.float64]:
     """Dynamic tyre load relative to the static load, ``(F_tyre - F_static) / F_static``.
 
@@ -102,7 +96,7 @@ def dynamic_tyre_load(tyre_force_n: ArrayLike, static_force_n: float) -> NDArray
     numpy.ndarray
         Dimensionless series; -1 while the wheel is off the ground.
     """
-    f_static = _static_force(static_force_n)
+    f_static = _checks.positive("static_force_n", static_force_n)
     return (_checks.series("tyre_force_n", tyre_force_n) - f_static) / f_static
 
 
@@ -121,8 +115,7 @@ def tyre_load_rms(tyre_force_n: ArrayLike, static_force_n: float) -> float:
     float
         ``rms((F - F_static)/F_static)``, dimensionless.
     """
-    rel = dynamic_tyre_load(tyre_force_n, static_force_n)
-    return math.sqrt(float(np.mean(rel * rel)))
+    return _rms(dynamic_tyre_load(tyre_force_n, static_force_n))
 
 
 def tyre_load_peak(tyre_force_n: ArrayLike, static_force_n: float) -> float:
@@ -159,20 +152,9 @@ def lift_off_fraction(tyre_force_n: ArrayLike, *, threshold_n: float = 0.0) -> f
     float
         Fraction of samples in lift-off, 0 to 1.
     """
-    if isinstance(threshold_n, bool) or not math.isfinite(float(threshold_n)):
-        raise ValueError(f"threshold_n must be a finite number, got {threshold_n!r}")
+    threshold = _checks.finite("threshold_n", threshold_n)
     force = _checks.series("tyre_force_n", tyre_force_n)
-    return float(np.mean(force <= float(threshold_n)))
-
-
-def _static_travel(static_travel_m: float) -> float:
-    if isinstance(static_travel_m, bool) or not isinstance(
-        static_travel_m, (int, float, np.integer, np.floating)
-    ):
-        raise TypeError(f"static_travel_m must be a real number, got {static_travel_m!r}")
-    if not math.isfinite(float(static_travel_m)):
-        raise ValueError(f"static_travel_m must be finite, got {static_travel_m!r}")
-    return float(static_travel_m)
+    return float(np.mean(force <= threshold))
 
 
 def travel_rms(travel_m: ArrayLike, static_travel_m: float) -> float:
@@ -190,8 +172,8 @@ def travel_rms(travel_m: ArrayLike, static_travel_m: float) -> float:
     float
         ``rms(x - x_static)``, m.
     """
-    dev = _checks.series("travel_m", travel_m) - _static_travel(static_travel_m)
-    return math.sqrt(float(np.mean(dev * dev)))
+    dev = _checks.series("travel_m", travel_m) - _checks.finite("static_travel_m", static_travel_m)
+    return _rms(dev)
 
 
 def travel_peak(travel_m: ArrayLike, static_travel_m: float) -> float:
@@ -209,7 +191,7 @@ def travel_peak(travel_m: ArrayLike, static_travel_m: float) -> float:
     float
         ``max|x - x_static|``, m.
     """
-    dev = _checks.series("travel_m", travel_m) - _static_travel(static_travel_m)
+    dev = _checks.series("travel_m", travel_m) - _checks.finite("static_travel_m", static_travel_m)
     return float(np.max(np.abs(dev)))
 
 
@@ -524,7 +506,7 @@ def summarize(
     if acc is not None:
         start = _checks.skip_samples(wk_skip_s, fs, n, name="wk_skip_s")
         a_w = wk_filter(acc, fs, wk_method)[start:]
-        out["wk_rms_mps2"] = math.sqrt(float(np.mean(a_w * a_w)))
+        out["wk_rms_mps2"] = _rms(a_w)
         out["vdv_mps175"] = vdv(a_w, fs)
         out["wk_crest_factor_ratio"] = crest_factor(a_w)
         out["acc_rms_mps2"] = rms(acc)
