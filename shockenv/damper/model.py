@@ -1,0 +1,535 @@
+"""The monotube damper's state equations (thesis Ch. 2), full and reduced fidelity.
+
+The model is a set of pure, numba-compiled functions of
+
+* the state ``y`` (see ``FULL_STATES`` / ``REDUCED_STATES``),
+* the kinematic input ``inp = (x [m], v [m/s], a_tube [m/s^2])``: stroke and stroke rate of
+  the rod relative to the tube (positive = extension) and the tube's absolute acceleration,
+  which loads the floating piston (Eq. 2.151),
+* the packed parameter vector ``p`` (``pack``), and
+* the valve command ``u = (P_bo rebound, P_bo compression [Pa], bleed area rebound,
+  bleed area compression [m^2])``, which may change between any two steps.
+
+``full_rhs`` / ``reduced_rhs`` fill the time derivative and, on request, its exact Jacobian.
+``full_outputs`` / ``reduced_outputs`` give pressures, flows, forces and power terms.
+
+Chamber pressure states carry cavitation: a value below the vapour pressure ``P_v``
+means the chamber holds a vapour cavity of volume ``(P_v - state) * C_cav`` while its
+pressure stays at ``P_v`` (the clamp of Eqs. 2.60-2.61, with the vapour volume kept so
+the fluid volume balance closes when the cavity collapses again).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+
+from .elements import blow_off_flow, chamber_compliance, gas_pressure, orifice_flow, port_loss, sliding_friction
+from .params import DamperParams, PortParams, ValveParams
+
+Fidelity = Literal["full", "reduced"]
+
+FULL_STATES = ("p_r", "p_h", "q_pr", "q_pc", "p_or", "p_oc", "v_fp", "v_g")
+FULL_STATE_UNITS = ("Pa", "Pa", "m3/s", "m3/s", "Pa", "Pa", "m/s", "m3")
+REDUCED_STATES = ("p_r", "p_h", "v_fp", "v_g")
+REDUCED_STATE_UNITS = ("Pa", "Pa", "m/s", "m3")
+
+# --- packed parameter vector -----------------------------------------------------------
+(I_AR, I_AH, I_AROD, I_VR0, I_VH0, I_BETA_L, I_BETA_C, I_AIR_R, I_AIR_H, I_AIR_N, I_PATM,
+ I_PVAP, I_PFLOOR, I_CCAV_R, I_CCAV_H, I_RHO, I_MU, I_GLEAK, I_AGX, I_RGX, I_MFP, I_FS, I_FD,
+ I_DECAY, I_G, I_PG0, I_VG0, I_GAMMA, I_BVISC) = range(29)
+# one block per flow direction
+(D_NP, D_AP, D_CLAM, D_KIN, D_KBL, D_INERT, D_PSET, D_DHK, D_DELK, D_CD, D_AD2, D_CBC, D_CBO,
+ D_KOPEN, D_CIRC, D_DELB) = range(16)
+REB = 29
+COM = REB + 16
+N_PARAMS = COM + 16
+
+U_PBO_R, U_PBO_C, U_AK_R, U_AK_C = range(4)
+
+# output vector of *_outputs
+OUTPUTS = (
+    ("p_r", "Pa"), ("p_h", "Pa"), ("p_g", "Pa"), ("p_or", "Pa"), ("p_oc", "Pa"),
+    ("q_port_r", "m3/s"), ("q_port_c", "m3/s"), ("q_bleed_r", "m3/s"), ("q_blowoff_r", "m3/s"),
+    ("q_bleed_c", "m3/s"), ("q_blowoff_c", "m3/s"), ("q_leak", "m3/s"),
+    ("v_fp", "m/s"), ("v_g", "m3"), ("vol_r", "m3"), ("vol_h", "m3"),
+    ("cavity_r", "m3"), ("cavity_h", "m3"), ("c_r", "m3/Pa"), ("c_h", "m3/Pa"),
+    ("force_rig", "N"), ("force_gas", "N"), ("force_damping", "N"), ("force_shear", "N"),
+    ("force_friction_fp", "N"),
+    ("power_port", "W"), ("power_valve", "W"), ("power_leak", "W"), ("power_shear", "W"),
+    ("power_friction", "W"), ("power_inertial", "W"),
+    ("energy_gas", "J"), ("energy_valve", "J"), ("energy_kinetic", "J"), ("energy_potential", "J"),
+    ("check_open_r", "1"), ("check_open_c", "1"), ("blowoff_open_r", "1"), ("blowoff_open_c", "1"),
+    ("fp_stuck", "1"), ("re_port_r", "1"), ("re_port_c", "1"),
+)
+N_OUTPUTS = len(OUTPUTS)
+OUT = {name: i for i, (name, _) in enumerate(OUTPUTS)}
+(O_PR, O_PH, O_PG, O_POR, O_POC, O_QPR, O_QPC, O_QKR, O_QBR, O_QKC, O_QBC, O_QLEAK, O_VFP, O_VG,
+ O_VOLR, O_VOLH, O_CAVR, O_CAVH, O_CR, O_CH, O_FRIG, O_FGAS, O_FDAMP, O_FSHEAR, O_FFRIC, O_WPORT,
+ O_WVALVE, O_WLEAK, O_WSHEAR, O_WFRIC, O_WINERT, O_EGAS, O_EVALVE, O_EKIN, O_EPOT, O_CHKR, O_CHKC,
+ O_BOR, O_BOC, O_STUCK, O_RER, O_REC) = range(N_OUTPUTS)
+
+# status codes returned by the compiled functions
+OK, NON_FINITE, BAD_VOLUME = 0, 1, 2
+
+
+def _tube_bulk_modulus(params: DamperParams) -> float:
+    """Tube wall reflected into the fluid domain, Eq. 2.23."""
+    t = params.tube
+    do2, di2, nu = t.outer_diameter_m**2, t.inner_diameter_m**2, t.poisson_ratio
+    return 0.5 * t.youngs_modulus_pa * (do2 - di2) / ((1.0 + nu) * do2 + (1.0 - 2.0 * nu) * di2)
+
+
+def _pack_direction(out: np.ndarray, base: int, port: PortParams, valve: ValveParams,
+                    rho: float, mu: float) -> None:
+    d = port.diameter_m
+    a_port = math.pi / 4.0 * d * d
+    out[base + D_NP] = port.count
+    out[base + D_AP] = a_port
+    out[base + D_CLAM] = port.length_to_diameter * mu / (rho * d)
+    out[base + D_KIN], out[base + D_KBL] = (1.5, 0.75) if port.inlet == "sharp" else (1.0, 1.25)
+    out[base + D_INERT] = rho * port.length_to_diameter * d / a_port  # I = rho L / A, Eq. 2.81
+    out[base + D_PSET] = port.check_valve_preload_pa
+    out[base + D_DHK] = valve.bleed_hydraulic_diameter_m
+    out[base + D_DELK] = (valve.laminar_coefficient_slit if valve.bleed_shape == "slit"
+                          else valve.laminar_coefficient_round)
+    out[base + D_CD] = valve.discharge_coefficient
+    out[base + D_AD2] = valve.effective_area_m2**2  # reflection into the fluid domain, Eq. 2.137
+    out[base + D_CBC] = valve.compliance_closed_mpn
+    out[base + D_CBO] = valve.compliance_open_mpn
+    # opening per pascal above blow-off: y_b = (C_ao/C_oo) C_bo A_d (P_o - P_bo)
+    out[base + D_KOPEN] = valve.edge_to_load_compliance_ratio * valve.compliance_open_mpn * valve.effective_area_m2
+    out[base + D_CIRC] = 2.0 * math.pi * valve.disk_radius_m
+    out[base + D_DELB] = valve.laminar_coefficient_slit  # the opened disk gap is a slit
+
+
+def pack(params: DamperParams) -> np.ndarray:
+    """Derive the model constants of ``params`` into a flat float64 vector for the kernels."""
+    p = np.zeros(N_PARAMS)
+    fl, tube, pist, fp, gas = params.fluid, params.tube, params.piston, params.floating_piston, params.gas
+    p[I_AROD] = params.rod_area_m2
+    p[I_AH] = params.head_area_m2
+    p[I_AR] = params.rod_side_area_m2
+    p[I_VR0] = params.chambers.rod_side_volume_m3
+    p[I_VH0] = params.chambers.head_side_volume_m3
+    p[I_BETA_L] = fl.bulk_modulus_pa
+    p[I_BETA_C] = _tube_bulk_modulus(params)
+    p[I_AIR_R] = fl.entrained_air_fraction * p[I_VR0]
+    p[I_AIR_H] = fl.entrained_air_fraction * p[I_VH0]
+    p[I_AIR_N] = fl.air_polytropic_index
+    p[I_PATM] = params.atmospheric_pressure_pa
+    p[I_PVAP] = fl.vapour_pressure_pa
+    p[I_PFLOOR] = fl.vapour_pressure_pa + 1e3  # lowest pressure at which air bubbles are evaluated
+    for i_cav, i_vol, i_air in ((I_CCAV_R, I_VR0, I_AIR_R), (I_CCAV_H, I_VH0, I_AIR_H)):
+        p[i_cav] = chamber_compliance(p[I_PVAP], p[i_vol], p[i_air], p[I_BETA_L], p[I_BETA_C],
+                                      p[I_AIR_N], p[I_PATM], p[I_PFLOOR])[0]
+    p[I_RHO] = fl.density_kgpm3
+    p[I_MU] = fl.viscosity_pas
+    di, g, lp = tube.inner_diameter_m, pist.radial_gap_m, pist.length_m
+    p[I_GLEAK] = math.pi * di * g**3 / (12.0 * fl.viscosity_pas * lp)  # 1/R_gp, Eq. 2.51
+    p[I_AGX] = 0.5 * math.pi * di * g  # Eq. 2.46
+    p[I_RGX] = fl.viscosity_pas * math.pi * di * lp / g if g > 0 else 0.0  # Eq. 2.47
+    p[I_MFP] = fp.mass_kg
+    p[I_FS] = fp.static_friction_n
+    p[I_FD] = fp.dynamic_friction_n
+    # friction within 1 % of dynamic at the decay speed (Sect. 2.7.2)
+    excess = fp.static_friction_n - fp.dynamic_friction_n
+    p[I_DECAY] = (math.log(excess / (0.01 * fp.dynamic_friction_n)) / fp.friction_decay_speed_mps
+                  if excess > 0.01 * fp.dynamic_friction_n else 0.0)
+    p[I_BVISC] = fp.viscous_friction_nspm
+    p[I_G] = params.gravity_mps2
+    p[I_PG0] = gas.pressure_pa
+    p[I_VG0] = gas.volume_m3
+    p[I_GAMMA] = gas.ratio_of_specific_heats
+    _pack_direction(p, REB, params.rebound_port, params.rebound_valve, fl.density_kgpm3, fl.viscosity_pas)
+    _pack_direction(p, COM, params.compression_port, params.compression_valve, fl.density_kgpm3,
+                    fl.viscosity_pas)
+    return p
+
+
+def nominal_command(params: DamperParams) -> np.ndarray:
+    """The valve command ``u`` of the parameter set's own (passive) setting."""
+    return np.array([params.rebound_valve.blow_off_pressure_pa, params.compression_valve.blow_off_pressure_pa,
+                     params.rebound_valve.bleed_area_m2, params.compression_valve.bleed_area_m2])
+
+
+def initial_state(params: DamperParams, fidelity: Fidelity = "full") -> np.ndarray:
+    """Rest at mid-stroke: both chambers at the gas charge pressure, no flow."""
+    p0, v0 = params.gas.pressure_pa, params.gas.volume_m3
+    if fidelity == "full":
+        return np.array([p0, p0, 0.0, 0.0, 0.0, 0.0, 0.0, v0])
+    if fidelity == "reduced":
+        return np.array([p0, p0, 0.0, v0])
+    raise ValueError(f"fidelity = {fidelity!r}: must be 'full' or 'reduced'")
+
+
+# --- shared pieces -----------------------------------------------------------------------
+
+@njit(cache=True)
+def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarray) -> tuple[float, float, float, float]:
+    """Pressure, d(pressure)/d(state), compliance and d(compliance)/d(state) of a chamber."""
+    if state > p[I_PVAP]:
+        c, dc = chamber_compliance(state, volume, air, p[I_BETA_L], p[I_BETA_C], p[I_AIR_N], p[I_PATM],
+                                   p[I_PFLOOR])
+        return state, 1.0, c, dc
+    return p[I_PVAP], 0.0, c_cav, 0.0
+
+
+@njit(cache=True)
+def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float, float]:
+    """Bleed and blow-off flows of one valve and the derivative of their sum (Eq. 2.133)."""
+    qk, dqk = orifice_flow(po, a_k, p[b + D_DHK], p[b + D_DELK], p[b + D_CD], p[I_RHO], p[I_MU])
+    qb, dqb = blow_off_flow(po, p_bo, p[b + D_KOPEN], p[b + D_CIRC], p[b + D_DELB], p[b + D_CD], p[I_RHO],
+                            p[I_MU])
+    return qk, qb, dqk + dqb, po
+
+
+@njit(cache=True)
+def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
+    """Floating piston (Eqs. 2.151-2.153): acceleration relative to the tube and its partials.
+
+    A piston at exactly zero relative speed sticks while the applied load stays within the
+    static friction (2.152): the friction then balances the load and the piston holds.
+    Returns ``(acc, dacc/dv_fp, dacc/dp_h, dacc/dv_g, P_g, friction force)``.
+    """
+    pg, dpg = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
+    m, a = p[I_MFP], p[I_AH]
+    applied = a * (pg - ph) - m * (p[I_G] + a_tube)  # as fp_load
+    if v_fp == 0.0:
+        f_s = p[I_FS]
+        if abs(applied) <= f_s:
+            return 0.0, 0.0, 0.0, 0.0, pg, applied
+        ff = f_s if applied > 0.0 else -f_s  # breakaway
+        dff = p[I_BVISC] - p[I_DECAY] * (f_s - p[I_FD])
+    else:
+        ff, dff = sliding_friction(v_fp, p[I_FS], p[I_FD], p[I_DECAY], p[I_BVISC])
+    return (applied - ff) / m, -dff / m, -a / m, a * dpg / m, pg, ff
+
+
+@njit(cache=True)
+def fp_load(v_g: float, p_h_state: float, a_tube: float, p: np.ndarray) -> float:
+    """Load on the floating piston apart from friction [N]: gas minus oil pressure, weight, inertia."""
+    pg, _ = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
+    ph = max(p_h_state, p[I_PVAP])
+    return p[I_AH] * (pg - ph) - p[I_MFP] * (p[I_G] + a_tube)
+
+
+@njit(cache=True)
+def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.ndarray,
+               direction: float) -> tuple[float, float, float, float]:
+    """Acceleration of a piston sliding in ``direction`` (+1/-1), continued smoothly through
+    ``v_fp = 0`` so an event-locating integrator can find where it stops.
+
+    Returns ``(acc, dacc/dv_fp, dacc/dp_h_state, dacc/dv_g)``.
+    """
+    pg, dpg = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
+    m, a = p[I_MFP], p[I_AH]
+    dph = 1.0 if p_h_state > p[I_PVAP] else 0.0
+    applied = a * (pg - max(p_h_state, p[I_PVAP])) - m * (p[I_G] + a_tube)
+    e = (p[I_FS] - p[I_FD]) * math.exp(-p[I_DECAY] * direction * v_fp)
+    ff = direction * (e + p[I_FD]) + p[I_BVISC] * v_fp
+    dff = p[I_BVISC] - p[I_DECAY] * e
+    return (applied - ff) / m, -dff / m, -a * dph / m, a * dpg / m
+
+
+@njit(cache=True)
+def _stick_projection(v_old: float, v_new: float) -> float:
+    """A sliding piston whose relative speed passes through zero within a step sticks."""
+    if v_old != 0.0 and v_old * v_new <= 0.0:
+        return 0.0
+    return v_new
+
+
+@njit(cache=True)
+def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
+    """Post-step constraints of the full model: closed check valves hold zero flow, stiction."""
+    y[2] = max(y[2], 0.0)
+    y[3] = max(y[3], 0.0)
+    y[6] = _stick_projection(y_old[6], y[6])
+
+
+@njit(cache=True)
+def reduced_project(y_old: np.ndarray, y: np.ndarray) -> None:
+    """Post-step constraint of the reduced model: stiction of the floating piston."""
+    y[2] = _stick_projection(y_old[2], y[2])
+
+
+@njit(cache=True)
+def _volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
+    """Chamber volumes at stroke x (2.34): the head side also gives way to the gas."""
+    return p[I_VR0] - p[I_AR] * x, p[I_VH0] + p[I_AH] * x - (v_g - p[I_VG0])
+
+
+# --- full fidelity (8 states) ------------------------------------------------------------
+
+@njit(cache=True)
+def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float):
+    """One port-valve chain: the port flow (2.82-2.87) and the valve pressure (2.133).
+
+    Returns the two derivatives and their partials with respect to (q, drive, po).
+    A check valve is open while it carries flow or while its driving pressure is positive
+    (MODEL.md correction 2); closed, the flow holds at zero.
+    """
+    n, inert = p[b + D_NP], p[b + D_INERT]
+    q_on = q > 0.0
+    qe = q if q_on else 0.0
+    loss, dloss = port_loss(qe, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
+    head = drive - po - p[b + D_PSET] - loss
+    if q_on or head > 0.0:
+        dq, dq_q, dq_drive, dq_po = head / inert, (-dloss / inert if q_on else 0.0), 1.0 / inert, -1.0 / inert
+    else:
+        dq, dq_q, dq_drive, dq_po = 0.0, 0.0, 0.0, 0.0
+    qk, qb, dqv, _ = _valve_flow(po, p, b, p_bo, a_k)
+    cad = (p[b + D_CBO] if po > p_bo else p[b + D_CBC]) * p[b + D_AD2]
+    dpo = (n * qe - qk - qb) / cad
+    return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if q_on else 0.0), -dqv / cad, qe
+
+
+@njit(cache=True)
+def full_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
+             want_jac: bool) -> int:
+    """Time derivative of the 8 full-fidelity states (and its Jacobian if ``want_jac``)."""
+    x, v, a_t = inp[0], inp[1], inp[2]
+    vol_r, vol_h = _volumes(x, y[7], p)
+    if not (vol_r > 0.0 and vol_h > 0.0 and y[7] > 0.0):
+        return BAD_VOLUME
+    pr, dpr, cr, dcr = _chamber(y[0], vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    ph, dph, ch, dch = _chamber(y[1], vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    g = p[I_GLEAK]
+    q_leak = g * (pr - ph) + p[I_AGX] * v  # Eq. 2.37
+    nr, nc = p[REB + D_NP], p[COM + D_NP]
+    dqr, dqr_q, dqr_d, dqr_po, dpor, dpor_q, dpor_po, qer = _port_full(
+        y[2], y[4], pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
+    dqc, dqc_q, dqc_d, dqc_po, dpoc, dpoc_q, dpoc_po, qec = _port_full(
+        y[3], y[5], ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
+    a_h = p[I_AH]
+    acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[6], y[7], ph, a_t, p)
+    # chamber continuity, Eqs. 2.54-2.55 (2.55 with the relative velocity, MODEL.md correction 1)
+    flow_r = p[I_AR] * v - nr * qer + nc * qec - q_leak
+    flow_h = -a_h * v + a_h * y[6] + nr * qer - nc * qec + q_leak
+    f[0] = flow_r / cr
+    f[1] = flow_h / ch
+    f[2] = dqr
+    f[3] = dqc
+    f[4] = dpor
+    f[5] = dpoc
+    f[6] = acc
+    f[7] = a_h * y[6]  # Eq. 2.154
+    if want_jac:
+        jac[:, :] = 0.0
+        on_r = 1.0 if y[2] > 0.0 else 0.0
+        on_c = 1.0 if y[3] > 0.0 else 0.0
+        jac[0, 0] = -g * dpr / cr - flow_r * dcr / (cr * cr)
+        jac[0, 1] = g * dph / cr
+        jac[0, 2] = -nr * on_r / cr
+        jac[0, 3] = nc * on_c / cr
+        jac[1, 0] = g * dpr / ch
+        jac[1, 1] = -g * dph / ch - flow_h * dch / (ch * ch)
+        jac[1, 2] = nr * on_r / ch
+        jac[1, 3] = -nc * on_c / ch
+        jac[1, 6] = a_h / ch
+        if dph > 0.0:  # the head volume shrinks as the gas grows
+            jac[1, 7] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
+        jac[2, 0] = dqr_d * dpr
+        jac[2, 1] = -dqr_d * dph
+        jac[2, 2] = dqr_q
+        jac[2, 4] = dqr_po
+        jac[3, 0] = -dqc_d * dpr
+        jac[3, 1] = dqc_d * dph
+        jac[3, 3] = dqc_q
+        jac[3, 5] = dqc_po
+        jac[4, 2] = dpor_q
+        jac[4, 4] = dpor_po
+        jac[5, 3] = dpoc_q
+        jac[5, 5] = dpoc_po
+        jac[6, 1] = dacc_ph * dph
+        jac[6, 6] = dacc_v
+        jac[6, 7] = dacc_vg
+        jac[7, 6] = a_h
+    return OK
+
+
+# --- reduced fidelity (4 states, quasi-static port-valve chains, Sect. 5.4) -----------------
+
+@njit(cache=True)
+def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
+    """Quasi-static flow through a port-valve chain for a pressure difference ``drive``.
+
+    Solves ``drive = P_set + P_o + dP_port(Q/N) `` with ``Q = Q_bleed(P_o) + Q_blowoff(P_o)``
+    for the valve pressure ``P_o``: the residual is increasing in ``P_o`` on
+    ``[0, drive - P_set]``, so a safeguarded Newton iteration always converges.
+    Returns ``(Q [m^3/s], dQ/d(drive), P_o)``; zero while the check valve is shut.
+    """
+    head = drive - p[b + D_PSET]
+    if head <= 0.0:
+        return 0.0, 0.0, 0.0
+    n = p[b + D_NP]
+    lo, hi = 0.0, head
+    po = head
+    tol = 1e-12 * head + 1e-9
+    qv, dqv, dr = 0.0, 0.0, 1.0
+    for _ in range(100):
+        qk, qb, dqv, _ = _valve_flow(po, p, b, p_bo, a_k)
+        qv = qk + qb
+        loss, dloss = port_loss(qv / n, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
+        r = po + loss - head
+        dr = 1.0 + dloss * dqv / n
+        if abs(r) <= tol:
+            break
+        if r > 0.0:
+            hi = po
+        else:
+            lo = po
+        nxt = po - r / dr
+        po = nxt if lo < nxt < hi else 0.5 * (lo + hi)
+    return qv, dqv / dr, po
+
+
+@njit(cache=True)
+def reduced_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
+                want_jac: bool) -> int:
+    """Time derivative of the 4 reduced states (p_r, p_h, v_fp, v_g) and its Jacobian."""
+    x, v, a_t = inp[0], inp[1], inp[2]
+    vol_r, vol_h = _volumes(x, y[3], p)
+    if not (vol_r > 0.0 and vol_h > 0.0 and y[3] > 0.0):
+        return BAD_VOLUME
+    pr, dpr, cr, dcr = _chamber(y[0], vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    ph, dph, ch, dch = _chamber(y[1], vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    g = p[I_GLEAK]
+    q_leak = g * (pr - ph) + p[I_AGX] * v
+    q_reb, dq_reb, _ = chain_flow(pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
+    q_com, dq_com, _ = chain_flow(ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
+    a_h = p[I_AH]
+    acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[2], y[3], ph, a_t, p)
+    flow_r = p[I_AR] * v - q_reb + q_com - q_leak
+    flow_h = -a_h * v + a_h * y[2] + q_reb - q_com + q_leak
+    f[0] = flow_r / cr
+    f[1] = flow_h / ch
+    f[2] = acc
+    f[3] = a_h * y[2]
+    if want_jac:
+        jac[:, :] = 0.0
+        cond = dq_reb + dq_com + g  # d(internal flow r->h)/d(p_r - p_h)
+        jac[0, 0] = -cond * dpr / cr - flow_r * dcr / (cr * cr)
+        jac[0, 1] = cond * dph / cr
+        jac[1, 0] = cond * dpr / ch
+        jac[1, 1] = -cond * dph / ch - flow_h * dch / (ch * ch)
+        jac[1, 2] = a_h / ch
+        if dph > 0.0:
+            jac[1, 3] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
+        jac[2, 1] = dacc_ph * dph
+        jac[2, 2] = dacc_v
+        jac[2, 3] = dacc_vg
+        jac[3, 2] = a_h
+    return OK
+
+
+# --- outputs -------------------------------------------------------------------------------
+
+@njit(cache=True)
+def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v_g: float, inp: np.ndarray,
+                    p: np.ndarray, out: np.ndarray) -> None:
+    """Outputs shared by both fidelities: pressures, volumes, forces, gas and piston terms."""
+    x, v, a_t = inp[0], inp[1], inp[2]
+    vol_r, vol_h = _volumes(x, v_g, p)
+    pr_, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    ph_, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    _, _, _, _, pg, ff = _fp_accel(v_fp, v_g, ph, a_t, p)
+    out[O_PR], out[O_PH], out[O_PG] = pr, ph, pg
+    out[O_VOLR], out[O_VOLH] = vol_r, vol_h
+    out[O_CR], out[O_CH] = cr, ch
+    out[O_CAVR] = max(p[I_PVAP] - s_r, 0.0) * p[I_CCAV_R]
+    out[O_CAVH] = max(p[I_PVAP] - s_h, 0.0) * p[I_CCAV_H]
+    out[O_VFP], out[O_VG] = v_fp, v_g
+    dp = pr - ph
+    q_leak = p[I_GLEAK] * dp + p[I_AGX] * v
+    out[O_QLEAK] = q_leak
+    f_tau_p = -p[I_AGX] * dp - p[I_RGX] * v  # shear force on the piston, Eq. 2.45
+    a_rod, a_r = p[I_AROD], p[I_AR]
+    out[O_FGAS] = -a_rod * (ph - p[I_PATM])
+    out[O_FDAMP] = a_r * dp
+    out[O_FSHEAR] = -f_tau_p
+    out[O_FRIG] = p[I_PATM] * a_rod + pr * a_r - ph * p[I_AH] - f_tau_p  # Eq. 2.173 (W_p = 0)
+    out[O_FFRIC] = ff
+    # power absorbed by the piston gap: pressure-driven leakage and the sheared film
+    out[O_WLEAK] = dp * q_leak
+    out[O_WSHEAR] = -f_tau_p * v
+    out[O_WFRIC] = ff * v_fp
+    m = p[I_MFP]
+    out[O_WINERT] = -m * a_t * v_fp  # work of the tube's acceleration on the floating piston
+    gam = p[I_GAMMA]
+    out[O_EGAS] = pg * v_g / (gam - 1.0)
+    out[O_EPOT] = m * p[I_G] * (v_g - p[I_VG0]) / p[I_AH]
+    out[O_STUCK] = 1.0 if v_fp == 0.0 else 0.0
+    out[O_EKIN] = 0.5 * m * v_fp * v_fp
+
+
+@njit(cache=True)
+def _valve_energy(po: float, p_bo: float, ad2: float, c_closed: float, c_open: float) -> float:
+    """Energy stored in a disk valve's compliance, integral of P_o d(C A_d^2 P_o)."""
+    if po <= p_bo:
+        return 0.5 * c_closed * ad2 * po * po
+    return 0.5 * ad2 * (c_closed * p_bo * p_bo + c_open * (po * po - p_bo * p_bo))
+
+
+@njit(cache=True)
+def _reynolds(q: float, p: np.ndarray, b: int) -> float:
+    d = math.sqrt(4.0 * p[b + D_AP] / math.pi)
+    return p[I_RHO] * d * (q / p[b + D_AP]) / p[I_MU]
+
+
+@njit(cache=True)
+def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
+    """Derived quantities of a full-fidelity state (see ``OUTPUTS`` for names and units)."""
+    pr = max(y[0], p[I_PVAP])
+    ph = max(y[1], p[I_PVAP])
+    _common_outputs(pr, ph, y[0], y[1], y[6], y[7], inp, p, out)
+    qr, qc = max(y[2], 0.0), max(y[3], 0.0)
+    nr, nc = p[REB + D_NP], p[COM + D_NP]
+    out[O_POR], out[O_POC] = y[4], y[5]
+    out[O_QPR], out[O_QPC] = nr * qr, nc * qc
+    qk, qb, _, _ = _valve_flow(y[4], p, REB, u[U_PBO_R], u[U_AK_R])
+    out[O_QKR], out[O_QBR] = qk, qb
+    w_valve = y[4] * (qk + qb)
+    qk, qb, _, _ = _valve_flow(y[5], p, COM, u[U_PBO_C], u[U_AK_C])
+    out[O_QKC], out[O_QBC] = qk, qb
+    w_valve += y[5] * (qk + qb)
+    out[O_WVALVE] = w_valve
+    w_port = 0.0
+    for b, q, n in ((REB, qr, nr), (COM, qc, nc)):
+        loss, _ = port_loss(q, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
+        w_port += n * q * (loss + p[b + D_PSET])  # the check valve's preload dissipates too
+    out[O_WPORT] = w_port
+    out[O_EVALVE] = (_valve_energy(y[4], u[U_PBO_R], p[REB + D_AD2], p[REB + D_CBC], p[REB + D_CBO])
+                     + _valve_energy(y[5], u[U_PBO_C], p[COM + D_AD2], p[COM + D_CBC], p[COM + D_CBO]))
+    out[O_EKIN] += 0.5 * (nr * p[REB + D_INERT] * qr * qr + nc * p[COM + D_INERT] * qc * qc)
+    out[O_CHKR], out[O_CHKC] = (1.0 if y[2] > 0.0 else 0.0), (1.0 if y[3] > 0.0 else 0.0)
+    out[O_BOR], out[O_BOC] = (1.0 if y[4] > u[U_PBO_R] else 0.0), (1.0 if y[5] > u[U_PBO_C] else 0.0)
+    out[O_RER], out[O_REC] = _reynolds(qr, p, REB), _reynolds(qc, p, COM)
+
+
+@njit(cache=True)
+def reduced_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
+    """Derived quantities of a reduced-fidelity state (same layout as ``full_outputs``)."""
+    pr = max(y[0], p[I_PVAP])
+    ph = max(y[1], p[I_PVAP])
+    _common_outputs(pr, ph, y[0], y[1], y[2], y[3], inp, p, out)
+    w_valve, w_port = 0.0, 0.0
+    for b, drive, i_bo, i_ak, o_po, o_qp, o_qk, o_qb, o_chk, o_bo, o_re in (
+            (REB, pr - ph, U_PBO_R, U_AK_R, O_POR, O_QPR, O_QKR, O_QBR, O_CHKR, O_BOR, O_RER),
+            (COM, ph - pr, U_PBO_C, U_AK_C, O_POC, O_QPC, O_QKC, O_QBC, O_CHKC, O_BOC, O_REC)):
+        q, _, po = chain_flow(drive, p, b, u[i_bo], u[i_ak])
+        qk, qb, _, _ = _valve_flow(po, p, b, u[i_bo], u[i_ak])
+        out[o_po], out[o_qp], out[o_qk], out[o_qb] = po, q, qk, qb
+        w_valve += po * (qk + qb)
+        n = p[b + D_NP]
+        loss, _ = port_loss(q / n, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
+        w_port += q * (loss + p[b + D_PSET])
+        out[o_chk] = 1.0 if q > 0.0 else 0.0
+        out[o_bo] = 1.0 if po > u[i_bo] else 0.0
+        out[o_re] = _reynolds(q / n, p, b)
+    out[O_WVALVE], out[O_WPORT] = w_valve, w_port
+    out[O_EVALVE] = 0.0

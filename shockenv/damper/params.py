@@ -1,0 +1,233 @@
+"""Parameters of the monotube damper model: typed, frozen, SI units.
+
+Every field name ends with its unit (``_m``, ``_pa``, ``_m2`` ...) or is
+dimensionless by nature (counts, ratios). The default values are the
+``thesis_monotube`` set (see ``configs/damper/thesis_monotube.yaml`` for the
+provenance of each value). Validation happens at construction: a non-physical
+value raises ``ValueError`` naming the field and the value.
+
+Sign conventions used throughout shockenv.damper
+------------------------------------------------
+* ``x``: piston (rod) displacement relative to the tube, positive = extension.
+* ``v = dx/dt``, positive = extension (rebound).
+* Pressures are absolute [Pa].
+* Rig force (thesis Eq. 2.173): positive = tension.
+* Force on the sprung mass: positive upward, ``F_d = -F_rig``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+
+def _check(owner: object, name: str, ok: bool, requirement: str) -> None:
+    if not ok:
+        value = getattr(owner, name)
+        raise ValueError(f"{type(owner).__name__}.{name} = {value!r}: must be {requirement}")
+
+
+def _positive(owner: object, *names: str) -> None:
+    for name in names:
+        v = getattr(owner, name)
+        _check(owner, name, math.isfinite(v) and v > 0, "finite and > 0")
+
+
+def _non_negative(owner: object, *names: str) -> None:
+    for name in names:
+        v = getattr(owner, name)
+        _check(owner, name, math.isfinite(v) and v >= 0, "finite and >= 0")
+
+
+@dataclass(frozen=True)
+class TubeParams:
+    """Pressure tube and rod (thesis Table 3.2, App. A)."""
+
+    inner_diameter_m: float = 0.036
+    outer_diameter_m: float = 0.040
+    youngs_modulus_pa: float = 206e9
+    poisson_ratio: float = 0.3
+    rod_diameter_m: float = 0.0115
+
+    def __post_init__(self) -> None:
+        _positive(self, "inner_diameter_m", "outer_diameter_m", "youngs_modulus_pa", "rod_diameter_m")
+        _check(self, "outer_diameter_m", self.outer_diameter_m > self.inner_diameter_m,
+               "greater than inner_diameter_m")
+        _check(self, "rod_diameter_m", self.rod_diameter_m < self.inner_diameter_m,
+               "smaller than inner_diameter_m")
+        _check(self, "poisson_ratio", 0.0 <= self.poisson_ratio < 0.5, "in [0, 0.5)")
+
+
+@dataclass(frozen=True)
+class FluidParams:
+    """Damper oil, its entrained air and vapour pressure (Sects. 2.4, 2.9)."""
+
+    density_kgpm3: float = 870.0
+    bulk_modulus_pa: float = 1.52e9
+    viscosity_pas: float = 0.013
+    vapour_pressure_pa: float = 0.0
+    entrained_air_fraction: float = 0.0  # volume fraction of air bubbles at atmospheric pressure
+    air_polytropic_index: float = 1.4
+
+    def __post_init__(self) -> None:
+        _positive(self, "density_kgpm3", "bulk_modulus_pa", "viscosity_pas")
+        _non_negative(self, "vapour_pressure_pa")
+        _check(self, "entrained_air_fraction", 0.0 <= self.entrained_air_fraction < 0.5, "in [0, 0.5)")
+        _check(self, "air_polytropic_index", 1.0 <= self.air_polytropic_index <= 1.67, "in [1, 1.67]")
+
+
+@dataclass(frozen=True)
+class ChamberParams:
+    """Fluid volumes on both sides of the piston at mid-stroke (x = 0), App. B."""
+
+    rod_side_volume_m3: float = 3.24e-4
+    head_side_volume_m3: float = 3.88e-4
+
+    def __post_init__(self) -> None:
+        _positive(self, "rod_side_volume_m3", "head_side_volume_m3")
+
+
+@dataclass(frozen=True)
+class PistonParams:
+    """Main piston: its length and radial gap set leakage (2.37) and shear (2.43-2.48)."""
+
+    length_m: float = 0.012
+    radial_gap_m: float = 20e-6
+
+    def __post_init__(self) -> None:
+        _positive(self, "length_m")
+        _non_negative(self, "radial_gap_m")
+
+
+@dataclass(frozen=True)
+class PortParams:
+    """Port restrictions of one flow direction with their check valve (Sect. 2.5)."""
+
+    count: int = 4
+    diameter_m: float = 0.004
+    length_to_diameter: float = 1.45
+    check_valve_preload_pa: float = 0.05e6
+    inlet: Literal["sharp", "rounded"] = "sharp"  # Eq. 2.79 (sharp) or 2.78 (rounded)
+
+    def __post_init__(self) -> None:
+        _check(self, "count", isinstance(self.count, int) and self.count >= 1, "an integer >= 1")
+        _positive(self, "diameter_m", "length_to_diameter")
+        _non_negative(self, "check_valve_preload_pa")
+        _check(self, "inlet", self.inlet in ("sharp", "rounded"), "'sharp' or 'rounded'")
+
+
+@dataclass(frozen=True)
+class ValveParams:
+    """Bleed slots and disk blow-off valve of one flow direction (Sect. 2.6)."""
+
+    bleed_slot_count: int = 8
+    bleed_slot_area_m2: float = 7.22e-7
+    bleed_hydraulic_diameter_m: float = 0.535e-3
+    bleed_shape: Literal["slit", "round"] = "slit"
+    blow_off_pressure_pa: float = 0.2e6  # P_bo of Eq. 2.134 (Table 3.2's "preload")
+    effective_area_m2: float = 3.23e-4  # A_d
+    disk_radius_m: float = 0.0101  # a, sets the blow-off gap circumference (2.105)
+    compliance_open_mpn: float = 9.83e-8  # C_bo = 1/(1/C_oo + 1/C_cs), App. B
+    compliance_closed_mpn: float = 1.94e-8  # C_bc, Eq. 2.136 / App. B
+    edge_to_load_compliance_ratio: float = 3.0  # C_ao / C_oo, Eq. 2.122 (corrected)
+    discharge_coefficient: float = 0.611  # ultimate (turbulent) Cd, Eq. 2.91
+    laminar_coefficient_round: float = 0.2  # delta, Eq. 2.93
+    laminar_coefficient_slit: float = 0.157  # delta, Eq. 2.93
+
+    def __post_init__(self) -> None:
+        _check(self, "bleed_slot_count", isinstance(self.bleed_slot_count, int) and self.bleed_slot_count >= 0,
+               "an integer >= 0")
+        _non_negative(self, "bleed_slot_area_m2", "blow_off_pressure_pa")
+        _positive(self, "bleed_hydraulic_diameter_m", "effective_area_m2", "disk_radius_m",
+                  "compliance_open_mpn", "compliance_closed_mpn", "edge_to_load_compliance_ratio",
+                  "laminar_coefficient_round", "laminar_coefficient_slit")
+        _check(self, "discharge_coefficient", 0.0 < self.discharge_coefficient <= 1.0, "in (0, 1]")
+        _check(self, "bleed_shape", self.bleed_shape in ("slit", "round"), "'slit' or 'round'")
+
+    @property
+    def bleed_area_m2(self) -> float:
+        """Total bleed flow area of this valve [m^2]."""
+        return self.bleed_slot_count * self.bleed_slot_area_m2
+
+
+@dataclass(frozen=True)
+class GasParams:
+    """Nitrogen chamber behind the floating piston (Sect. 2.8, Table 3.2)."""
+
+    pressure_pa: float = 20e5  # equilibrium (charge) pressure at x = 0
+    volume_m3: float = 50e-6  # equilibrium volume at x = 0
+    ratio_of_specific_heats: float = 1.4
+
+    def __post_init__(self) -> None:
+        _positive(self, "pressure_pa", "volume_m3")
+        _check(self, "ratio_of_specific_heats", 1.0 <= self.ratio_of_specific_heats <= 1.67, "in [1, 1.67]")
+
+
+@dataclass(frozen=True)
+class FloatingPistonParams:
+    """Floating piston with seal stiction and dynamic friction (Sect. 2.7)."""
+
+    mass_kg: float = 0.08
+    static_friction_n: float = 55.0
+    dynamic_friction_n: float = 50.0
+    friction_decay_speed_mps: float = 0.05  # friction within 1 % of dynamic at this speed (Sect. 2.7.2)
+    # Viscous drag of the seal's oil film, added to Eq. 2.150. It keeps the friction-speed
+    # slope positive, so sliding is steady rather than chattering at the ~1 kHz mode of the
+    # piston against the head-side oil.
+    viscous_friction_nspm: float = 300.0
+
+    def __post_init__(self) -> None:
+        _positive(self, "mass_kg", "friction_decay_speed_mps")
+        _non_negative(self, "static_friction_n", "dynamic_friction_n", "viscous_friction_nspm")
+        _check(self, "static_friction_n", self.static_friction_n >= self.dynamic_friction_n,
+               "at least dynamic_friction_n")
+
+
+@dataclass(frozen=True)
+class DamperParams:
+    """The complete parameter set of the monotube damper model."""
+
+    name: str = "thesis_monotube"
+    source: str = "Default set of shared/MODEL.md (thesis Table 3.2, Sect. 2.9, App. B; rest assumed)"
+    tube: TubeParams = field(default_factory=TubeParams)
+    fluid: FluidParams = field(default_factory=FluidParams)
+    chambers: ChamberParams = field(default_factory=ChamberParams)
+    piston: PistonParams = field(default_factory=PistonParams)
+    rebound_port: PortParams = field(default_factory=PortParams)
+    compression_port: PortParams = field(default_factory=PortParams)
+    rebound_valve: ValveParams = field(default_factory=ValveParams)
+    compression_valve: ValveParams = field(default_factory=ValveParams)
+    gas: GasParams = field(default_factory=GasParams)
+    floating_piston: FloatingPistonParams = field(default_factory=FloatingPistonParams)
+    atmospheric_pressure_pa: float = 101325.0
+    gravity_mps2: float = 9.81
+
+    def __post_init__(self) -> None:
+        _positive(self, "atmospheric_pressure_pa")
+        _non_negative(self, "gravity_mps2")
+        _check(self, "gas", self.gas.pressure_pa > self.atmospheric_pressure_pa,
+               "charged above atmospheric_pressure_pa")
+
+    @property
+    def rod_area_m2(self) -> float:
+        return math.pi / 4.0 * self.tube.rod_diameter_m**2
+
+    @property
+    def head_area_m2(self) -> float:
+        return math.pi / 4.0 * self.tube.inner_diameter_m**2
+
+    @property
+    def rod_side_area_m2(self) -> float:
+        return self.head_area_m2 - self.rod_area_m2
+
+    @property
+    def stroke_limits_m(self) -> tuple[float, float]:
+        """Strokes ``(x_min, x_max)`` at which a chamber's volume would vanish [m]."""
+        x_max = self.chambers.rod_side_volume_m3 / self.rod_side_area_m2
+        # Compression: the head side loses A_h x but regains the rod volume via the gas;
+        # the gas volume limits first when x -> -V_g0 / A_rod.
+        x_min = -min(self.chambers.head_side_volume_m3 / self.rod_side_area_m2,
+                     self.gas.volume_m3 / self.rod_area_m2)
+        return (x_min, x_max)
+

@@ -1,0 +1,278 @@
+"""Test-rig (dyno) simulator: stroke the damper and record everything.
+
+The rig holds the rod and strokes the tube (thesis Sect. 2.10.3), so the tube's
+acceleration is ``-dv/dt`` and the output is the rig force of Eq. 2.173 (positive =
+tension). Strokes start from rest at mid-stroke (x = 0), as in thesis Sect. 3.2.
+
+>>> from shockenv.damper import Damper
+>>> result = run_rig(Damper(), SineStroke(frequency_hz=5.0, peak_velocity_mps=0.1))
+>>> round(result.column("force_rig")[0])
+-197
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from .damper import Damper, model
+from .solvers import SolverName, solve
+
+#: fixed step of the fast solver per fidelity [s]; see scripts/bench_damper.py for its accuracy
+DEFAULT_STEP_S = {"full": 2e-4, "reduced": 2e-4}
+
+
+@dataclass(frozen=True)
+class SineStroke:
+    """A sinusoidal stroke from rest: ``v(t) = s V sin(2 pi f t)``, ``x(t) = s (V/w)(1 - cos w t)``.
+
+    Give exactly one of ``peak_velocity_mps`` or ``amplitude_m`` (``V = amplitude * w``; the
+    stroke then spans ``2 * amplitude`` from rest). ``start`` picks the first half-cycle
+    (``s = -1`` for compression, the thesis's choice in Sect. 3.2.1).
+    """
+
+    frequency_hz: float
+    peak_velocity_mps: float | None = None
+    amplitude_m: float | None = None
+    cycles: float = 1.0
+    start: Literal["compression", "extension"] = "compression"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.frequency_hz) and self.frequency_hz > 0):
+            raise ValueError(f"frequency_hz = {self.frequency_hz!r}: must be finite and > 0")
+        if (self.peak_velocity_mps is None) == (self.amplitude_m is None):
+            raise ValueError("give exactly one of peak_velocity_mps and amplitude_m, got "
+                             f"peak_velocity_mps = {self.peak_velocity_mps!r}, amplitude_m = {self.amplitude_m!r}")
+        for name in ("peak_velocity_mps", "amplitude_m"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: must be finite and > 0")
+        if not (math.isfinite(self.cycles) and self.cycles > 0):
+            raise ValueError(f"cycles = {self.cycles!r}: must be finite and > 0")
+        if self.start not in ("compression", "extension"):
+            raise ValueError(f"start = {self.start!r}: must be 'compression' or 'extension'")
+
+    @property
+    def omega(self) -> float:
+        return 2.0 * math.pi * self.frequency_hz
+
+    @property
+    def v_max(self) -> float:
+        """Peak stroke velocity [m/s]."""
+        return self.peak_velocity_mps if self.peak_velocity_mps is not None else self.amplitude_m * self.omega
+
+    @property
+    def duration_s(self) -> float:
+        return self.cycles / self.frequency_hz
+
+    @property
+    def label(self) -> str:
+        return f"{self.v_max * 1e3:.0f} mm/s, {self.frequency_hz:g} Hz"
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """Kinematic input ``(x, v, a_tube)`` at times ``t``, shape ``t.shape + (3,)``."""
+        t = np.asarray(t, dtype=float)
+        s = -1.0 if self.start == "compression" else 1.0
+        w, vm = self.omega, self.v_max
+        x = s * vm / w * (1.0 - np.cos(w * t))
+        v = s * vm * np.sin(w * t)
+        a_tube = -s * vm * w * np.cos(w * t)  # rod held, tube stroked: x_t = -x
+        return np.stack([x, v, a_tube], axis=-1)
+
+
+@dataclass(frozen=True)
+class VelocitySeries:
+    """Any stroke given as a velocity time series (piecewise linear between the samples).
+
+    The stroke integrates exactly from ``x = 0`` at ``t_s[0]``; beyond the last sample the
+    velocity holds its last value.
+    """
+
+    t_s: np.ndarray
+    v_mps: np.ndarray
+    label: str = "velocity series"
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t_s, dtype=float)
+        v = np.asarray(self.v_mps, dtype=float)
+        if t.ndim != 1 or t.size < 2 or t.shape != v.shape:
+            raise ValueError(f"t_s and v_mps must be 1-D of equal length >= 2, got shapes {t.shape} and {v.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+            raise ValueError("t_s and v_mps must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("t_s must be strictly increasing")
+        object.__setattr__(self, "t_s", t)
+        object.__setattr__(self, "v_mps", v)
+        dt = np.diff(t)
+        object.__setattr__(self, "_x", np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)]))
+        object.__setattr__(self, "_slope", np.append(np.diff(v) / dt, 0.0))
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t_s[-1] - self.t_s[0])
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.t_s, t, side="right") - 1, 0, self.t_s.size - 1)
+        tau = t - self.t_s[k]
+        slope = self._slope[k]
+        v = self.v_mps[k] + slope * tau
+        x = self._x[k] + self.v_mps[k] * tau + 0.5 * slope * tau * tau
+        return np.stack([x, v, -slope], axis=-1)
+
+
+Stroke = SineStroke | VelocitySeries
+
+
+@dataclass(frozen=True)
+class EnergyBalance:
+    """Energy terms of a rig run over ``[t_start, t_end]`` [J]."""
+
+    work_in_j: float  # rig and atmosphere on the rod, plus the tube's inertia on the floating piston
+    dissipated_j: dict[str, float]
+    stored_change_j: dict[str, float]
+
+    @property
+    def dissipated_total_j(self) -> float:
+        return sum(self.dissipated_j.values())
+
+    @property
+    def stored_change_total_j(self) -> float:
+        return sum(self.stored_change_j.values())
+
+    @property
+    def residual_j(self) -> float:
+        return self.work_in_j - self.dissipated_total_j - self.stored_change_total_j
+
+    @property
+    def relative_residual(self) -> float:
+        return self.residual_j / max(abs(self.dissipated_total_j), 1e-300)
+
+
+def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
+@dataclass(frozen=True)
+class RigResult:
+    """A recorded rig run: time, kinematics, states, and every model output."""
+
+    damper: Damper
+    stroke: Stroke
+    solver: str
+    t_s: np.ndarray
+    inputs: np.ndarray  # (x, v, a_tube) per sample
+    states: np.ndarray
+    outputs: dict[str, np.ndarray] = field(repr=False)
+    command: np.ndarray = field(repr=False)
+
+    def column(self, name: str) -> np.ndarray:
+        """One recorded quantity by name (see ``units``)."""
+        cols = self.columns()
+        if name not in cols:
+            raise KeyError(f"no column {name!r}; available: {', '.join(cols)}")
+        return cols[name][0]
+
+    def columns(self) -> dict[str, tuple[np.ndarray, str]]:
+        """Every recorded quantity as ``name -> (values, SI unit)``."""
+        cols: dict[str, tuple[np.ndarray, str]] = {
+            "time": (self.t_s, "s"),
+            "x": (self.inputs[:, 0], "m"),
+            "v": (self.inputs[:, 1], "m/s"),
+            "a_tube": (self.inputs[:, 2], "m/s2"),
+        }
+        for i, (name, unit) in enumerate(zip(self.damper.state_names, self.damper.state_units)):
+            cols[f"state_{name}"] = (self.states[:, i], unit)
+        for name, unit in model.OUTPUTS:
+            cols[name] = (self.outputs[name], unit)
+        return cols
+
+    @property
+    def units(self) -> dict[str, str]:
+        return {name: unit for name, (_, unit) in self.columns().items()}
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write a CSV with one column per quantity; headers are ``name [unit]``."""
+        path = Path(path)
+        cols = self.columns()
+        with path.open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow([f"{name} [{unit}]" for name, (_, unit) in cols.items()])
+            data = np.column_stack([values for values, _ in cols.values()])
+            writer.writerows(np.char.mod("%.10g", data).tolist())
+        return path
+
+    def window(self, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
+        """Boolean mask of the samples in ``[t_start, t_end]``."""
+        lo = self.t_s[0] if t_start is None else t_start
+        hi = self.t_s[-1] if t_end is None else t_end
+        return (self.t_s >= lo - 1e-12) & (self.t_s <= hi + 1e-12)
+
+    def energy_balance(self, t_start: float | None = None, t_end: float | None = None) -> EnergyBalance:
+        """Work in, dissipation and stored-energy change over a time window.
+
+        Over any interval: work by the rig and atmosphere on the rod (``(F_rig - P_atm A_rod) v``)
+        plus the tube's inertial load on the floating piston equals the dissipation (ports
+        with their check-valve preloads, bleed and blow-off orifices, gap leakage, film shear,
+        seal friction) plus the change of stored energy (oil, air and tube compliance, gas,
+        disk valves, kinetic energy of port oil and floating piston, piston weight).
+        """
+        m = self.window(t_start, t_end)
+        t, o = self.t_s[m], {k: v[m] for k, v in self.outputs.items()}
+        p = self.damper.packed
+        v = self.inputs[m, 1]
+        work = _trapezoid((o["force_rig"] - p[model.I_PATM] * p[model.I_AROD]) * v + o["power_inertial"], t)
+        dissipated = {
+            "ports": _trapezoid(o["power_port"], t),
+            "valves": _trapezoid(o["power_valve"], t),
+            "leakage": _trapezoid(o["power_leak"], t),
+            "shear": _trapezoid(o["power_shear"], t),
+            "friction": _trapezoid(o["power_friction"], t),
+        }
+        chambers = 0.0
+        for i_state, pres, comp in ((0, o["p_r"], o["c_r"]), (1, o["p_h"], o["c_h"])):
+            s = self.states[m, i_state]  # the stored volume changes by C ds (cavity included)
+            pc = pres * comp
+            chambers += float(np.sum(0.5 * (pc[1:] + pc[:-1]) * np.diff(s)))
+        stored = {"chambers": chambers}
+        for key, name in (("gas", "energy_gas"), ("valves", "energy_valve"), ("kinetic", "energy_kinetic"),
+                          ("potential", "energy_potential")):
+            stored[key] = float(o[name][-1] - o[name][0])
+        return EnergyBalance(work, dissipated, stored)
+
+
+def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s: float | None = None,
+            command: np.ndarray | None = None, **solver_options) -> RigResult:
+    """Stroke ``damper`` from rest and record the run.
+
+    Parameters
+    ----------
+    damper
+        The model (parameters and fidelity).
+    stroke
+        ``SineStroke`` or ``VelocitySeries``.
+    solver
+        ``"fast"`` (fixed-step ROS2, step ``dt_s``) or ``"reference"`` (``solve_ivp``, output
+        every ``dt_s``; options such as ``rtol`` pass through).
+    dt_s
+        Step of the fast solver / output spacing [s]; default ``DEFAULT_STEP_S[fidelity]``.
+    command
+        Valve command ``(P_bo reb, P_bo comp [Pa], bleed area reb, comp [m^2])``; default the
+        parameter set's own setting.
+    """
+    dt = DEFAULT_STEP_S[damper.fidelity] if dt_s is None else float(dt_s)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt_s = {dt_s!r}: must be finite and > 0")
+    n = max(int(round(stroke.duration_s / dt)), 1)
+    t = np.arange(n + 1) * dt
+    u = damper.nominal_command() if command is None else np.asarray(command, dtype=float)
+    if u.shape != (4,) or not np.all(np.isfinite(u)) or np.any(u < 0):
+        raise ValueError(f"command = {command!r}: must be 4 finite values >= 0")
+    states = solve(damper, t, stroke, u, solver=solver, **solver_options)
+    inputs = stroke(t)
+    return RigResult(damper, stroke, solver, t, inputs, states, damper.outputs(states, inputs, u), u)
