@@ -53,7 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
-from shockenv.metrics import _checks
+from shockenv import _checks
 
 __all__ = [
     "COMFORT_CATEGORIES",

@@ -22,7 +22,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shockenv.metrics import _checks
+from shockenv import _checks
 from shockenv.metrics.iso2631 import WkMethod, _rms, crest_factor, vdv, wk_filter
 
 __all__ = [

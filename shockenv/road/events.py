@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from shockenv.road import _checks
+from shockenv import _checks
 from shockenv.road.profile import RoadProfile, concatenate
 
 #: Edge shapes: ``"smooth"`` is a half-cosine (continuous slope), ``"sharp"`` a straight ramp.

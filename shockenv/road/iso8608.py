@@ -21,7 +21,7 @@ import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
-from shockenv.road import _checks
+from shockenv import _checks
 from shockenv.road.profile import RoadProfile
 
 #: ISO 8608 class letter -> geometric-mean displacement PSD ``Gd(n0)`` in m^3 at ``n0``.

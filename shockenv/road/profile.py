@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shockenv.road import _checks
+from shockenv import _checks
 
 FloatArray = NDArray[np.float64]
 

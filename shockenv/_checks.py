@@ -1,7 +1,10 @@
-"""Argument checks shared by the metrics modules.
+"""Argument checks shared by :mod:`shockenv.road` and :mod:`shockenv.metrics`.
 
-Every error names the offending argument, so a bad series is found where it is passed, not as
-a NaN several reductions later.
+Every error names the offending argument and its value, so a bad configuration or series is found
+where it is written or passed, not several calls (or a NaN several reductions) later.
+
+Scalar checks: :func:`finite`, :func:`positive`, :func:`non_negative`, :func:`one_of`.
+Series checks: :func:`series`, :func:`flags`, :func:`same_length`, :func:`skip_samples`.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from collections.abc import Collection
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+# Superset of the road and metrics copies: identical scalar checks plus the metrics series checks.
 __all__ = [
     "finite",
     "flags",
@@ -46,7 +50,7 @@ def finite(name: str, value: float) -> float:
     ValueError
         If ``value`` is NaN or infinite.
     """
-    # bool is an int subclass; True as a sample rate is always a mistake.
+    # bool is an int subclass; True as a length or a sample rate is always a mistake.
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name} must be a real number, got {value!r}")
     result = float(value)
