@@ -245,6 +245,33 @@ class RigResult:
             stored[key] = float(o[name][-1] - o[name][0])
         return EnergyBalance(work, dissipated, stored)
 
+    def volume_balance(self, t_start: float | None = None, t_end: float | None = None) -> dict[str, float]:
+        """Fluid volume bookkeeping over a window [m^3].
+
+        ``stored_*`` is the volume a chamber took up by compression (``C dp``, a vapour cavity
+        counted as negative storage); ``net_inflow_*`` the volume its boundaries and the
+        reported port, leakage and floating-piston flows brought in. Both sides agree for each
+        chamber, and their sum equals the gas volume change less the rod volume pushed in.
+        """
+        m = self.window(t_start, t_end)
+        t, o = self.t_s[m], {k: v[m] for k, v in self.outputs.items()}
+        p = self.damper.packed
+        v = self.inputs[m, 1]
+        x = self.inputs[m, 0]
+        stored = {}
+        for key, i_state, comp in (("r", 0, o["c_r"]), ("h", 1, o["c_h"])):
+            s = self.states[m, i_state]
+            stored[key] = float(np.sum(0.5 * (comp[1:] + comp[:-1]) * np.diff(s)))
+        across = o["q_port_r"] - o["q_port_c"] + o["q_leak"]  # rod side -> head side
+        inflow_r = _trapezoid(p[model.I_AR] * v - across, t)
+        inflow_h = _trapezoid(-p[model.I_AH] * v + p[model.I_AH] * o["v_fp"] + across, t)
+        return {
+            "stored_r": stored["r"], "net_inflow_r": inflow_r,
+            "stored_h": stored["h"], "net_inflow_h": inflow_h,
+            "stored_total": stored["r"] + stored["h"],
+            "gas_minus_rod": float((o["v_g"][-1] - o["v_g"][0]) - p[model.I_AROD] * (x[-1] - x[0])),
+        }
+
 
 def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s: float | None = None,
             command: np.ndarray | None = None, **solver_options) -> RigResult:
@@ -276,3 +303,60 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
     states = solve(damper, t, stroke, u, solver=solver, **solver_options)
     inputs = stroke(t)
     return RigResult(damper, stroke, solver, t, inputs, states, damper.outputs(states, inputs, u), u)
+
+
+def loop_width(result: RigResult, speed_mps: float, direction: Literal["rebound", "compression"] = "rebound",
+               cycle: int = -1, component: str = "force_rig") -> float:
+    """Force-velocity hysteresis: the force gap between the accelerating and decelerating
+    branches of one half-cycle at the stroke speed ``speed_mps`` [N].
+
+    Only for ``SineStroke`` runs; ``cycle`` picks the cycle (default: the last, settled one).
+    """
+    stroke = result.stroke
+    if not isinstance(stroke, SineStroke):
+        raise TypeError("loop_width needs a SineStroke run")
+    if not (0.0 < speed_mps < stroke.v_max):
+        raise ValueError(f"speed_mps = {speed_mps!r}: must be in (0, v_max = {stroke.v_max:g})")
+    n_cycles = int(math.floor(stroke.cycles + 1e-9))
+    k = (n_cycles + cycle) if cycle < 0 else cycle
+    if not (0 <= k < n_cycles):
+        raise ValueError(f"cycle = {cycle!r}: the run has {n_cycles} full cycle(s)")
+    period = 1.0 / stroke.frequency_hz
+    first_is_rebound = stroke.start == "extension"
+    half = 0 if (direction == "rebound") == first_is_rebound else 1
+    t0 = (k + 0.5 * half) * period
+    m = result.window(t0, t0 + 0.5 * period)
+    v = np.abs(result.inputs[m, 1])
+    f = result.column(component)[m]
+    i_peak = int(np.argmax(v))
+    up_v, up_f = v[: i_peak + 1], f[: i_peak + 1]
+    down_v, down_f = v[i_peak:][::-1], f[i_peak:][::-1]
+    return float(abs(np.interp(speed_mps, up_v, up_f) - np.interp(speed_mps, down_v, down_f)))
+
+
+def zero_speed_gap(result: RigResult, cycle: int = -1, component: str = "force_rig") -> float:
+    """Force-velocity hysteresis at zero speed: the force gap between the two turning points
+    (full extension and full compression) of one cycle [N]. Only for ``SineStroke`` runs."""
+    stroke = result.stroke
+    if not isinstance(stroke, SineStroke):
+        raise TypeError("zero_speed_gap needs a SineStroke run")
+    n_cycles = int(math.floor(stroke.cycles + 1e-9))
+    k = (n_cycles + cycle) if cycle < 0 else cycle
+    if not (0 <= k < n_cycles):
+        raise ValueError(f"cycle = {cycle!r}: the run has {n_cycles} full cycle(s)")
+    period = 1.0 / stroke.frequency_hz
+    f = result.column(component)
+    i_mid = int(np.argmin(np.abs(result.t_s - (k + 0.5) * period)))
+    i_end = int(np.argmin(np.abs(result.t_s - (k + 1.0) * period)))
+    return float(abs(f[i_end] - f[i_mid]))
+
+
+def mean_loop_width(result: RigResult, lo_fraction: float, hi_fraction: float,
+                    direction: Literal["rebound", "compression"] = "rebound", cycle: int = -1,
+                    component: str = "force_rig", points: int = 41) -> float:
+    """Mean ``loop_width`` over stroke speeds from ``lo_fraction`` to ``hi_fraction`` of the peak [N]."""
+    if not (0.0 < lo_fraction < hi_fraction < 1.0):
+        raise ValueError(f"need 0 < lo_fraction < hi_fraction < 1, got {lo_fraction!r}, {hi_fraction!r}")
+    v_max = result.stroke.v_max
+    speeds = np.linspace(lo_fraction, hi_fraction, points) * v_max
+    return float(np.mean([loop_width(result, s, direction, cycle, component) for s in speeds]))

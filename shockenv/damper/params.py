@@ -189,7 +189,7 @@ class DamperParams:
     """The complete parameter set of the monotube damper model."""
 
     name: str = "thesis_monotube"
-    source: str = "Default set of shared/MODEL.md (thesis Table 3.2, Sect. 2.9, App. B; rest assumed)"
+    source: str = "thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (MODEL.md)"
     tube: TubeParams = field(default_factory=TubeParams)
     fluid: FluidParams = field(default_factory=FluidParams)
     chambers: ChamberParams = field(default_factory=ChamberParams)

@@ -113,6 +113,9 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
     lu_solve(w, piv, k1)
     for i in range(n):
         ytmp[i] = y[i] + h * k1[i]
+    # the stage state obeys the constraints too, so no stage evaluates friction or valve flow
+    # beyond a switch that the step has not yet decided to take
+    project(y, ytmp)
     st = rhs(ytmp, inp1, p, u, f, jac, False)
     if st != OK:
         return st
