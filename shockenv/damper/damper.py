@@ -16,7 +16,7 @@ _STATE_SCALES = {
 }
 
 
-@njit(cache=True)
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
 def _eval_outputs(out_fn, states: np.ndarray, inputs: np.ndarray, p: np.ndarray, u: np.ndarray,
                   out: np.ndarray) -> None:
     for k in range(states.shape[0]):

@@ -85,7 +85,7 @@ class Workspace:
         self.ytmp = np.zeros(n)
 
 
-@njit(cache=True)
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
               u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
               k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> int:
@@ -133,7 +133,7 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
     return OK
 
 
-@njit(cache=True)
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
 def integrate(rhs, project, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray, u: np.ndarray,
               record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
               piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> tuple[int, int]:

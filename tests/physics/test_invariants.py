@@ -1,0 +1,64 @@
+"""Physical invariants: energy and fluid-volume bookkeeping over closed cycles."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from shockenv.damper import Damper, DamperParams
+from shockenv.damper.params import FluidParams, GasParams
+from shockenv.rig import SineStroke, run_rig
+
+AIR = dataclasses.replace(DamperParams(), fluid=FluidParams(entrained_air_fraction=0.05))
+GAS_5BAR = dataclasses.replace(DamperParams(), gas=GasParams(pressure_pa=5e5))
+
+CASES = [
+    pytest.param(DamperParams(), SineStroke(5.0, peak_velocity_mps=0.1, cycles=2.0), id="100mmps-5Hz"),
+    pytest.param(DamperParams(), SineStroke(10.0, peak_velocity_mps=0.5, cycles=2.0), id="500mmps-10Hz"),
+    pytest.param(DamperParams(), SineStroke(10.0, peak_velocity_mps=1.0, cycles=2.0), id="1mps-cavitating"),
+    pytest.param(GAS_5BAR, SineStroke(10.0, peak_velocity_mps=0.5, cycles=2.0), id="5bar-cavitating"),
+    pytest.param(AIR, SineStroke(5.0, peak_velocity_mps=0.1, cycles=2.0), id="5pct-air"),
+]
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+@pytest.mark.parametrize("params,stroke", CASES)
+def test_energy_closes_over_a_cycle(params, stroke, fidelity):
+    """Rig work = dissipation + change of stored energy, over the settled second cycle."""
+    r = run_rig(Damper(params, fidelity), stroke, dt_s=5e-5)
+    period = 1.0 / stroke.frequency_hz
+    balance = r.energy_balance(period, 2 * period)
+    assert balance.work_in_j > 0
+    assert all(v >= -1e-9 for v in balance.dissipated_j.values()), balance.dissipated_j
+    # measured residuals are below 0.01 %; the issue asks for 1 %
+    assert abs(balance.relative_residual) < 0.01, (balance.residual_j, balance.dissipated_j)
+
+
+def test_energy_balance_would_see_a_missing_term():
+    r = run_rig(Damper(), SineStroke(5.0, peak_velocity_mps=0.1, cycles=2.0), dt_s=5e-5)
+    balance = r.energy_balance(0.2, 0.4)
+    ports = balance.dissipated_j["ports"]
+    assert ports > 0.05 * balance.dissipated_total_j  # dropping it would break the 1 % closure
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+@pytest.mark.parametrize("params,stroke", CASES)
+def test_fluid_volume_bookkeeping_closes(params, stroke, fidelity):
+    r = run_rig(Damper(params, fidelity), stroke, dt_s=5e-5)
+    vb = r.volume_balance()
+    swept = float(np.sum(np.abs(np.diff(r.inputs[:, 0])))) * params.rod_side_area_m2
+    # each chamber: volume taken up by compression (or lost to a vapour cavity) = net inflow
+    assert vb["stored_r"] == pytest.approx(vb["net_inflow_r"], abs=1e-3 * swept)
+    assert vb["stored_h"] == pytest.approx(vb["net_inflow_h"], abs=1e-3 * swept)
+    # whole damper: internal flows cancel; stored volume = gas growth - rod volume pushed in
+    assert vb["stored_total"] == pytest.approx(vb["gas_minus_rod"], abs=1e-5 * swept)
+
+
+def test_cavity_collapses_and_its_volume_is_accounted():
+    r = run_rig(Damper(GAS_5BAR), SineStroke(10.0, peak_velocity_mps=0.5, cycles=2.0), dt_s=5e-5)
+    cavity = r.column("cavity_r")
+    assert cavity.max() > 1e-6
+    # the vapour pocket refills before the rod side can build pressure again
+    refilled = np.argmax((cavity[1:] == 0) & (cavity[:-1] > 0)) + 1
+    assert r.column("p_r")[refilled - 1] == 0.0
+    assert r.column("p_r")[refilled + 20] > 0.0
