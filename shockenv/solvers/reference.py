@@ -19,10 +19,12 @@ _BREAKAWAY_SPEED = 1e-12  # m/s, seeds the sliding direction after a located bre
 
 def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, error_cls,
           method: str = "Radau", rtol: float = 1e-8, atol_scale: float | None = None,
-          max_step: float | None = None) -> np.ndarray:
+          max_step: float | None = None, stats: dict | None = None) -> np.ndarray:
     """Integrate on ``[t[0], t[-1]]`` and return the states at ``t``.
 
     ``atol`` per state is ``atol_scale * damper.state_scales`` (default ``atol_scale = rtol``).
+    If a dict ``stats`` is given, it receives the counts ``nfev``, ``njev``, ``nlu`` and
+    ``segments`` (integrations between stick-slip events).
     """
     if method not in ("Radau", "BDF"):
         raise ValueError(f"method = {method!r}: must be an implicit method with a Jacobian, 'Radau' or 'BDF'")
@@ -96,6 +98,10 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
             y_last = sol.y[:, -1] if sol.y.size else y
             raise error_cls(f"solve_ivp failed ({sol.message})", sol.t[-1] if sol.t.size else t_now, y_last,
                             damper.state_names)
+        if stats is not None:
+            for key in ("nfev", "njev", "nlu"):
+                stats[key] = stats.get(key, 0) + int(getattr(sol, key))
+            stats["segments"] = stats.get("segments", 0) + 1
         m = len(sol.t)
         if m:
             states[k:k + m] = np.asarray(sol.y).T
