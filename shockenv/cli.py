@@ -1,0 +1,340 @@
+"""The ``shockenv`` command line.
+
+Each subcommand is one ``_add_<name>(subparsers)`` function that builds its subparser and
+registers a handler ``handler(args) -> exit code`` with ``set_defaults(func=...)``; add new
+ones to ``SUBCOMMANDS``. Heavy modules (numba kernels, matplotlib) are imported inside the
+handlers, so ``shockenv --help`` stays fast.
+
+Exit codes: 0 success, 1 a run failed (e.g. a solver error), 2 bad usage (a bad argument,
+config key or value), 130 interrupted. Usage errors are one line on stderr, no traceback.
+
+>>> main(["dyno", "--freq", "-1"])  # doctest: +SKIP
+shockenv dyno: error: argument --freq: must be a finite number > 0, got '-1'
+2
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
+
+from .config import ConfigError
+
+if TYPE_CHECKING:
+    from .damper import DamperParams
+    from .rig import RigResult, SineStroke
+
+__all__ = ["SUBCOMMANDS", "UsageError", "build_parser", "format_summary", "main", "summarize_run"]
+
+PROG = "shockenv"
+Handler = Callable[[argparse.Namespace], int]
+
+
+class UsageError(Exception):
+    """A bad command line: its message is printed as one line and the exit code is 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """``ArgumentParser`` that raises :class:`UsageError` instead of printing usage and exiting."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+# --------------------------------------------------------------------------- argument types
+def _positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _output_path(text: str) -> Path:
+    """argparse type: a file path whose directory exists (checked before any run starts)."""
+    path = Path(text)
+    if not text or path.name in ("", ".", ".."):
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"directory {str(path.parent)!r} does not exist (in {text!r})")
+    return path
+
+
+# --------------------------------------------------------------------------- dyno
+@dataclass(frozen=True)
+class _Case:
+    """One dyno case: the stroke and its file-name suffix."""
+
+    stroke: SineStroke
+    suffix: str
+
+
+def _add_dyno(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``shockenv dyno``."""
+    p = subparsers.add_parser(
+        "dyno", help="stroke the damper on a virtual test rig; write CSV, plot and a summary",
+        description="Stroke the damper sinusoidally from rest at mid-stroke (rod held, tube stroked, "
+                    "thesis Sect. 3.2), write every recorded quantity to CSV, plot the run and print a "
+                    "summary. Several --vmax/--xmax and --freq values run every combination (one CSV "
+                    "per case, one overlay plot). Signs: x, v > 0 in extension; force > 0 in tension.",
+        epilog="example: shockenv dyno --vmax 0.5 --freq 1 5 10 --config configs/damper/variants/gas_5bar.yaml")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--vmax", type=_positive_float, nargs="+", metavar="V",
+                      help="peak stroke velocity [m/s] (default 0.1)")
+    size.add_argument("--xmax", type=_positive_float, nargs="+", metavar="X",
+                      help="stroke amplitude [m]; the stroke spans 2X from rest (peak velocity 2 pi f X)")
+    p.add_argument("--freq", type=_positive_float, nargs="+", default=[5.0], metavar="F",
+                   help="stroke frequency [Hz] (default 5)")
+    p.add_argument("--cycles", type=_positive_float, default=1.0, metavar="N",
+                   help="number of cycles, fractions allowed (default 1)")
+    p.add_argument("--start", choices=("compression", "extension"), default="compression",
+                   help="direction of the first half-cycle (default compression)")
+    p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
+                   help="damper model: 8-state full or 4-state reduced (default full)")
+    p.add_argument("--solver", choices=("fast", "reference"), default="fast",
+                   help="fast: compiled fixed-step ROS2; reference: scipy Radau, slow (default fast)")
+    p.add_argument("--dt", type=_positive_float, default=None, metavar="DT",
+                   help="fast-solver step / output spacing [s] (default 2e-4)")
+    p.add_argument("--config", type=Path, default=None, metavar="PATH",
+                   help="damper parameter YAML (default: the built-in thesis_monotube set)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a damper parameter, e.g. gas.pressure_pa=5e5 (repeatable)")
+    p.add_argument("--csv", type=_output_path, default=Path("dyno.csv"), metavar="OUT.csv",
+                   help="CSV to write; with several cases one per case, suffixed (default dyno.csv)")
+    p.add_argument("--plot", type=_output_path, default=Path("dyno.png"), metavar="OUT.png",
+                   help="PNG to write; with several cases one overlay plot (default dyno.png)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.set_defaults(func=_run_dyno)
+
+
+def _dyno_params(args: argparse.Namespace) -> DamperParams:
+    """The damper parameters from ``--config`` and ``--set``; ``UsageError`` names the culprit."""
+    from .config import apply_overrides, load_config
+    from .damper import DamperParams
+
+    if args.config is None:
+        params = DamperParams()
+    else:
+        try:
+            params = load_config(DamperParams, args.config)
+        except ConfigError as exc:
+            raise UsageError(f"argument --config: {exc}") from None
+    if args.overrides:
+        try:  # all at once: constraints between fields are checked on the final set
+            params = apply_overrides(params, args.overrides)
+        except ConfigError as exc:
+            raise UsageError(f"argument --set: {exc}") from None
+    return params
+
+
+def _dyno_cases(args: argparse.Namespace) -> list[_Case]:
+    """The product of amplitudes (velocity or displacement) and frequencies, in command-line order."""
+    from .rig import SineStroke
+
+    by_amplitude = args.xmax is not None
+    sizes = args.xmax if by_amplitude else (args.vmax or [0.1])
+    cases: list[_Case] = []
+    seen: set[str] = set()
+    for size, freq in itertools.product(sizes, args.freq):
+        kwargs = {"amplitude_m": size} if by_amplitude else {"peak_velocity_mps": size}
+        try:
+            stroke = SineStroke(freq, cycles=args.cycles, start=args.start, **kwargs)
+        except ValueError as exc:
+            raise UsageError(f"stroke: {exc}") from None
+        suffix = (f"_{size * 1e3:.4g}mm" if by_amplitude else f"_{size * 1e3:.4g}mmps") + f"_{freq:.4g}Hz"
+        unique, k = suffix, 2
+        while unique in seen:  # the same case given twice
+            unique, k = f"{suffix}_{k}", k + 1
+        seen.add(unique)
+        cases.append(_Case(stroke, unique))
+    return cases
+
+
+def _flags(rebound: bool, compression: bool, names: tuple[str, str]) -> str:
+    """Which of the two flags are set, e.g. ``"reb+comp"``, or ``"no"``."""
+    both = [n for n, on in zip(names, (rebound, compression)) if on]
+    return "+".join(both) if both else "no"
+
+
+def summarize_run(result: RigResult) -> dict[str, float | str]:
+    """Headline numbers of a rig run, as printed by ``shockenv dyno``.
+
+    Parameters
+    ----------
+    result : shockenv.rig.RigResult
+        The run.
+
+    Returns
+    -------
+    dict
+        ``case``; ``force_rest_n`` (first sample of the rig force), ``force_max_n`` (peak
+        tension), ``force_min_n`` (peak compression) [N]; ``p_r_max_mpa``, ``p_h_max_mpa``,
+        ``p_r_min_mpa`` [MPa, absolute]; ``cavitation`` (``"rod"``, ``"head"``, ``"rod+head"``
+        or ``"no"``: a chamber's cavity volume was ever > 0); ``blow_off`` (``"reb"``,
+        ``"comp"``, ``"reb+comp"`` or ``"no"``: a blow-off valve ever opened);
+        ``energy_residual`` (energy-balance residual over the run relative to the dissipation).
+    """
+    force = result.column("force_rig")
+    p_r, p_h = result.column("p_r"), result.column("p_h")
+    return {
+        "case": str(getattr(result.stroke, "label", "rig run")),
+        "force_rest_n": float(force[0]),
+        "force_max_n": float(force.max()),
+        "force_min_n": float(force.min()),
+        "p_r_max_mpa": float(p_r.max()) * 1e-6,
+        "p_h_max_mpa": float(p_h.max()) * 1e-6,
+        "p_r_min_mpa": float(p_r.min()) * 1e-6,
+        "cavitation": _flags(bool((result.column("cavity_r") > 0).any()),
+                             bool((result.column("cavity_h") > 0).any()), ("rod", "head")),
+        "blow_off": _flags(bool((result.column("blowoff_open_r") > 0.5).any()),
+                           bool((result.column("blowoff_open_c") > 0.5).any()), ("reb", "comp")),
+        "energy_residual": result.energy_balance().relative_residual,
+    }
+
+
+#: fewer fast-solver steps per stroke cycle than this triggers a note
+_MIN_STEPS_PER_CYCLE = 200
+
+#: summary table: (key, header line 1, header line 2, cell format)
+_TABLE = (
+    ("force_rest_n", "F rest", "[N]", "{:.1f}"),
+    ("force_max_n", "F max", "tens. [N]", "{:.1f}"),
+    ("force_min_n", "F min", "comp. [N]", "{:.1f}"),
+    ("p_r_max_mpa", "p_r max", "[MPa]", "{:.3f}"),
+    ("p_h_max_mpa", "p_h max", "[MPa]", "{:.3f}"),
+    ("p_r_min_mpa", "p_r min", "[MPa]", "{:.3f}"),
+    ("cavitation", "cavit-", "ation", "{}"),
+    ("blow_off", "blow-off", "opened", "{}"),
+    ("energy_residual", "energy", "resid.", "{:.1e}"),
+)
+
+
+def format_summary(rows: Sequence[dict[str, float | str]]) -> str:
+    """Rows of :func:`summarize_run` as a fixed-width text table."""
+    head1 = ["case", *(h1 for _, h1, _, _ in _TABLE)]
+    head2 = ["", *(h2 for _, _, h2, _ in _TABLE)]
+    body = [[str(r["case"]), *(fmt.format(r[key]) for key, _, _, fmt in _TABLE)] for r in rows]
+    widths = [max(len(line[i]) for line in (head1, head2, *body)) for i in range(len(head1))]
+
+    def line(cells: list[str]) -> str:
+        return "  ".join([cells[0].ljust(widths[0]), *(c.rjust(w) for c, w in zip(cells[1:], widths[1:]))])
+
+    return "\n".join(line(cells).rstrip() for cells in (head1, head2, *body))
+
+
+def _run_dyno(args: argparse.Namespace) -> int:
+    """Handler of ``shockenv dyno``."""
+    params = _dyno_params(args)
+    cases = _dyno_cases(args)
+
+    from .damper import Damper
+    from .plotting import plot_rig, plot_sweep
+    from .rig import DEFAULT_STEP_S, run_rig
+    from .solvers import SolverError
+
+    def say(text: str) -> None:
+        if not args.quiet:
+            print(text, flush=True)
+
+    damper = Damper(params, fidelity=args.fidelity)
+    dt = args.dt if args.dt is not None else DEFAULT_STEP_S[args.fidelity]
+    steps = min(1.0 / (case.stroke.frequency_hz * dt) for case in cases)
+    if steps < _MIN_STEPS_PER_CYCLE and not args.quiet:  # e.g. 75 Hz at 2e-4 s: peak force ~3 % low
+        print(f"{PROG} dyno: note: only {steps:.0f} steps per cycle at dt = {dt:g} s; "
+              f"a smaller --dt gives more accurate peaks", file=sys.stderr)
+    say(f"damper {params.name} ({args.fidelity} fidelity, {args.solver} solver); "
+        f"{len(cases)} case{'s' if len(cases) > 1 else ''}")
+    results: list[RigResult] = []
+    for i, case in enumerate(cases, 1):
+        started = time.perf_counter()
+        try:
+            result = run_rig(damper, case.stroke, solver=args.solver, dt_s=args.dt)
+        except SolverError as exc:
+            print(f"{PROG} dyno: case {case.stroke.label}: solver failed: {exc}", file=sys.stderr)
+            return 1
+        results.append(result)
+        say(f"[{i}/{len(cases)}] {case.stroke.label}: {result.t_s.size} samples, "
+            f"{time.perf_counter() - started:.2f} s")
+
+    written: list[Path] = []
+    if len(results) == 1:
+        written.append(results[0].to_csv(args.csv))
+        written.append(plot_rig(results[0], args.plot))
+    else:
+        for case, result in zip(cases, results):
+            written.append(result.to_csv(args.csv.with_name(f"{args.csv.stem}{case.suffix}{args.csv.suffix}")))
+        written.append(plot_sweep(results, args.plot))
+
+    say("")
+    say(format_summary([summarize_run(r) for r in results]))
+    say("")
+    for path in written:
+        say(f"wrote {path}")
+    return 0
+
+
+# --------------------------------------------------------------------------- entry point
+#: subcommand registrars, in ``--help`` order
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``shockenv`` parser with every registered subcommand."""
+    from . import __version__
+
+    parser = _Parser(prog=PROG, description="shockenv: semi-active suspension RL environment "
+                                            "with a physical monotube damper model.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND", required=True)
+    for register in SUBCOMMANDS:
+        register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``shockenv`` command line.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit code: 0 success, 1 run failure, 2 usage error, 130 interrupted.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    except SystemExit as exc:  # --help, --version
+        return exc.code if isinstance(exc.code, int) else 0
+    handler: Handler = args.func
+    try:
+        return handler(args)
+    except UsageError as exc:
+        print(f"{PROG} {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except ConfigError as exc:
+        print(f"{PROG} {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

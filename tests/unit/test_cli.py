@@ -1,0 +1,160 @@
+"""Tests of the ``shockenv`` command line (``shockenv dyno``) and the rig plots.
+
+Runs are a quarter cycle at 5-10 Hz (a few hundred fast-solver steps); the numba kernels
+compile once per process and are shared by all tests.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from shockenv.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+ROD_AREA_M2 = 1.0387e-4  # pi/4 * (11.5 mm)^2
+P_ATM_PA = 101325.0
+QUICK = ["--cycles", "0.25"]
+
+
+def _read_csv(path: Path) -> tuple[list[str], list[list[float]]]:
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], [[float(x) for x in row] for row in rows[1:]]
+
+
+def _first(path: Path, header_name: str) -> float:
+    header, rows = _read_csv(path)
+    return rows[0][header.index(header_name)]
+
+
+def _is_png(path: Path) -> bool:
+    return path.is_file() and path.stat().st_size > 1000 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_default_run_writes_csv_and_png(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK]) == 0
+    out = capsys.readouterr().out
+    assert _is_png(tmp_path / "dyno.png")
+    header, rows = _read_csv(tmp_path / "dyno.csv")
+    assert all(name.endswith("]") and " [" in name for name in header)  # every column has its unit
+    assert header[0] == "time [s]"
+    assert {"x [m]", "v [m/s]", "p_r [Pa]", "force_rig [N]"} <= set(header)
+    assert len(rows) == 251  # 0.05 s at the default 2e-4 s step
+    assert rows[0][header.index("force_rig [N]")] == pytest.approx(-197.0, abs=1.0)
+    # the summary names the case, the static force and both files
+    assert "100 mm/s, 5 Hz" in out and "-197.2" in out
+    assert "wrote dyno.csv" in out and "wrote dyno.png" in out
+
+
+def test_quiet_prints_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                              capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--quiet"]) == 0
+    assert capsys.readouterr().out == ""
+    assert (tmp_path / "dyno.csv").is_file()
+
+
+def test_frequency_sweep_writes_one_csv_per_case_and_one_plot(tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--freq", "5", "10", "--csv", "sweep.csv", "--plot", "sweep.png"]) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.csv")) == ["sweep_100mmps_10Hz.csv", "sweep_100mmps_5Hz.csv"]
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["sweep.png"]
+    assert _is_png(tmp_path / "sweep.png")
+    # 0.25 cycle at 10 Hz is half as long as at 5 Hz
+    assert len(_read_csv(tmp_path / "sweep_100mmps_10Hz.csv")[1]) == 126
+
+
+def test_amplitude_cases(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--xmax", "0.002", "--freq", "8", "--start", "extension"]) == 0
+    header, rows = _read_csv(tmp_path / "dyno.csv")
+    x = [row[header.index("x [m]")] for row in rows]
+    assert max(x) == pytest.approx(0.002, rel=5e-3)  # a quarter cycle from rest reaches the amplitude
+    assert min(x) >= 0.0
+
+
+def test_set_gas_pressure_changes_static_force(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--set", "gas.pressure_pa=5e5"]) == 0
+    expected = -(5e5 - P_ATM_PA) * ROD_AREA_M2  # about -42 N
+    assert _first(tmp_path / "dyno.csv", "force_rig [N]") == pytest.approx(expected, rel=0.01)
+
+
+def test_config_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    config = REPO / "configs" / "damper" / "variants" / "entrained_air_5pct.yaml"
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--config", str(config)]) == 0
+    assert "thesis_monotube_air_5pct" in capsys.readouterr().out
+    assert _first(tmp_path / "dyno.csv", "force_rig [N]") == pytest.approx(-197.0, abs=1.0)
+
+
+@pytest.mark.parametrize(("argv", "names"), [
+    (["--set", "tube.rod_diameter_m=-1"], ["--set", "rod_diameter_m", "-1"]),
+    (["--set", "nope.x=1"], ["--set", "nope"]),
+    (["--set", "gas.pressure_pa=high"], ["--set", "gas.pressure_pa", "high"]),
+    (["--freq", "-1"], ["--freq", "-1"]),
+    (["--freq", "abc"], ["--freq", "abc"]),
+    (["--cycles", "0"], ["--cycles", "0"]),
+    (["--vmax", "0.1", "--xmax", "0.01"], ["--xmax", "--vmax"]),
+    (["--config", "no/such/file.yaml"], ["--config", "file.yaml"]),
+    (["--csv", "no/such/dir/out.csv"], ["--csv", "no/such/dir"]),
+])
+def test_usage_errors_exit_2_with_one_line(argv: list[str], names: list[str], tmp_path: Path,
+                                           monkeypatch: pytest.MonkeyPatch,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, *argv]) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith("shockenv dyno: error:")
+    for name in names:
+        assert name in err
+    assert not list(tmp_path.iterdir())  # nothing run, nothing written
+
+
+def test_no_subcommand_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([]) == 2
+    assert "COMMAND" in capsys.readouterr().err
+
+
+def test_help_exits_0(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["dyno", "--help"]) == 0
+    assert "--vmax" in capsys.readouterr().out
+
+
+def test_plot_functions_write_png(tmp_path: Path) -> None:
+    from shockenv.damper import Damper
+    from shockenv.plotting import plot_rig, plot_sweep
+    from shockenv.rig import SineStroke, run_rig
+
+    damper = Damper()
+    runs = [run_rig(damper, SineStroke(f, peak_velocity_mps=0.1, cycles=0.25)) for f in (5.0, 10.0)]
+    assert plot_rig(runs[0], tmp_path / "one.png", title="custom title") == tmp_path / "one.png"
+    assert plot_sweep(runs, tmp_path / "many.png") == tmp_path / "many.png"
+    assert _is_png(tmp_path / "one.png") and _is_png(tmp_path / "many.png")
+    with pytest.raises(ValueError):
+        plot_sweep([], tmp_path / "none.png")
+
+
+def test_plots_leave_pyplot_alone(tmp_path: Path) -> None:
+    import sys
+
+    from shockenv.damper import Damper
+    from shockenv.plotting import plot_rig
+    from shockenv.rig import SineStroke, run_rig
+
+    run = run_rig(Damper(), SineStroke(10.0, peak_velocity_mps=0.1, cycles=0.25))
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    figures_before = list(pyplot.get_fignums()) if pyplot is not None else None
+    plot_rig(run, tmp_path / "a.png")
+    if pyplot is None:
+        assert "matplotlib.pyplot" not in sys.modules
+    else:
+        assert pyplot.get_fignums() == figures_before
