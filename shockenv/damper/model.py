@@ -292,7 +292,13 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
 def full_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool) -> int:
     """Time derivative of the 8 full-fidelity states (and its Jacobian if ``want_jac``)."""
-    x, v, a_t = inp[0], inp[1], inp[2]
+    return full_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
+
+
+@njit(cache=True)
+def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
+                 jac: np.ndarray, want_jac: bool) -> int:
+    """``full_rhs`` with the kinematic input as scalars (stroke, stroke rate, tube acceleration)."""
     vol_r, vol_h = _volumes(x, y[7], p)
     if not (vol_r > 0.0 and vol_h > 0.0 and y[7] > 0.0):
         return BAD_VOLUME
@@ -392,7 +398,13 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
 def reduced_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
                 want_jac: bool) -> int:
     """Time derivative of the 4 reduced states (p_r, p_h, v_fp, v_g) and its Jacobian."""
-    x, v, a_t = inp[0], inp[1], inp[2]
+    return reduced_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
+
+
+@njit(cache=True)
+def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
+                    jac: np.ndarray, want_jac: bool) -> int:
+    """``reduced_rhs`` with the kinematic input as scalars."""
     vol_r, vol_h = _volumes(x, y[3], p)
     if not (vol_r > 0.0 and vol_h > 0.0 and y[3] > 0.0):
         return BAD_VOLUME

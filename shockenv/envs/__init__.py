@@ -1,0 +1,8 @@
+"""Gymnasium environments: MonoShock-v0 (single car) and its batched vector form."""
+
+from .config import ActionConfig, EnvConfig, ObservationConfig, RewardConfig, RoadConfig
+from .core import Scenario
+from .monoshock import MonoShockEnv, make_config
+
+__all__ = ["ActionConfig", "EnvConfig", "MonoShockEnv", "ObservationConfig", "RewardConfig", "RoadConfig",
+           "Scenario", "make_config"]

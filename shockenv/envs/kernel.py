@@ -1,0 +1,175 @@
+"""Compiled control step of the environment: actuator, physics substeps, reward sums.
+
+One control step of one car (``advance_one``) runs the valve actuator and ``n_sub`` ROS2
+substeps of the quarter car with its damper, filters the body acceleration with the ISO 2631-1
+Wk weighting at the physics rate, and writes a ``report`` row (layout ``R_*``). The batched
+form runs many cars in parallel over the cores; both call the same per-car code, so a car in
+a batch follows exactly the trajectory it would follow alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..damper import model as dm
+from ..solvers.fast import OK, ros2_step
+from ..vehicle import quarter_car as qc
+
+# report row layout
+(R_ZS, R_VS, R_ZU, R_VU, R_X, R_V, R_AS, R_AU, R_PR, R_PH, R_PG, R_FD, R_FT, R_U0, R_U1, R_U2, R_U3,
+ R_AW2, R_AS2, R_TYRE2, R_BUMP2, R_ANY_BUMP, R_ANY_LIFT, R_ANY_CAV, R_ZR, R_BO_R, R_BO_C, R_POR, R_POC,
+ R_PEAK_P) = range(30)
+N_REPORT = 30
+
+# actuator parameter layout
+A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
+# command map: one row per valve command slot (P_bo reb, P_bo comp, bleed reb, bleed comp)
+M_CHAN, M_LO, M_HI, M_LOG, M_FIXED = range(5)
+
+
+@njit(cache=True)
+def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
+    """Physical valve command from the normalised actuator states (0 soft .. 1 firm)."""
+    for s in range(4):
+        ch = int(cmd_map[s, M_CHAN])
+        if ch < 0:
+            u[s] = cmd_map[s, M_FIXED]
+        elif cmd_map[s, M_LOG] > 0.0:
+            u[s] = cmd_map[s, M_LO] * (cmd_map[s, M_HI] / cmd_map[s, M_LO]) ** c[ch]
+        else:
+            u[s] = cmd_map[s, M_LO] + (cmd_map[s, M_HI] - cmd_map[s, M_LO]) * c[ch]
+
+
+@njit(cache=True)
+def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> None:
+    """First-order lag towards the held target with a rate limit (exact over one substep)."""
+    for i in range(c.shape[0]):
+        err = target[i] - c[i]
+        tau = act[A_TAU_UP] if err > 0.0 else act[A_TAU_DOWN]
+        dc = err * (1.0 - math.exp(-h / tau))
+        lim = act[A_RATE] * h
+        if dc > lim:
+            dc = lim
+        elif dc < -lim:
+            dc = -lim
+        c[i] += dc
+
+
+@njit(cache=True)
+def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
+    """Cascade of biquads (transposed direct form II): the Wk weighting, sample by sample."""
+    x = a
+    for s in range(sos.shape[0]):
+        b0, b1, b2, a1, a2 = sos[s, 0], sos[s, 1], sos[s, 2], sos[s, 4], sos[s, 5]
+        out = b0 * x + z[s, 0]
+        z[s, 0] = b1 * x - a1 * out + z[s, 1]
+        z[s, 1] = b2 * x - a2 * out
+        x = out
+    return x
+
+
+@njit(cache=True)
+def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: np.ndarray, p: np.ndarray,
+                target: np.ndarray, c: np.ndarray, act: np.ndarray, cmd_map: np.ndarray, sos: np.ndarray,
+                wk_z: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
+                k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, report: np.ndarray) -> int:
+    """One control step of one car; returns a solver status (0 = ok)."""
+    pv = p[:qc.N_VEHICLE]
+    pd = p[qc.N_VEHICLE:]
+    n_last = road.shape[0] - 1
+    pvap = pd[dm.I_PVAP]
+    i_por, i_poc = qc.N_CAR + 4, qc.N_CAR + 5
+    aw2 = as2 = tyre2 = bump2 = 0.0
+    any_bump = any_lift = any_cav = 0.0
+    bo_r = bo_c = 0.0
+    peak_p = 0.0
+    acc_s = acc_u = 0.0
+    for j in range(n_sub):
+        _actuate(c, target, h, act)
+        _command(c, cmd_map, u)
+        ka = min(k0 + j, n_last)
+        kb = min(k0 + j + 1, n_last)
+        vs0, vu0 = y[1], y[3]
+        if full:
+            st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
+                           k1, k2, ytmp)
+        else:
+            st = ros2_step(qc.car_rhs_reduced, qc.car_project_reduced, y, h, road[ka], road[kb], p, u, f, jac, w,
+                           piv, k1, k2, ytmp)
+        if st != OK:
+            return st
+        acc_s = (y[1] - vs0) / h  # mean body acceleration over the substep
+        acc_u = (y[3] - vu0) / h
+        aw = _wk(acc_s, sos, wk_z)
+        aw2 += aw * aw
+        as2 += acc_s * acc_s
+        ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
+        rel = ft / pv[qc.V_FT0] - 1.0
+        tyre2 += rel * rel
+        if ft <= 0.0:
+            any_lift = 1.0
+        x = y[0] - y[2]
+        d = max(-x - pv[qc.V_CCOMP], x - pv[qc.V_CREB], 0.0)
+        if d > 0.0:
+            any_bump = 1.0
+            bump2 += d * d
+        if y[qc.N_CAR] < pvap or y[qc.N_CAR + 1] < pvap:
+            any_cav = 1.0
+        peak_p = max(peak_p, y[qc.N_CAR], y[qc.N_CAR + 1])
+        if full:
+            if y[i_por] > u[dm.U_PBO_R]:
+                bo_r = 1.0
+            if y[i_poc] > u[dm.U_PBO_C]:
+                bo_c = 1.0
+    inv = 1.0 / n_sub
+    kb = min(k0 + n_sub, n_last)
+    x, v = y[0] - y[2], y[1] - y[3]
+    s_r, s_h = y[qc.N_CAR], y[qc.N_CAR + 1]
+    fd, _, _, _ = qc.damper_force(s_r, s_h, v, pd)
+    ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
+    v_g = y[y.shape[0] - 1]
+    report[R_ZS], report[R_VS], report[R_ZU], report[R_VU] = y[0], y[1], y[2], y[3]
+    report[R_X], report[R_V], report[R_AS], report[R_AU] = x, v, acc_s, acc_u
+    report[R_PR], report[R_PH] = max(s_r, pvap), max(s_h, pvap)
+    report[R_PG] = pd[dm.I_PG0] * (pd[dm.I_VG0] / v_g) ** pd[dm.I_GAMMA]
+    report[R_FD], report[R_FT] = fd, ft
+    report[R_U0], report[R_U1], report[R_U2], report[R_U3] = u[0], u[1], u[2], u[3]
+    report[R_AW2], report[R_AS2], report[R_TYRE2], report[R_BUMP2] = aw2 * inv, as2 * inv, tyre2 * inv, bump2 * inv
+    report[R_ANY_BUMP], report[R_ANY_LIFT], report[R_ANY_CAV] = any_bump, any_lift, any_cav
+    report[R_ZR] = road[kb, 0]
+    report[R_BO_R], report[R_BO_C] = bo_r, bo_c
+    report[R_POR] = y[i_por] if full else 0.0
+    report[R_POC] = y[i_poc] if full else 0.0
+    report[R_PEAK_P] = peak_p
+    return OK
+
+
+@njit(cache=True, parallel=True)
+def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
+                  roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
+                  cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
+                  jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
+                  ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray) -> None:
+    """``advance_one`` for every active car, in parallel over the cores."""
+    for i in prange(ys.shape[0]):
+        if active[i]:
+            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
+                                    wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
+                                    reports[i])
+
+
+@njit(cache=True)
+def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
+                   roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
+                   cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
+                   jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
+                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray) -> None:
+    """``advance_batch`` on one core (no thread start-up: the single environment's path)."""
+    for i in range(ys.shape[0]):
+        if active[i]:
+            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
+                                    wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
+                                    reports[i])

@@ -1,0 +1,293 @@
+"""MonoShock-v0: a quarter car on a road, its semi-active damper the thesis's monotube model."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from ..config import apply_overrides, from_mapping, load_config, load_yaml_file
+from ..damper.params import DamperParams
+from ..vehicle.params import VehicleParams
+from .config import EnvConfig, RewardConfig, RoadConfig
+from .core import Scenario, SimCore
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
+
+
+def _named_params(cls: type, value: Any, folder: str, arg: str):
+    """A parameter set given as an instance, a mapping, a YAML path or a name in configs/."""
+    if value is None or isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        return from_mapping(cls, value, path=arg)
+    if isinstance(value, (str, Path)):
+        path = Path(value)
+        if not path.suffix:
+            path = CONFIG_DIR / folder / f"{value}.yaml"
+        if not path.is_file():
+            raise ValueError(f"{arg} = {value!r}: no such parameter file or name (looked for {path})")
+        return load_config(cls, path)
+    raise TypeError(f"{arg} must be a {cls.__name__}, a mapping, a YAML path or a name, got {type(value).__name__}")
+
+
+def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidelity: str | None = None,
+                vehicle: Any = None, damper: Any = None, road: RoadConfig | Mapping | None = None,
+                road_classes: Sequence[str] | None = None, speed_mps: float | tuple[float, float] | None = None,
+                action_mode: str | None = None, action_channels: str | None = None, obs_mode: str | None = None,
+                control_rate_hz: float | None = None, physics_step_s: float | None = None,
+                episode_duration_s: float | None = None, reward_weights: Mapping[str, float] | None = None,
+                overrides: Sequence[str] | Mapping[str, Any] | None = None) -> EnvConfig:
+    """Resolve the environment's keyword arguments into one validated ``EnvConfig``."""
+    if config is None:
+        cfg = EnvConfig()
+    elif isinstance(config, EnvConfig):
+        cfg = config
+    elif isinstance(config, Mapping):
+        cfg = from_mapping(EnvConfig, config)
+    elif isinstance(config, (str, Path)):
+        cfg = _config_file(Path(config))
+    else:
+        raise TypeError(f"config must be an EnvConfig, a mapping or a YAML path, got {type(config).__name__}")
+    changes: dict[str, Any] = {}
+    if fidelity is not None:
+        changes["fidelity"] = fidelity
+    if vehicle is not None:
+        changes["vehicle"] = _named_params(VehicleParams, vehicle, "vehicle", "vehicle")
+    if damper is not None:
+        changes["damper"] = _named_params(DamperParams, damper, "damper", "damper")
+    for name, value in (("control_rate_hz", control_rate_hz), ("physics_step_s", physics_step_s),
+                        ("episode_duration_s", episode_duration_s)):
+        if value is not None:
+            changes[name] = value
+    if changes:
+        cfg = replace(cfg, **changes)
+    if road is not None:
+        cfg = replace(cfg, road=road if isinstance(road, RoadConfig) else from_mapping(RoadConfig, road, path="road"))
+    if road_classes is not None:
+        classes = tuple(road_classes)
+        cfg = replace(cfg, road=replace(cfg.road, classes=classes, class_weights=(1.0,) * len(classes)))
+    if speed_mps is not None:
+        rng = (float(speed_mps), float(speed_mps)) if np.isscalar(speed_mps) else tuple(map(float, speed_mps))
+        cfg = replace(cfg, road=replace(cfg.road, speed_range_mps=rng))
+    if action_mode is not None:
+        cfg = replace(cfg, action=replace(cfg.action, mode=action_mode))
+    if action_channels is not None:
+        cfg = replace(cfg, action=replace(cfg.action, channels=action_channels))
+    if obs_mode is not None:
+        cfg = replace(cfg, observation=replace(cfg.observation, mode=obs_mode))
+    if reward_weights is not None:
+        known = set(RewardConfig().weights)
+        unknown = set(reward_weights) - known
+        if unknown:
+            raise ValueError(f"reward_weights: unknown term(s) {sorted(unknown)}; known: {sorted(known)}")
+        cfg = replace(cfg, reward=replace(cfg.reward, **{k: float(v) for k, v in reward_weights.items()}))
+    if overrides:
+        cfg = apply_overrides(cfg, overrides)
+    return cfg
+
+
+def _config_file(path: Path) -> EnvConfig:
+    """An env YAML; its ``vehicle`` and ``damper`` may name parameter files instead of inlining them."""
+    data = load_yaml_file(path)
+    for key, cls, folder in (("vehicle", VehicleParams, "vehicle"), ("damper", DamperParams, "damper")):
+        if isinstance(data.get(key), str):
+            ref = Path(data[key])
+            ref = ref if ref.is_absolute() or ref.suffix == "" else (path.parent / ref)
+            data[key] = _named_params(cls, str(ref) if ref.suffix else data[key], folder, key)
+    params = {k: data.pop(k) for k in ("vehicle", "damper") if isinstance(data.get(k), (VehicleParams, DamperParams))}
+    cfg = from_mapping(EnvConfig, data, path="")
+    return replace(cfg, **params) if params else cfg
+
+
+class MonoShockEnv(gym.Env, EzPickle):
+    """A quarter car whose semi-active damper is the thesis's physical monotube model.
+
+    ## Description
+    One corner of a car (sprung mass on a coil spring and the damper, unsprung mass on a tyre
+    that can lift off, progressive bump stops) drives over a road at constant speed. The
+    damper is the 8-state monotube model (chamber pressures, port flows behind check valves,
+    disk blow-off valves with bleed slots, floating piston with stiction, nitrogen gas,
+    cavitation, entrained air; ``fidelity="reduced"`` makes the port-valve chains
+    quasi-static). The agent sets the valves every control step, as a continuously variable
+    damper does: the blow-off (pilot) pressure and/or the bleed area. Semi-activity comes from
+    the physics: the damper can only dissipate, and there is no force action.
+
+    ## Action Space
+    ``Box(-1, 1, (n,), float32)``, -1 softest, +1 firmest; the entries depend on
+    ``action_mode`` and ``action_channels`` (default ``both``/``shared``: n = 2):
+
+    | entry | drives | soft (-1) | firm (+1) | unit |
+    |---|---|---|---|---|
+    | ``blow_off`` | blow-off pressure P_bo of both valves (linear) | 0.05e6 | 0.8e6 | Pa |
+    | ``bleed`` | bleed area of both valves (geometric) | 1.155e-5 | 1.733e-6 | m^2 |
+
+    ``separate`` channels give rebound and compression their own entries. The command is held
+    over the control step and reaches the valve through a first-order lag (10 ms) with a rate
+    limit. Actions outside [-1, 1] are clipped to the space (Gymnasium convention); NaN or
+    infinite actions raise ``ValueError``.
+
+    ## Observation Space
+    ``Box(-inf, inf, (m,), float32)``; each entry is (quantity - offset) / scale:
+
+    | ``obs_mode="full"`` | unit | offset | scale |
+    |---|---|---|---|
+    | rod-side, head-side, gas pressure | Pa | gas charge pressure | 1e6 |
+    | sprung, unsprung velocity; stroke rate | m/s | 0 | 1 |
+    | stroke (suspension deflection, + extension) | m | 0 | 0.1 |
+    | sprung acceleration | m/s^2 | 0 | 10 |
+    | valve positions, one per action entry | 1 | 0.5 | 0.5 |
+
+    ``obs_mode="sensors"``: sprung acceleration (scale 10 m/s^2), unsprung acceleration
+    (100 m/s^2), ride height (0.1 m), optionally rod and head pressures, with optional noise
+    and delay. Optional road preview: heights ahead relative to the road under the tyre (0.05 m).
+
+    ## Rewards
+    ``r = -(w_comfort * a_w^2 / (1 m/s^2)^2 + w_road_holding * (dF_t / F_static)^2
+    + w_travel * (bump-stop compression / 0.01 m)^2 + w_action_rate * |a - a_prev|^2)``, the
+    first three averaged over the physics substeps of the step, ``a_w`` the ISO 2631-1
+    Wk-weighted body acceleration. Defaults (1, 0.5, 1, 0.01) favour comfort; every term is
+    returned in ``info["reward_terms"]``.
+
+    ## Starting State
+    Static equilibrium at ride height (damper at mid-stroke, chambers at the gas charge
+    pressure, floating piston stuck), the valves at the damper's nominal setting, on a road
+    drawn at reset: ISO 8608 class (default A-D) and speed (default 10-30 m/s) from the
+    environment's seeded generator, or fixed with ``reset(options=...)``: ``road_class``,
+    ``speed_mps``, ``road_seed``, ``road_profile`` (a ``shockenv.road.RoadProfile``) or
+    ``scenario`` (a ``shockenv.envs.Scenario``).
+
+    ## Episode End
+    There is no terminal state. Episodes are truncated after ``episode_duration_s`` (default
+    10 s = 2000 steps at 200 Hz, ``max_episode_steps`` of the registration).
+
+    ## Arguments
+    ``gymnasium.make("MonoShock-v0", **kwargs)`` with
+
+    | argument | default | meaning |
+    |---|---|---|
+    | ``config`` | None | an ``EnvConfig``, a mapping or a YAML path (see configs/env/) |
+    | ``fidelity`` | "full" | "full" or "reduced" damper |
+    | ``vehicle`` | "thesis_corner" | ``VehicleParams``, YAML path or name in configs/vehicle |
+    | ``damper`` | thesis set | ``DamperParams``, YAML path or name in configs/damper |
+    | ``road_classes``, ``speed_mps`` | A-D, 10-30 | road draw at reset (a speed or (low, high)) |
+    | ``action_mode`` | "both" | "preload", "bleed" or "both" |
+    | ``action_channels`` | "shared" | "shared" or "separate" (rebound/compression) |
+    | ``obs_mode`` | "full" | "full" or "sensors" |
+    | ``control_rate_hz`` | 200 | control steps per second |
+    | ``physics_step_s`` | 2.5e-4 | physics substep (must divide the control period) |
+    | ``reward_weights`` | see Rewards | mapping term -> weight |
+    | ``overrides`` | None | dotted ``"key=value"`` strings applied to the EnvConfig |
+    | ``render_mode`` | None | "rgb_array" |
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, config: EnvConfig | str | Path | Mapping | None = None, render_mode: str | None = None,
+                 **kwargs: Any) -> None:
+        EzPickle.__init__(self, config, render_mode, **kwargs)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
+        self.config = make_config(config, **kwargs)
+        self.render_mode = render_mode
+        self._core = SimCore(self.config, 1)
+        n_act = self._core.n_act
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (self._core.n_obs,), dtype=np.float32)
+        self._active = np.ones(1, dtype=bool)
+        self._renderer = None
+        self._needs_reset = True
+
+    @property
+    def core(self) -> SimCore:
+        return self._core
+
+    @property
+    def observation_labels(self) -> tuple[tuple[str, str, float], ...]:
+        """(name, unit, scale) of each observation entry."""
+        return self._core.obs_labels
+
+    def nominal_action(self) -> np.ndarray:
+        """The action that holds the damper's own (passive nominal) valve setting."""
+        return (2.0 * self._core.nominal_normalised() - 1.0).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._core.reset_car(0, self.np_random, options)
+        self._needs_reset = False
+        return self._core.observation(0), self._core.info(0)
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        a = check_action(action, self.action_space.shape, "action")
+        core = self._core
+        core.set_actions(a[None, :])
+        core.advance(self._active)
+        terms = core.reward_terms(0, a)
+        core.last_action[0] = a
+        reward = core.reward(terms)
+        truncated = bool(core.steps[0] >= core.max_steps)
+        return core.observation(0), reward, False, truncated, core.info(0, terms)
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from .render import Renderer
+        if self._renderer is None:
+            self._renderer = Renderer(640, 480)
+        return self._renderer.draw(frame_data(self._core, 0))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def check_action(action, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """The action as float64, clipped to [-1, 1]; wrong shapes and NaN/inf raise ``ValueError``."""
+    a = np.asarray(action, dtype=np.float64)
+    if a.shape != shape:
+        if a.size != int(np.prod(shape)):
+            raise ValueError(f"{name} has shape {np.shape(action)}, expected {shape}")
+        a = a.reshape(shape)
+    lo, hi = a.min(), a.max()
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")
+    return a.clip(-1.0, 1.0) if (lo < -1.0 or hi > 1.0) else a
+
+
+def frame_data(core: SimCore, i: int):
+    """The renderer's view of car ``i``."""
+    from . import kernel as kn
+    from .render import FrameData
+    r = core.reports[i]
+    cfg = core.config
+    x_now = core.speeds[i] * core.ks[i] * core.h
+    road_x = np.linspace(-2.0, 4.0, 121)
+    road_z = core.profiles[i].height(x_now + road_x) if core.profiles[i] is not None else np.zeros_like(road_x)
+    bs = cfg.vehicle.bump_stops
+    return FrameData(
+        time_s=float(core.ks[i] * core.h), speed_mps=float(core.speeds[i]), road_x_m=road_x, road_z_m=road_z,
+        z_road_m=float(r[kn.R_ZR]), z_sprung_m=float(r[kn.R_ZS]), z_unsprung_m=float(r[kn.R_ZU]),
+        stroke_m=float(r[kn.R_X]), stroke_limits_m=(-bs.compression_clearance_m, bs.rebound_clearance_m),
+        p_rod_pa=float(r[kn.R_PR]), p_head_pa=float(r[kn.R_PH]), p_gas_pa=float(r[kn.R_PG]),
+        p_vapour_pa=cfg.damper.fluid.vapour_pressure_pa,
+        cavitating_rod=bool(core.ys[i, 4] < cfg.damper.fluid.vapour_pressure_pa),
+        cavitating_head=bool(core.ys[i, 5] < cfg.damper.fluid.vapour_pressure_pa),
+        valve_command=tuple(float(c) for c in core.cs[i]), valve_labels=cfg.action.labels,
+        blowoff_open_rebound=bool(r[kn.R_BO_R]), blowoff_open_compression=bool(r[kn.R_BO_C]),
+        tyre_force_n=float(r[kn.R_FT]), static_tyre_force_n=cfg.vehicle.static_tyre_force_n,
+        damper_force_n=float(r[kn.R_FD]), sprung_acc_mps2=float(r[kn.R_AS]), lift_off=bool(r[kn.R_ANY_LIFT]),
+        bump_stop=bool(r[kn.R_ANY_BUMP]))
+
+
+__all__ = ["MonoShockEnv", "Scenario", "check_action", "make_config"]

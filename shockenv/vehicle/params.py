@@ -1,0 +1,71 @@
+"""Quarter-car parameters: typed, frozen, SI units (the unit ends every field name)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+def _require(owner: object, name: str, ok: bool, what: str) -> None:
+    if not ok:
+        raise ValueError(f"{type(owner).__name__}.{name} = {getattr(owner, name)!r}: must be {what}")
+
+
+@dataclass(frozen=True)
+class BumpStopParams:
+    """Progressive elastomer stops at both stroke ends: ``F = k1 d + k3 d^3`` past the clearance."""
+
+    compression_clearance_m: float = 0.07  # free travel from ride height into bump
+    rebound_clearance_m: float = 0.08  # free travel from ride height into droop
+    linear_rate_npm: float = 3.0e4
+    cubic_rate_npm3: float = 3.0e8
+
+    def __post_init__(self) -> None:
+        for name in ("compression_clearance_m", "rebound_clearance_m", "linear_rate_npm"):
+            v = getattr(self, name)
+            _require(self, name, math.isfinite(v) and v > 0, "finite and > 0")
+        _require(self, "cubic_rate_npm3", math.isfinite(self.cubic_rate_npm3) and self.cubic_rate_npm3 >= 0,
+                 "finite and >= 0")
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """One corner of a car: sprung and unsprung mass, coil spring, tyre, bump stops.
+
+    The damper acts between the masses with a motion ratio of one, tube on the wheel and rod
+    on the body, and sits at mid-stroke (x = 0) at ride height. The coil spring's preload is
+    set so that the car rests at ride height with the damper's gas force included.
+    """
+
+    name: str = "thesis_corner"
+    source: str = "assumed: a light passenger-car corner matched to the thesis damper (STANDARDS.md)"
+    sprung_mass_kg: float = 300.0
+    unsprung_mass_kg: float = 35.0
+    spring_rate_npm: float = 22_000.0
+    tyre_stiffness_npm: float = 180_000.0
+    tyre_damping_nspm: float = 100.0
+    bump_stops: BumpStopParams = field(default_factory=BumpStopParams)
+    gravity_mps2: float = 9.81
+
+    def __post_init__(self) -> None:
+        for name in ("sprung_mass_kg", "unsprung_mass_kg", "spring_rate_npm", "tyre_stiffness_npm"):
+            v = getattr(self, name)
+            _require(self, name, math.isfinite(v) and v > 0, "finite and > 0")
+        for name in ("tyre_damping_nspm", "gravity_mps2"):
+            v = getattr(self, name)
+            _require(self, name, math.isfinite(v) and v >= 0, "finite and >= 0")
+
+    @property
+    def body_frequency_hz(self) -> float:
+        """Undamped body bounce frequency with the tyre in series [Hz]."""
+        k = 1.0 / (1.0 / self.spring_rate_npm + 1.0 / self.tyre_stiffness_npm)
+        return math.sqrt(k / self.sprung_mass_kg) / (2 * math.pi)
+
+    @property
+    def wheel_hop_frequency_hz(self) -> float:
+        """Wheel-hop frequency, sqrt((k_s + k_t)/m_u) [Hz]."""
+        return math.sqrt((self.spring_rate_npm + self.tyre_stiffness_npm) / self.unsprung_mass_kg) / (2 * math.pi)
+
+    @property
+    def static_tyre_force_n(self) -> float:
+        return (self.sprung_mass_kg + self.unsprung_mass_kg) * self.gravity_mps2

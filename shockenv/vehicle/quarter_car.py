@@ -1,0 +1,185 @@
+"""Quarter car with the monotube damper: one stiff system for the fast solver.
+
+States: ``z_s, zdot_s, z_u, zdot_u`` (sprung and unsprung vertical positions from static
+equilibrium [m] and velocities [m/s]) followed by the damper's states (full: 8, reduced: 4).
+Input: road height and rate under the tyre, ``inp = (z_r [m], zdot_r [m/s])``.
+
+Coupling (MODEL.md): tube on the unsprung mass, rod on the sprung mass, so the damper stroke
+is ``x = z_s - z_u``, its rate ``v = zdot_s - zdot_u``, and the tube acceleration that loads the
+floating piston (Eq. 2.151) is the wheel's acceleration. The damper pushes the body up with
+``F_d = P_h A_h - P_r A_r - P_atm A_rod + F_tau_p`` and the wheel down with the same force. The
+coil spring acts in parallel, preloaded so the car rests at ride height (damper at mid-stroke)
+with the gas force included; the tyre is a spring-damper that cannot pull (lift-off); the bump
+stops are progressive.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..damper import model as dm
+from ..damper.params import DamperParams
+from .params import VehicleParams
+
+N_CAR = 4
+(V_MS, V_MU, V_KS, V_FS0, V_KT, V_CT, V_FT0, V_CCOMP, V_CREB, V_KB1, V_KB3, V_G) = range(12)
+N_VEHICLE = 12
+
+
+def static_damper_force(damper: DamperParams) -> float:
+    """Damper force on the body at rest at mid-stroke: the charge pressure on the rod [N]."""
+    return (damper.gas.pressure_pa - damper.atmospheric_pressure_pa) * damper.rod_area_m2
+
+
+def pack(vehicle: VehicleParams, damper: DamperParams) -> np.ndarray:
+    """Vehicle constants followed by the damper's packed vector (``shockenv.damper.model.pack``)."""
+    g = vehicle.gravity_mps2
+    pv = np.zeros(N_VEHICLE)
+    pv[V_MS] = vehicle.sprung_mass_kg
+    pv[V_MU] = vehicle.unsprung_mass_kg
+    pv[V_KS] = vehicle.spring_rate_npm
+    pv[V_FS0] = vehicle.sprung_mass_kg * g - static_damper_force(damper)  # spring preload at ride height
+    pv[V_KT] = vehicle.tyre_stiffness_npm
+    pv[V_CT] = vehicle.tyre_damping_nspm
+    pv[V_FT0] = vehicle.static_tyre_force_n
+    pv[V_CCOMP] = vehicle.bump_stops.compression_clearance_m
+    pv[V_CREB] = vehicle.bump_stops.rebound_clearance_m
+    pv[V_KB1] = vehicle.bump_stops.linear_rate_npm
+    pv[V_KB3] = vehicle.bump_stops.cubic_rate_npm3
+    pv[V_G] = g
+    if vehicle.gravity_mps2 != damper.gravity_mps2:
+        raise ValueError(f"vehicle.gravity_mps2 = {vehicle.gravity_mps2!r} differs from damper.gravity_mps2 = "
+                         f"{damper.gravity_mps2!r}")
+    x_lo, x_hi = damper.stroke_limits_m
+    if not (x_lo < -vehicle.bump_stops.compression_clearance_m and vehicle.bump_stops.rebound_clearance_m < x_hi):
+        raise ValueError(f"bump stops at (-{vehicle.bump_stops.compression_clearance_m}, "
+                         f"{vehicle.bump_stops.rebound_clearance_m}) m lie outside the damper's stroke "
+                         f"({x_lo:.3f}, {x_hi:.3f}) m")
+    return np.concatenate([pv, dm.pack(damper)])
+
+
+def initial_state(damper: DamperParams, fidelity: dm.Fidelity) -> np.ndarray:
+    """Static equilibrium at ride height: both masses at rest, the damper at mid-stroke."""
+    return np.concatenate([np.zeros(N_CAR), dm.initial_state(damper, fidelity)])
+
+
+@njit(cache=True)
+def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
+    """Bump-stop force on the body (+ up) at stroke ``x`` and its derivative d/dx."""
+    d = -x - p[V_CCOMP]
+    if d > 0.0:
+        return p[V_KB1] * d + p[V_KB3] * d ** 3, -(p[V_KB1] + 3.0 * p[V_KB3] * d * d)
+    d = x - p[V_CREB]
+    if d > 0.0:
+        return -(p[V_KB1] * d + p[V_KB3] * d ** 3), -(p[V_KB1] + 3.0 * p[V_KB3] * d * d)
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarray) -> tuple[float, float, float]:
+    """Tyre contact force (>= 0: the tyre cannot pull) and its derivatives d/dz_u, d/dzdot_u."""
+    f = p[V_FT0] + p[V_KT] * (z_r - z_u) + p[V_CT] * (zdot_r - zdot_u)
+    if f > 0.0:
+        return f, -p[V_KT], -p[V_CT]
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def damper_force(s_r: float, s_h: float, v: float, pd: np.ndarray) -> tuple[float, float, float, float]:
+    """Force of the damper on the body (+ up, = -Eq. 2.173) and d/d(p_r state, p_h state, v)."""
+    pv = pd[dm.I_PVAP]
+    pr, dpr = (s_r, 1.0) if s_r > pv else (pv, 0.0)
+    ph, dph = (s_h, 1.0) if s_h > pv else (pv, 0.0)
+    agx = pd[dm.I_AGX]
+    f_tau_p = -agx * (pr - ph) - pd[dm.I_RGX] * v  # Eq. 2.45
+    f = ph * pd[dm.I_AH] - pr * pd[dm.I_AR] - pd[dm.I_PATM] * pd[dm.I_AROD] + f_tau_p
+    return f, -(pd[dm.I_AR] + agx) * dpr, (pd[dm.I_AH] + agx) * dph, -pd[dm.I_RGX]
+
+
+@njit(cache=True)
+def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
+             want_jac: bool, full: bool) -> int:
+    pv = p[:N_VEHICLE]
+    pd = p[N_VEHICLE:]
+    zs, vs, zu, vu = y[0], y[1], y[2], y[3]
+    x, v = zs - zu, vs - vu
+    fd, dfd_r, dfd_h, dfd_v = damper_force(y[4], y[5], v, pd)
+    fb, dfb = bump_stop_force(x, pv)
+    ft, dft_z, dft_v = tyre_force(zu, vu, inp[0], inp[1], pv)
+    ms, mu = pv[V_MS], pv[V_MU]
+    f_susp = fd + pv[V_FS0] - pv[V_KS] * x + fb  # everything between the masses, + up on the body
+    acc_s = f_susp / ms - pv[V_G]
+    acc_u = (ft - f_susp) / mu - pv[V_G]
+    yd = y[N_CAR:]
+    if full:
+        st = dm.full_rhs_xva(yd, x, v, acc_u, pd, u, f[N_CAR:], jac[N_CAR:, N_CAR:], want_jac)
+    else:
+        st = dm.reduced_rhs_xva(yd, x, v, acc_u, pd, u, f[N_CAR:], jac[N_CAR:, N_CAR:], want_jac)
+    if st != dm.OK:
+        return st
+    f[0], f[1], f[2], f[3] = vs, acc_s, vu, acc_u
+    if want_jac:
+        n = y.shape[0]
+        for i in range(N_CAR):
+            for j in range(n):
+                jac[i, j] = 0.0
+        for i in range(N_CAR, n):
+            for j in range(N_CAR):
+                jac[i, j] = 0.0
+        dsusp_x = -pv[V_KS] + dfb
+        jac[0, 1] = 1.0
+        jac[2, 3] = 1.0
+        jac[1, 0] = dsusp_x / ms
+        jac[1, 2] = -dsusp_x / ms
+        jac[1, 1] = dfd_v / ms
+        jac[1, 3] = -dfd_v / ms
+        jac[1, 4] = dfd_r / ms
+        jac[1, 5] = dfd_h / ms
+        jac[3, 0] = -dsusp_x / mu
+        jac[3, 2] = (dsusp_x + dft_z) / mu
+        jac[3, 1] = -dfd_v / mu
+        jac[3, 3] = (dfd_v + dft_v) / mu
+        jac[3, 4] = -dfd_r / mu
+        jac[3, 5] = -dfd_h / mu
+        # the chambers see the stroke rate (Eqs. 2.54-2.55): the stiff hydraulic coupling
+        vol_r, vol_h = dm._volumes(x, yd[-1], pd)
+        _, _, cr, _ = dm._chamber(yd[0], vol_r, pd[dm.I_AIR_R], pd[dm.I_CCAV_R], pd)
+        _, _, ch, _ = dm._chamber(yd[1], vol_h, pd[dm.I_AIR_H], pd[dm.I_CCAV_H], pd)
+        gr = (pd[dm.I_AR] - pd[dm.I_AGX]) / cr
+        gh = (pd[dm.I_AGX] - pd[dm.I_AH]) / ch
+        jac[4, 1], jac[4, 3] = gr, -gr
+        jac[5, 1], jac[5, 3] = gh, -gh
+    return st
+
+
+@njit(cache=True)
+def car_rhs_full(y, inp, p, u, f, jac, want_jac):
+    """Quarter car with the full (8-state) damper."""
+    return _car_rhs(y, inp, p, u, f, jac, want_jac, True)
+
+
+@njit(cache=True)
+def car_rhs_reduced(y, inp, p, u, f, jac, want_jac):
+    """Quarter car with the reduced (4-state) damper."""
+    return _car_rhs(y, inp, p, u, f, jac, want_jac, False)
+
+
+@njit(cache=True)
+def car_project_full(y_old, y):
+    dm.full_project(y_old[N_CAR:], y[N_CAR:])
+
+
+@njit(cache=True)
+def car_project_reduced(y_old, y):
+    dm.reduced_project(y_old[N_CAR:], y[N_CAR:])
+
+
+def vehicle_summary(vehicle: VehicleParams) -> str:
+    return (f"{vehicle.name}: {vehicle.sprung_mass_kg:g} kg / {vehicle.unsprung_mass_kg:g} kg, "
+            f"body {vehicle.body_frequency_hz:.2f} Hz, wheel hop {vehicle.wheel_hop_frequency_hz:.1f} Hz")
+
+
+__all__ = ["N_CAR", "bump_stop_force", "car_project_full", "car_project_reduced", "car_rhs_full",
+           "car_rhs_reduced", "damper_force", "initial_state", "pack", "static_damper_force", "tyre_force",
+           "vehicle_summary"]
