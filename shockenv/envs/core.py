@@ -95,8 +95,7 @@ class SimCore:
         a = config.action
         self.act = np.array([a.time_constant_firming_s, a.time_constant_softening_s, a.rate_limit_per_s])
         fs = 1.0 / self.h
-        self.sos = np.ascontiguousarray(wk_sos(fs)) if config.reward.comfort_weighting == "wk" else \
-            np.array([[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]])
+        self.sos = np.ascontiguousarray(wk_sos(fs))  # ISO 2631-1 Wk at the physics rate
         self.obs_labels = _obs_labels(config)
         self.n_obs = len(self.obs_labels)
         self.max_steps = config.max_episode_steps
@@ -332,6 +331,15 @@ class SimCore:
             "tyre_force_n": float(r[kn.R_FT]),
             "travel_m": float(r[kn.R_X]),
             "acc_sprung_mps2": float(r[kn.R_AS]),
+            "acc_unsprung_mps2": float(r[kn.R_AU]),
+            # sums over the step's physics substeps, for exact episode metrics
+            "wk_acc_sq_mean_m2ps4": float(r[kn.R_AW2]),
+            "wk_acc_4th_mean_m4ps8": float(r[kn.R_AW4]),
+            "wk_acc_peak_mps2": float(r[kn.R_AWPEAK]),
+            "acc_sq_mean_m2ps4": float(r[kn.R_AS2]),
+            "tyre_load_rel_sq_mean": float(r[kn.R_TYRE2]),
+            "damper_work_j": float(r[kn.R_EDISS]),
+            "peak_pressure_pa": float(r[kn.R_PEAK_P]),
             "cavitation": bool(r[kn.R_ANY_CAV]),
             "bump_stop": bool(r[kn.R_ANY_BUMP]),
             "lift_off": bool(r[kn.R_ANY_LIFT]),

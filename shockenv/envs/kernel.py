@@ -21,8 +21,8 @@ from ..vehicle import quarter_car as qc
 # report row layout
 (R_ZS, R_VS, R_ZU, R_VU, R_X, R_V, R_AS, R_AU, R_PR, R_PH, R_PG, R_FD, R_FT, R_U0, R_U1, R_U2, R_U3,
  R_AW2, R_AS2, R_TYRE2, R_BUMP2, R_ANY_BUMP, R_ANY_LIFT, R_ANY_CAV, R_ZR, R_BO_R, R_BO_C, R_POR, R_POC,
- R_PEAK_P) = range(30)
-N_REPORT = 30
+ R_PEAK_P, R_AW4, R_AWPEAK, R_EDISS) = range(33)
+N_REPORT = 33
 
 # actuator parameter layout
 A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
@@ -82,7 +82,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     n_last = road.shape[0] - 1
     pvap = pd[dm.I_PVAP]
     i_por, i_poc = qc.N_CAR + 4, qc.N_CAR + 5
-    aw2 = as2 = tyre2 = bump2 = 0.0
+    aw2 = aw4 = aw_peak = e_diss = as2 = tyre2 = bump2 = 0.0
     any_bump = any_lift = any_cav = 0.0
     bo_r = bo_c = 0.0
     peak_p = 0.0
@@ -105,6 +105,8 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         acc_u = (y[3] - vu0) / h
         aw = _wk(acc_s, sos, wk_z)
         aw2 += aw * aw
+        aw4 += aw * aw * aw * aw
+        aw_peak = max(aw_peak, abs(aw))
         as2 += acc_s * acc_s
         ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
         rel = ft / pv[qc.V_FT0] - 1.0
@@ -112,6 +114,9 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         if ft <= 0.0:
             any_lift = 1.0
         x = y[0] - y[2]
+        v_rel = y[1] - y[3]
+        fd_j, _, _, _ = qc.damper_force(y[qc.N_CAR], y[qc.N_CAR + 1], v_rel, pd)
+        e_diss -= fd_j * v_rel * h  # work the car does on the damper (its gas part nets out)
         d = max(-x - pv[qc.V_CCOMP], x - pv[qc.V_CREB], 0.0)
         if d > 0.0:
             any_bump = 1.0
@@ -144,6 +149,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     report[R_POR] = y[i_por] if full else 0.0
     report[R_POC] = y[i_poc] if full else 0.0
     report[R_PEAK_P] = peak_p
+    report[R_AW4], report[R_AWPEAK], report[R_EDISS] = aw4 * inv, aw_peak, e_diss
     return OK
 
 
