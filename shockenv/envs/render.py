@@ -15,17 +15,20 @@ equilibrium, positive upward.
 Drawing scale. Vertical *motions* (road heights, mass positions, stroke) are drawn
 ``vertical_scale`` times larger than life (3x by default, stated in the bottom-left corner);
 the parts themselves are schematic. The damper is kept internally consistent in that scale: the
-tube hangs from the unsprung block and the rod (fixed drawn length) from the sprung block, so
+tube stands on the unsprung block and the rod (fixed drawn length) carries the sprung block, so
 the piston moves ``vertical_scale * stroke`` in the tube and the sprung block with it, the
 piston meets the two bump-stop marks exactly at ``stroke_limits_m``, and the floating piston
 moves by the rod-to-bore area ratio times the piston travel (the oil volume the rod displaces).
 The dead lengths of the chambers beyond the travel are schematic, not the real volumes.
+The wheel centre follows ``z_unsprung_m`` (the tyre, sunk into the road by its scaled static
+deflection, is lifted clear of it when ``lift_off`` is set); the sprung block rides on the rod,
+and a dashed "static" line marks where its top sits at ``z_sprung_m = 0``, so body heave reads
+against it. Chamber colours use one fixed scale, :data:`PRESSURE_RANGE_PA` (0-4 MPa, viridis).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -108,6 +111,10 @@ def _profile(name: str, value: Any) -> np.ndarray:
     return a
 
 
+_BOOL_FIELDS = frozenset({"cavitating_rod", "cavitating_head", "blowoff_open_rebound",
+                          "blowoff_open_compression", "lift_off", "bump_stop"})
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class FrameData:
     """Everything one frame shows, in SI units (keyword-only; validated on construction).
@@ -175,7 +182,7 @@ class FrameData:
                 if not all(isinstance(s, str) for s in labels):
                     raise TypeError(f"FrameData.{name} must be strings, got {value!r}")
                 put(name, labels)
-            elif f.type == "bool":
+            elif name in _BOOL_FIELDS:
                 put(name, _flag(name, value))
             else:
                 put(name, finite(f"FrameData.{name}", value))
@@ -335,7 +342,7 @@ class Renderer:
 
     def _build(self) -> None:
         from matplotlib.lines import Line2D
-        from matplotlib.patches import Circle, Ellipse, FancyBboxPatch, Polygon, Rectangle
+        from matplotlib.patches import Ellipse, FancyBboxPatch, Polygon, Rectangle
 
         fig, s = self._fig, self._s
         lw = max(0.5, 1.2 * s)
@@ -401,9 +408,9 @@ class Renderer:
                                            ha="right", va="center", alpha=0.8))
         self._gap_text = self._add(ax.text(0, 0, "lift-off \u2192", fontsize=self._fs(8), color=_WARN_ON,
                                            ha="right", va="center", weight="bold"))
-        # static corner label
-        fig.text(0.012, 0.015, f"vertical motion \u00d7{self._k:g}", fontsize=self._fs(8),
-                 color="white", ha="left", va="bottom", weight="bold")
+        # corner label, on the ground (redrawn each frame since the ground is)
+        self._add(fig.text(0.012, 0.015, f"vertical motion \u00d7{self._k:g}", fontsize=self._fs(8),
+                           color="white", ha="left", va="bottom", weight="bold"))
 
         # ---- panel (right) ----
         # the panel keeps its 640x480 proportions (scaled by s) in the top-right corner
@@ -445,10 +452,11 @@ class Renderer:
         for sp in cb.spines.values():
             sp.set_linewidth(0.6 * s)
         ly = _py(300)
-        hud.add_patch(Rectangle((0.05, ly - 6.5 / _PANEL_PX), 0.07, 13.0 / _PANEL_PX, fc=self._cmap(0.05), ec="white",
-                                hatch="xxx", lw=0))
+        hud.add_patch(Rectangle((0.05, ly - 6.5 / _PANEL_PX), 0.07, 13.0 / _PANEL_PX, fc=self._cmap(0.05),
+                                ec="white", hatch="xxxx", lw=0))
         hud.text(0.14, ly, "cavitation", fontsize=fs_small, va="center", color="#333333")
-        hud.add_patch(Rectangle((0.48, ly - 4.0 / _PANEL_PX), 0.07, 8.0 / _PANEL_PX, fc=_VALVE_OPEN, ec="#333333", lw=lw * 0.5))
+        hud.add_patch(Rectangle((0.48, ly - 4.0 / _PANEL_PX), 0.07, 8.0 / _PANEL_PX, fc=_VALVE_OPEN,
+                                ec="#333333", lw=lw * 0.5))
         hud.text(0.57, ly, "blow-off open", fontsize=fs_small, va="center", color="#333333")
 
         # warning badges along the bottom of the panel
@@ -592,12 +600,15 @@ class Renderer:
         y1, y2 = u_top + o["limit_lo"], u_top + o["limit_hi"]
         self._limits.set_data([lx0, lx1, np.nan, lx0, lx1], [y1, y1, np.nan, y2, y2])
         self._limits.set_color(_WARN_ON if d.bump_stop else _STEEL_DARK)
-        # chamber pressures next to the tube
+        # chamber pressures next to the tube, at the chamber centres but at least a line apart
         tx = xd + hw + 0.025 * a
-        for text, name, y, p, cav in (
-                (self._p_text[0], "rod ", (pt + yd["inner_top"]) / 2, d.p_rod_pa, d.cavitating_rod),
-                (self._p_text[1], "head", (yd["fp_top"] + pb) / 2, d.p_head_pa, d.cavitating_head),
-                (self._p_text[2], "gas ", (yd["inner_bot"] + yd["fp_bot"]) / 2, d.p_gas_pa, False)):
+        line = 1.25 * self._fs(7.5) / 72.0 * 100.0 * (y_hi - y_lo) / self._h  # one text line, scene units
+        y_gas = (yd["inner_bot"] + yd["fp_bot"]) / 2
+        y_head = max((yd["fp_top"] + pb) / 2, y_gas + line)
+        y_rod = max((pt + yd["inner_top"]) / 2, y_head + line)
+        for text, name, y, p, cav in ((self._p_text[0], "rod ", y_rod, d.p_rod_pa, d.cavitating_rod),
+                                      (self._p_text[1], "head", y_head, d.p_head_pa, d.cavitating_head),
+                                      (self._p_text[2], "gas ", y_gas, d.p_gas_pa, False)):
             text.set_position((tx, y))
             text.set_text(f"{name} {p / 1e6:4.2f} MPa" + (" cav." if cav else ""))
             text.set_color(_WARN_ON if cav else "#1b1b1b")
