@@ -54,39 +54,50 @@ def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidel
         cfg = _config_file(Path(config))
     else:
         raise TypeError(f"config must be an EnvConfig, a mapping or a YAML path, got {type(config).__name__}")
-    changes: dict[str, Any] = {}
-    if fidelity is not None:
-        changes["fidelity"] = fidelity
-    if vehicle is not None:
-        changes["vehicle"] = _named_params(VehicleParams, vehicle, "vehicle", "vehicle")
-    if damper is not None:
-        changes["damper"] = _named_params(DamperParams, damper, "damper", "damper")
-    for name, value in (("control_rate_hz", control_rate_hz), ("physics_step_s", physics_step_s),
-                        ("episode_duration_s", episode_duration_s)):
+    def named(arg: str, value: Any, change):
+        """Apply one keyword argument; a rejected value names the argument the user gave."""
+        try:
+            return change()
+        except (ValueError, TypeError) as err:
+            raise type(err)(f"{arg} = {value!r}: {err}") from err
+
+    scalars = {"fidelity": fidelity, "control_rate_hz": control_rate_hz, "physics_step_s": physics_step_s,
+               "episode_duration_s": episode_duration_s}
+    for name, value in scalars.items():
         if value is not None:
-            changes[name] = value
-    if changes:
-        cfg = replace(cfg, **changes)
+            cfg = named(name, value, lambda: replace(cfg, **{name: value}))
+    if vehicle is not None:
+        cfg = named("vehicle", vehicle, lambda: replace(cfg, vehicle=_named_params(VehicleParams, vehicle, "vehicle",
+                                                                                   "vehicle")))
+    if damper is not None:
+        cfg = named("damper", damper, lambda: replace(cfg, damper=_named_params(DamperParams, damper, "damper",
+                                                                                "damper")))
     if road is not None:
-        cfg = replace(cfg, road=road if isinstance(road, RoadConfig) else from_mapping(RoadConfig, road, path="road"))
+        cfg = named("road", road, lambda: replace(
+            cfg, road=road if isinstance(road, RoadConfig) else from_mapping(RoadConfig, road, path="road")))
     if road_classes is not None:
         classes = tuple(road_classes)
-        cfg = replace(cfg, road=replace(cfg.road, classes=classes, class_weights=(1.0,) * len(classes)))
+        cfg = named("road_classes", road_classes, lambda: replace(
+            cfg, road=replace(cfg.road, classes=classes, class_weights=(1.0,) * len(classes))))
     if speed_mps is not None:
-        rng = (float(speed_mps), float(speed_mps)) if np.isscalar(speed_mps) else tuple(map(float, speed_mps))
-        cfg = replace(cfg, road=replace(cfg.road, speed_range_mps=rng))
+        def speed_range():
+            rng = (float(speed_mps),) * 2 if np.isscalar(speed_mps) else tuple(map(float, speed_mps))
+            return replace(cfg, road=replace(cfg.road, speed_range_mps=rng))
+        cfg = named("speed_mps", speed_mps, speed_range)
     if action_mode is not None:
-        cfg = replace(cfg, action=replace(cfg.action, mode=action_mode))
+        cfg = named("action_mode", action_mode, lambda: replace(cfg, action=replace(cfg.action, mode=action_mode)))
     if action_channels is not None:
-        cfg = replace(cfg, action=replace(cfg.action, channels=action_channels))
+        cfg = named("action_channels", action_channels,
+                    lambda: replace(cfg, action=replace(cfg.action, channels=action_channels)))
     if obs_mode is not None:
-        cfg = replace(cfg, observation=replace(cfg.observation, mode=obs_mode))
+        cfg = named("obs_mode", obs_mode, lambda: replace(cfg, observation=replace(cfg.observation, mode=obs_mode)))
     if reward_weights is not None:
         known = set(RewardConfig().weights)
         unknown = set(reward_weights) - known
         if unknown:
             raise ValueError(f"reward_weights: unknown term(s) {sorted(unknown)}; known: {sorted(known)}")
-        cfg = replace(cfg, reward=replace(cfg.reward, **{k: float(v) for k, v in reward_weights.items()}))
+        cfg = named("reward_weights", reward_weights, lambda: replace(
+            cfg, reward=replace(cfg.reward, **{k: float(v) for k, v in reward_weights.items()})))
     if overrides:
         cfg = apply_overrides(cfg, overrides)
     return cfg
