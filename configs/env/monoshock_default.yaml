@@ -17,8 +17,8 @@ road:                           # drawn at every reset from the env's seeded gen
 action:                         # Box(-1, 1): -1 soft, +1 firm
   mode: both                    # preload (blow-off pressure) | bleed (bleed area) | both
   channels: shared              # shared (one valve command) | separate (rebound, compression)
-  blow_off_range_pa: [5.0e4, 8.0e5]          # soft, firm; nominal 2e5 inside
-  bleed_area_range_m2: [1.155e-5, 1.733e-6]  # soft, firm: 2x and 0.3x the nominal 5.78e-6
+  blow_off_range_pa: [2.0e4, 4.0e5]          # soft, firm; nominal 2e5 inside
+  bleed_area_range_m2: [3.0e-5, 3.0e-6]      # soft, firm: ~5x and ~0.5x the nominal 5.78e-6
   time_constant_firming_s: 0.010             # valve response ~5-10 ms (STANDARDS.md)
   time_constant_softening_s: 0.010
   rate_limit_per_s: 200.0                    # normalised units per second

@@ -58,8 +58,8 @@ class ActionConfig:
 
     mode: Literal["preload", "bleed", "both"] = "both"
     channels: Literal["shared", "separate"] = "shared"
-    blow_off_range_pa: tuple[float, float] = (0.05e6, 0.8e6)  # (soft, firm)
-    bleed_area_range_m2: tuple[float, float] = (1.155e-5, 1.733e-6)  # (soft, firm): 2x and 0.3x nominal
+    blow_off_range_pa: tuple[float, float] = (0.02e6, 0.4e6)  # (soft, firm); nominal 0.2e6
+    bleed_area_range_m2: tuple[float, float] = (3.0e-5, 3.0e-6)  # (soft, firm): ~5x and ~0.5x nominal
     time_constant_firming_s: float = 0.010  # first-order lag, command rising
     time_constant_softening_s: float = 0.010  # command falling
     rate_limit_per_s: float = 200.0  # normalised command units (0..1) per second

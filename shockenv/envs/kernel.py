@@ -86,13 +86,13 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     any_bump = any_lift = any_cav = 0.0
     bo_r = bo_c = 0.0
     peak_p = 0.0
-    acc_s = acc_u = 0.0
+    vs_start, vu_start = y[1], y[3]
     for j in range(n_sub):
         _actuate(c, target, h, act)
         _command(c, cmd_map, u)
         ka = min(k0 + j, n_last)
         kb = min(k0 + j + 1, n_last)
-        vs0, vu0 = y[1], y[3]
+        vs0 = y[1]
         if full:
             st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
                            k1, k2, ytmp)
@@ -101,13 +101,12 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
                            piv, k1, k2, ytmp)
         if st != OK:
             return st
-        acc_s = (y[1] - vs0) / h  # mean body acceleration over the substep
-        acc_u = (y[3] - vu0) / h
-        aw = _wk(acc_s, sos, wk_z)
+        acc_sub = (y[1] - vs0) / h  # mean body acceleration over the substep
+        aw = _wk(acc_sub, sos, wk_z)
         aw2 += aw * aw
         aw4 += aw * aw * aw * aw
         aw_peak = max(aw_peak, abs(aw))
-        as2 += acc_s * acc_s
+        as2 += acc_sub * acc_sub
         ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
         rel = ft / pv[qc.V_FT0] - 1.0
         tyre2 += rel * rel
@@ -130,6 +129,9 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
             if y[i_poc] > u[dm.U_PBO_C]:
                 bo_c = 1.0
     inv = 1.0 / n_sub
+    # accelerometers report the mean over the control step (integrate-and-dump anti-aliasing)
+    acc_s = (y[1] - vs_start) / (n_sub * h)
+    acc_u = (y[3] - vu_start) / (n_sub * h)
     kb = min(k0 + n_sub, n_last)
     x, v = y[0] - y[2], y[1] - y[3]
     s_r, s_h = y[qc.N_CAR], y[qc.N_CAR + 1]

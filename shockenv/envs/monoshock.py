@@ -135,8 +135,12 @@ class MonoShockEnv(gym.Env, EzPickle):
 
     | entry | drives | soft (-1) | firm (+1) | unit |
     |---|---|---|---|---|
-    | ``blow_off`` | blow-off pressure P_bo of both valves (linear) | 0.05e6 | 0.8e6 | Pa |
-    | ``bleed`` | bleed area of both valves (geometric) | 1.155e-5 | 1.733e-6 | m^2 |
+    | ``blow_off`` | blow-off pressure P_bo of both valves (linear) | 0.02e6 | 0.4e6 | Pa |
+    | ``bleed`` | bleed area of both valves (geometric) | 3.0e-5 | 3.0e-6 | m^2 |
+
+    The damping force this gives (steady state, either direction): soft 59 / 332 / 1011 N,
+    nominal (the thesis valve) 289 / 1399 / 2564 N, firm 580 / 1768 / 2946 N at 0.1 / 0.5 /
+    1.0 m/s.
 
     ``separate`` channels give rebound and compression their own entries. The command is held
     over the control step and reaches the valve through a first-order lag (10 ms) with a rate
