@@ -1,0 +1,148 @@
+"""Baseline damping controllers: passive settings and the classic semi-active laws.
+
+Every controller here reads only measurable signals (``info["sensors"]``: body acceleration,
+wheel acceleration, ride height) and estimates the velocities it needs with
+``VelocityEstimator``. Force-based laws (continuous skyhook, groundhook, hybrid) turn their
+desired force into a valve firmness through the damper's own inverse map; switching laws
+(on-off skyhook, ADD, Mixed SH-ADD) pick the firmest or softest setting.
+
+Laws, with ``v_s`` body velocity, ``v_u`` wheel velocity, ``v = v_s - v_u`` stroke rate and
+``a_s`` body acceleration:
+
+* skyhook (Karnopp 1974): desired force on the body ``-c_sky v_s``, possible when ``v_s v > 0``;
+* groundhook (Valasek et al. 1997): desired force on the wheel ``-c_gnd v_u``, possible when
+  ``-v_u v > 0``;
+* hybrid: ``-c (alpha v_s - (1 - alpha) v_u)`` on the body, possible when it opposes ``v``;
+* acceleration-driven damping, ADD (Savaresi et al. 2005): firm when ``a_s v > 0``;
+* Mixed SH-ADD (Savaresi and Spelta 2007): firm when ``v_s^2 <= alpha^2 a_s^2`` and ``a_s v > 0``,
+  or when ``v_s^2 > alpha^2 a_s^2`` and ``v_s v > 0``; soft otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .estimators import VelocityEstimator
+from .inverse import firmness_action, force_map
+
+
+@dataclass
+class Passive:
+    """A fixed valve setting: ``firmness`` in [0, 1], or the damper's nominal one if None."""
+
+    name: str = "passive_nominal"
+    firmness: float | None = None
+
+    def reset(self, env, dt_s: float) -> None:
+        self._action = env.nominal_action() if self.firmness is None else firmness_action(self.firmness,
+                                                                                             env.action_space.shape[0])
+
+    def act(self, obs, info) -> np.ndarray:
+        return self._action
+
+
+@dataclass
+class _SemiActive:
+    """Shared plumbing: velocity estimation and the firmness limits."""
+
+    name: str = "semi_active"
+    min_firmness: float = 0.0
+    max_firmness: float = 1.0
+    integrator_cutoff_hz: float = 0.1
+    differentiator_cutoff_hz: float = 40.0
+    _est: VelocityEstimator | None = field(default=None, init=False, repr=False)
+
+    def reset(self, env, dt_s: float) -> None:
+        self._est = VelocityEstimator(dt_s, self.integrator_cutoff_hz, self.differentiator_cutoff_hz)
+        self._size = env.action_space.shape[0]
+        self._map = force_map(env.config.damper, env.config)
+
+    def _observe(self, info) -> tuple[float, float, float, float]:
+        s = info["sensors"]
+        self._est.update(s["acc_sprung_mps2"], s["acc_unsprung_mps2"], s["ride_height_m"])
+        e = self._est
+        return e.body_velocity, e.wheel_velocity, e.relative_velocity, s["acc_sprung_mps2"]
+
+    def _switch(self, firm: bool) -> np.ndarray:
+        return firmness_action(self.max_firmness if firm else self.min_firmness, self._size)
+
+    def _force(self, force_on_body: float, v_rel: float) -> np.ndarray:
+        """The firmness giving ``force_on_body`` if the damper can (it must oppose ``v_rel``)."""
+        if force_on_body * v_rel >= 0.0:
+            return firmness_action(self.min_firmness, self._size)
+        s = self._map.firmness_for(v_rel, abs(force_on_body))
+        return firmness_action(min(max(s, self.min_firmness), self.max_firmness), self._size)
+
+
+@dataclass
+class SkyhookOnOff(_SemiActive):
+    name: str = "skyhook_on_off"
+
+    def act(self, obs, info) -> np.ndarray:
+        v_s, _, v, _ = self._observe(info)
+        return self._switch(v_s * v > 0.0)
+
+
+@dataclass
+class Skyhook(_SemiActive):
+    name: str = "skyhook"
+    c_sky_nspm: float = 3000.0
+
+    def act(self, obs, info) -> np.ndarray:
+        v_s, _, v, _ = self._observe(info)
+        return self._force(-self.c_sky_nspm * v_s, v)
+
+
+@dataclass
+class Groundhook(_SemiActive):
+    name: str = "groundhook"
+    c_gnd_nspm: float = 3000.0
+
+    def act(self, obs, info) -> np.ndarray:
+        _, v_u, v, _ = self._observe(info)
+        return self._force(self.c_gnd_nspm * v_u, v)  # -c v_u on the wheel = +c v_u on the body
+
+
+@dataclass
+class Hybrid(_SemiActive):
+    name: str = "hybrid"
+    c_nspm: float = 3000.0
+    alpha: float = 0.7  # 1 = skyhook, 0 = groundhook
+
+    def act(self, obs, info) -> np.ndarray:
+        v_s, v_u, v, _ = self._observe(info)
+        return self._force(-self.c_nspm * (self.alpha * v_s - (1.0 - self.alpha) * v_u), v)
+
+
+@dataclass
+class ADD(_SemiActive):
+    name: str = "add"
+
+    def act(self, obs, info) -> np.ndarray:
+        _, _, v, a_s = self._observe(info)
+        return self._switch(a_s * v > 0.0)
+
+
+@dataclass
+class MixedSHADD(_SemiActive):
+    name: str = "mixed_sh_add"
+    alpha_s: float = 0.05  # ~1/(2 pi f*) with f* ~ 3 Hz, the SH/ADD crossover
+
+    def act(self, obs, info) -> np.ndarray:
+        v_s, _, v, a_s = self._observe(info)
+        if v_s * v_s - (self.alpha_s * a_s) ** 2 <= 0.0:
+            return self._switch(a_s * v > 0.0)
+        return self._switch(v_s * v > 0.0)
+
+
+CONTROLLERS = {
+    "passive": Passive,
+    "skyhook_on_off": SkyhookOnOff,
+    "skyhook": Skyhook,
+    "groundhook": Groundhook,
+    "hybrid": Hybrid,
+    "add": ADD,
+    "mixed_sh_add": MixedSHADD,
+}
