@@ -1,0 +1,469 @@
+"""Gymnasium API contract of MonoShock-v0: spaces, registration, determinism, vector env,
+pickling, bad input, info and reward, rendering.
+
+The whole file runs in well under a minute (the first env creation loads the cached numba
+kernels). Tests marked ``xfail(strict=True)`` document env bugs; each reason says what is wrong.
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode
+from gymnasium.wrappers import TimeLimit
+
+import shockenv  # noqa: F401  (registers MonoShock-v0)
+from shockenv.envs import MonoShockEnv
+from shockenv.envs.vector import MonoShockVectorEnv
+
+ENV_ID = "MonoShock-v0"
+PREVIEW = ["observation.preview_distances_m=[0.5, 1.0, 2.0]"]
+SENSORS = ["observation.accel_noise_std_mps2=0.05", "observation.delay_steps=2",
+           "observation.sensor_pressures=true"]
+
+# (kwargs, action size, observation size)
+VARIANTS = [
+    pytest.param({}, 2, 10, id="default"),
+    pytest.param(dict(action_mode="preload", action_channels="shared"), 1, 9, id="preload-shared"),
+    pytest.param(dict(action_mode="preload", action_channels="separate"), 2, 10, id="preload-separate"),
+    pytest.param(dict(action_mode="bleed", action_channels="shared"), 1, 9, id="bleed-shared"),
+    pytest.param(dict(action_mode="bleed", action_channels="separate"), 2, 10, id="bleed-separate"),
+    pytest.param(dict(action_mode="both", action_channels="shared"), 2, 10, id="both-shared"),
+    pytest.param(dict(action_mode="both", action_channels="separate"), 4, 12, id="both-separate"),
+    # sensors: body acc, wheel acc, ride height + rod and head pressures
+    pytest.param(dict(obs_mode="sensors", overrides=SENSORS), 2, 5, id="sensors"),
+    pytest.param(dict(fidelity="reduced"), 2, 10, id="reduced"),
+    pytest.param(dict(overrides=PREVIEW), 2, 13, id="preview"),
+]
+
+DOCUMENTED_INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "valve_command", "valve_position",
+                        "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off")
+REWARD_TERMS = ("comfort", "road_holding", "travel", "action_rate")
+
+
+def make(**kwargs) -> gym.Env:
+    return gym.make(ENV_ID, **kwargs)
+
+
+def actions_for(n_steps: int, shape: tuple[int, ...], seed: int = 1234) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(-1.0, 1.0, (n_steps, *shape)).astype(np.float32)
+
+
+def rollout(env: gym.Env, actions: np.ndarray, seed: int | None, options: dict | None = None):
+    """Observations, rewards and infos of one reset followed by ``actions``."""
+    obs, info = env.reset(seed=seed, options=options)
+    observations, rewards, infos = [obs], [], [info]
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(a)
+        observations.append(obs)
+        rewards.append(reward)
+        infos.append(info)
+    return np.array(observations), np.array(rewards), infos
+
+
+def assert_bitwise_equal(a, b, where: str = "") -> None:
+    """Same structure and bitwise-identical values (dicts, tuples, arrays, scalars)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), where
+        for k in a:
+            assert_bitwise_equal(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, (list, tuple)) and not isinstance(a, np.ndarray):
+        assert isinstance(b, (list, tuple)) and len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_bitwise_equal(x, y, f"{where}[{i}]")
+    else:
+        x, y = np.asarray(a), np.asarray(b)
+        assert x.dtype == y.dtype and x.shape == y.shape, where
+        assert x.tobytes() == y.tobytes(), f"{where}: {x!r} != {y!r}"
+
+
+# --- spaces and the Gymnasium checker ---------------------------------------------------------
+@pytest.mark.parametrize("kwargs, n_act, n_obs", VARIANTS)
+def test_check_env_and_spaces(kwargs, n_act, n_obs):
+    env = make(**kwargs)
+    with warnings.catch_warnings():
+        # the observation box is unbounded by design (-inf, inf)
+        warnings.filterwarnings("ignore", message=".*Box observation space m.*infinity")
+        check_env(env.unwrapped, skip_render_check=True)
+    for space, n in ((env.action_space, n_act), (env.observation_space, n_obs)):
+        assert isinstance(space, gym.spaces.Box)
+        assert space.shape == (n,) and space.dtype == np.float32
+    assert np.all(env.action_space.low == -1.0) and np.all(env.action_space.high == 1.0)
+    obs, _ = env.reset(seed=0)
+    assert obs.dtype == np.float32 and obs.shape == (n_obs,)
+    obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+    assert obs.dtype == np.float32 and obs.shape == (n_obs,) and env.observation_space.contains(obs)
+    assert isinstance(reward, float) and terminated is False and truncated is False
+    env.close()
+
+
+# --- registration and episode length ------------------------------------------------------------
+def test_make_with_module_prefix_in_fresh_interpreter():
+    code = ("import sys, gymnasium as gym\n"
+            "assert 'shockenv' not in sys.modules\n"
+            "env = gym.make('shockenv:MonoShock-v0')\n"
+            "obs, _ = env.reset(seed=0)\n"
+            "env.step(env.action_space.sample())\n"
+            "print('OK', env.spec.max_episode_steps, obs.shape)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180)
+    assert res.returncode == 0, res.stderr
+    assert "OK 2000 (10,)" in res.stdout
+
+
+def test_time_limit_truncates_at_2000_steps():
+    env = make()
+    assert env.spec.max_episode_steps == 2000
+    wrapper = env
+    while not isinstance(wrapper, TimeLimit):
+        assert isinstance(wrapper, gym.Wrapper), "no TimeLimit wrapper"
+        wrapper = wrapper.env
+    env.reset(seed=0)
+    a = env.unwrapped.nominal_action()
+    for k in range(1, 2001):
+        _, _, terminated, truncated, _ = env.step(a)
+        assert terminated is False
+        assert truncated is (k == 2000), k
+    env.close()
+
+
+@pytest.mark.xfail(strict=True, reason="episode length: the registration's max_episode_steps=2000 overrides "
+                   "episode_duration_s (TimeLimit at 2000 steps; make_vec passes max_episode_steps=2000 to the "
+                   "vector env, which then replaces episode_duration_s)")
+def test_episode_duration_is_honoured_by_make_and_make_vec():
+    env = make(episode_duration_s=20.0)
+    assert env.unwrapped.core.max_steps == 4000
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", episode_duration_s=0.1)
+    assert venv.unwrapped.core.max_steps == 20, venv.unwrapped.core.max_steps
+    assert env.spec.max_episode_steps in (None, 4000), env.spec.max_episode_steps
+
+
+@pytest.mark.xfail(strict=True, reason="at control_rate_hz=100 the single env truncates after 1000 steps "
+                   "(10 s) but make_vec's vector env after 2000 steps (20 s)")
+def test_single_and_vector_episode_lengths_agree_at_100hz():
+    single = make(control_rate_hz=100.0).unwrapped.core.max_steps
+    vector = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                          control_rate_hz=100.0).unwrapped.core.max_steps
+    assert single == vector, (single, vector)
+
+
+# --- determinism -------------------------------------------------------------------------------
+def test_same_seed_is_bitwise_reproducible_and_seeds_differ():
+    actions = actions_for(300, (2,))
+    o1, r1, i1 = rollout(make(), actions, seed=42)
+    o2, r2, i2 = rollout(make(), actions, seed=42)
+    assert_bitwise_equal(o1, o2, "obs")
+    assert_bitwise_equal(r1, r2, "rewards")
+    assert_bitwise_equal(i1, i2, "infos")
+    o3, r3, _ = rollout(make(), actions, seed=43)
+    assert not np.array_equal(o1, o3) and not np.array_equal(r1, r3)
+
+
+def test_reset_without_seed_continues_the_generator():
+    actions = actions_for(100, (2,))
+    env = make()
+    o1, r1, i1 = rollout(env, actions, seed=5)
+    o2, r2, i2 = rollout(env, actions, seed=None)
+    assert not np.array_equal(o1, o2)
+    assert [i["road_height_m"] for i in i1] != [i["road_height_m"] for i in i2]
+    # ... and the continuation itself is reproducible
+    other = make()
+    rollout(other, actions[:3], seed=5)
+    o3, r3, _ = rollout(other, actions, seed=None)
+    assert_bitwise_equal(o2, o3, "obs")
+    assert_bitwise_equal(r2, r3, "rewards")
+
+
+def test_road_seed_option_fixes_the_road_regardless_of_env_seed():
+    actions = actions_for(200, (2,))
+    opts = {"road_class": "C", "speed_mps": 20.0, "road_seed": 7}
+    roads = []
+    for seed in (0, 1, 999):
+        _, _, infos = rollout(make(), actions, seed=seed, options=opts)
+        assert all(i["speed_mps"] == 20.0 for i in infos)
+        roads.append(np.array([i["road_height_m"] for i in infos]))
+    assert np.ptp(roads[0]) > 1e-3  # a real road, not a flat one
+    assert_bitwise_equal(roads[0], roads[1])
+    assert_bitwise_equal(roads[0], roads[2])
+    _, _, infos = rollout(make(), actions, seed=0, options={**opts, "road_seed": 8})
+    assert not np.array_equal(roads[0], [i["road_height_m"] for i in infos])
+
+
+def test_sensor_delay_shifts_observations():
+    actions = actions_for(50, (2,))
+
+    def sensors(delay: int) -> np.ndarray:
+        env = make(obs_mode="sensors", overrides=[f"observation.delay_steps={delay}"])
+        return rollout(env, actions, seed=1)[0]
+
+    now, late = sensors(0), sensors(2)
+    assert_bitwise_equal(late[2:], now[:-2])
+    assert_bitwise_equal(late[1], now[0])
+
+
+# --- vector env --------------------------------------------------------------------------------
+def test_vector_env_matches_single_envs_bitwise():
+    n, steps = 4, 100
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+    assert isinstance(venv.unwrapped, MonoShockVectorEnv)
+    actions = actions_for(steps, (n, 2), seed=99)
+    obs, _ = venv.reset(seed=10)
+    v_obs, v_rew = [obs], []
+    for a in actions:
+        obs, rew, term, trunc, _ = venv.step(a)
+        assert obs.dtype == np.float32 and obs.shape == (n, 10)
+        assert not term.any() and not trunc.any()
+        v_obs.append(obs)
+        v_rew.append(rew)
+    v_obs, v_rew = np.array(v_obs), np.array(v_rew)
+    for i in range(n):
+        s_obs, s_rew, _ = rollout(make(), actions[:, i], seed=10 + i)
+        assert_bitwise_equal(s_obs, v_obs[:, i], f"obs car {i}")
+        assert_bitwise_equal(s_rew, v_rew[:, i], f"rewards car {i}")
+    venv.close()
+
+
+def test_vector_env_next_step_autoreset():
+    n, horizon = 2, 20
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
+                        max_episode_steps=horizon, overrides=PREVIEW)  # preview: reset obs depends on the road
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    actions = actions_for(2 * horizon + 2, (n, 2), seed=3)
+    first_obs, _ = venv.reset(seed=10)
+    out = [venv.step(a) for a in actions]
+    for k, (obs, rew, term, trunc, _) in enumerate(out, start=1):
+        assert not term.any()
+        if k in (horizon, 2 * horizon + 1):
+            assert trunc.all(), k
+        elif k in (horizon + 1, 2 * horizon + 2):  # the autoreset step
+            assert not trunc.any() and np.all(rew == 0.0), k
+        else:
+            assert not trunc.any() and np.all(rew != 0.0), k
+    # the single env with the same seed, continuing its generator into episode 2
+    for i in range(n):
+        env = make(episode_duration_s=horizon / 200.0, overrides=PREVIEW)
+        s_obs, _, _ = rollout(env, actions[:horizon, i], seed=10 + i)
+        assert_bitwise_equal(s_obs[0], first_obs[i])
+        obs2, _ = env.reset()
+        assert_bitwise_equal(obs2, out[horizon][0][i], f"autoreset obs car {i}")
+        assert not np.array_equal(obs2, first_obs[i])  # a fresh road
+        # the action given at the autoreset step is ignored: the next step follows the single env
+        obs3, rew3, *_ = env.step(actions[horizon + 1, i])
+        assert_bitwise_equal(obs3, out[horizon + 1][0][i])
+        assert_bitwise_equal(np.float64(rew3), out[horizon + 1][1][i])
+    venv.close()
+
+
+@pytest.mark.xfail(strict=True, reason="the vector env's infos lack keys the single env's info has "
+                   "('valve_command', 'blowoff_open', and the per-step metric sums such as 'peak_pressure_pa')")
+def test_vector_infos_have_the_single_env_keys():
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    _, _, _, _, vinfo = venv.step(np.zeros((2, 2), np.float32))
+    env = make()
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.zeros(2, np.float32))
+    assert set(info) <= set(vinfo), sorted(set(info) - set(vinfo))
+
+
+# --- pickling and multiprocess vectorisation -----------------------------------------------------
+def test_pickle_roundtrip_reproduces_trajectory():
+    env = make()
+    env.reset(seed=3)
+    for a in actions_for(5, (2,), seed=0):
+        env.step(a)
+    clone = pickle.loads(pickle.dumps(env))
+    actions = actions_for(100, (2,), seed=8)
+    o1, r1, i1 = rollout(env, actions, seed=21)
+    o2, r2, i2 = rollout(clone, actions, seed=21)
+    assert_bitwise_equal(o1, o2, "obs")
+    assert_bitwise_equal(r1, r2, "rewards")
+    assert_bitwise_equal(i1, i2, "infos")
+
+
+def test_async_vector_env_steps():
+    venv = gym.vector.AsyncVectorEnv([lambda: gym.make(f"shockenv:{ENV_ID}") for _ in range(2)],
+                                     shared_memory=False)
+    try:
+        obs, _ = venv.reset(seed=0)
+        assert obs.shape == (2, 10)
+        for _ in range(10):
+            obs, rew, term, trunc, info = venv.step(venv.action_space.sample())
+            assert np.isfinite(obs).all() and np.isfinite(rew).all()
+    finally:
+        venv.close()
+
+
+def test_stable_baselines3_check_env_and_subproc_vec_env():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # SB3 warns on anything it dislikes
+        sb3_check_env(make())
+    # forkserver workers do not inherit the registry: the "module:" prefix imports shockenv there
+    venv = SubprocVecEnv([lambda: gym.make(f"shockenv:{ENV_ID}") for _ in range(2)])
+    try:
+        venv.seed(0)
+        obs = venv.reset()
+        assert obs.shape == (2, 10)
+        for _ in range(10):
+            obs, rew, done, info = venv.step(np.stack([venv.action_space.sample() for _ in range(2)]))
+            assert np.isfinite(obs).all() and np.isfinite(rew).all() and not done.any()
+    finally:
+        venv.close()
+
+
+# --- bad input ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_actions_raise_and_leave_the_state_alone(bad):
+    env, ref = make(), make()
+    env.reset(seed=0)
+    ref.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        env.step(np.array([bad, 0.0], np.float32))
+    a = np.array([0.3, -0.2], np.float32)
+    assert_bitwise_equal(env.step(a)[:2], ref.step(a)[:2])
+
+
+@pytest.mark.parametrize("shape", [(3,), (1,), (), (2, 2)])
+def test_wrong_size_action_raises(shape):
+    env = make()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(shape, np.float32))
+
+
+@pytest.mark.xfail(strict=True, reason="check_action reshapes any action with the right number of elements: "
+                   "(1, 2) or (2, 1) is accepted for a (2,) space (its docstring says wrong shapes raise)")
+@pytest.mark.parametrize("shape", [(1, 2), (2, 1)])
+def test_same_size_wrong_shape_action_raises(shape):
+    env = make()
+    env.reset(seed=0)
+    with pytest.raises(ValueError):
+        env.step(np.zeros(shape, np.float32))
+
+
+@pytest.mark.xfail(strict=True, reason="the vector env silently reshapes (n_act, num_envs) actions into "
+                   "(num_envs, n_act), scrambling which car gets which command")
+def test_vector_env_rejects_transposed_actions():
+    venv = gym.make_vec(ENV_ID, num_envs=4, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    with pytest.raises(ValueError):
+        venv.step(np.zeros((2, 4), np.float32))
+
+
+def test_out_of_range_actions_are_clipped():
+    positions = {}
+    for scale in (1.0, 5.0, -1.0, -5.0):
+        env = make()
+        env.reset(seed=0)
+        a = np.full(2, scale, np.float32)
+        for _ in range(20):
+            obs, reward, _, _, info = env.step(a)
+        positions[scale] = (obs, reward, info["valve_position"])
+    assert_bitwise_equal(positions[5.0], positions[1.0])
+    assert_bitwise_equal(positions[-5.0], positions[-1.0])
+    # after 20 steps (100 ms, 10 ms lag) the valve sits at its end stops
+    np.testing.assert_allclose(positions[1.0][2], 1.0, atol=1e-3)
+    np.testing.assert_allclose(positions[-1.0][2], 0.0, atol=1e-3)
+
+
+def test_step_before_reset_raises():
+    with pytest.raises(RuntimeError, match="reset"):
+        MonoShockEnv().step(np.zeros(2, np.float32))
+    with pytest.raises(gym.error.ResetNeeded):
+        make().step(np.zeros(2, np.float32))
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros((2, 2), np.float32))
+
+
+@pytest.mark.parametrize("kwargs, names", [
+    pytest.param(dict(fidelity="medium"), ["fidelity", "medium"], id="fidelity"),
+    pytest.param(dict(action_mode="force"), ["action_mode", "force"], id="action_mode"),
+    pytest.param(dict(action_channels="both"), ["action_channels"], id="action_channels"),
+    pytest.param(dict(obs_mode="pixels"), ["obs_mode"], id="obs_mode"),
+    pytest.param(dict(control_rate_hz=-1), ["control_rate_hz"], id="control_rate_hz"),
+    pytest.param(dict(physics_step_s=3e-4), ["physics_step_s", "divide"], id="physics_step_s"),
+    pytest.param(dict(reward_weights={"speed": 1}), ["reward_weights", "speed"], id="reward_weights"),
+    pytest.param(dict(speed_mps=-5), ["speed_mps"], id="speed_mps"),
+    pytest.param(dict(vehicle="no_such_vehicle"), ["vehicle", "no_such_vehicle"], id="vehicle"),
+    pytest.param(dict(overrides=["nope=1"]), ["override", "nope"], id="overrides"),
+])
+def test_bad_kwargs_raise_naming_the_argument(kwargs, names):
+    with pytest.raises(ValueError) as err:
+        make(**kwargs)
+    for name in names:
+        assert name in str(err.value), f"{name!r} not in {str(err.value)!r}"
+
+
+def test_bad_render_mode_raises():
+    # gym.make itself would wrap an rgb_array env in HumanRendering for "human": construct directly
+    with pytest.raises(ValueError, match="render_mode"):
+        MonoShockEnv(render_mode="human")
+    with pytest.raises(ValueError, match="render_mode"):
+        gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", render_mode="human")
+
+
+def test_unknown_reset_option_raises():
+    env = make()
+    with pytest.raises(ValueError, match="bogus"):
+        env.reset(seed=0, options={"bogus": 1})
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="bogus"):
+        venv.reset(seed=0, options={"bogus": 1})
+
+
+# --- info and reward ---------------------------------------------------------------------------
+@pytest.mark.parametrize("reward_weights", [None, {"comfort": 2.0, "road_holding": 0.0, "action_rate": 0.5}])
+def test_info_keys_and_reward_is_weighted_sum(reward_weights):
+    env = make(reward_weights=reward_weights, road_classes=["D"])
+    weights = env.unwrapped.config.reward.weights
+    if reward_weights:
+        assert all(weights[k] == v for k, v in reward_weights.items())
+    assert set(weights) == set(REWARD_TERMS)
+    _, info = env.reset(seed=1)
+    for key in DOCUMENTED_INFO_KEYS:
+        assert key in info, key
+    seen_nonzero = dict.fromkeys(REWARD_TERMS, False)
+    for a in actions_for(100, (2,), seed=4):
+        _, reward, _, _, info = env.step(a)
+        for key in DOCUMENTED_INFO_KEYS + ("reward_terms",):
+            assert key in info, key
+        terms = info["reward_terms"]
+        assert set(terms) == set(REWARD_TERMS)
+        assert all(np.isfinite(v) and v >= 0.0 for v in terms.values())
+        expected = -sum(weights[k] * terms[k] for k in REWARD_TERMS)
+        assert reward == pytest.approx(expected, rel=1e-12, abs=1e-300)
+        for k in REWARD_TERMS:
+            seen_nonzero[k] |= terms[k] > 0
+        assert isinstance(info["cavitation"], bool) and isinstance(info["lift_off"], bool)
+        assert info["valve_position"].shape == (2,)
+        assert set(info["valve_command"]) == {"blow_off_rebound_pa", "blow_off_compression_pa",
+                                              "bleed_area_rebound_m2", "bleed_area_compression_m2"}
+    assert seen_nonzero["comfort"] and seen_nonzero["road_holding"] and seen_nonzero["action_rate"]
+
+
+# --- rendering ---------------------------------------------------------------------------------
+def test_render_rgb_array():
+    pytest.importorskip("shockenv.envs.render")
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    for a in actions_for(5, (2,)):
+        env.step(a)
+    frame = env.render()
+    assert isinstance(frame, np.ndarray) and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.dtype == np.uint8 and frame.shape[0] > 0 and frame.shape[1] > 0
+    assert frame.std() > 0  # not a blank frame
+    env.close()
+    plain = make()
+    plain.reset(seed=0)
+    assert plain.render() is None
