@@ -283,9 +283,86 @@ def _run_dyno(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- benchmark
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``shockenv benchmark``."""
+    p = subparsers.add_parser(
+        "benchmark", help="run the baseline controllers on a fixed scenario suite; write tables and plots",
+        description="Run every controller on every scenario of a fixed, seeded suite (ISO 8608 roads, speed "
+                    "hump, pothole, step, swept sine), compute ride, road-holding and damper metrics, each "
+                    "relative to passive_nominal on the same scenario, and write results.json, results.csv, "
+                    "summary.md, traces.npz and plots (bar chart, transmissibility, hump traces) to --out. "
+                    "Gains come from configs/agents/<name>.yaml where that file exists.",
+        epilog="example: shockenv benchmark --controllers skyhook groundhook --suite ci --fidelity reduced")
+    p.add_argument("--controllers", nargs="+", default=None, metavar="NAME",
+                   help="controllers to run (default: all; passive_nominal, the reference, is always run)")
+    p.add_argument("--suite", default="full", metavar="full|ci|PATH",
+                   help="suite name in configs/benchmark/ or a suite YAML (default full)")
+    p.add_argument("--split", choices=("tuning", "heldout", "all"), default="all",
+                   help="scenarios to run (default all: tuning and heldout)")
+    p.add_argument("--out", type=Path, default=Path("benchmark_out"), metavar="DIR",
+                   help="output directory, created if missing (default benchmark_out)")
+    p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
+                   help="worker processes (default 2)")
+    p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
+                   help="damper model: 8-state full or 4-state reduced (default full)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
+    p.set_defaults(func=_run_benchmark)
+
+
+def _run_benchmark(args: argparse.Namespace) -> int:
+    """Handler of ``shockenv benchmark``."""
+    from agents.benchmark import available_controllers, load_suite, resolve_controllers, run_benchmark, write_results
+
+    if args.controllers is not None:
+        known = available_controllers()
+        unknown = [c for c in args.controllers if c not in known]
+        if unknown:
+            raise UsageError(f"unknown controller(s) {', '.join(map(repr, unknown))}; known: {', '.join(known)}")
+        if len(set(args.controllers)) != len(args.controllers):
+            raise UsageError("argument --controllers: a controller is given twice")
+    suite = load_suite(args.suite)  # ConfigError: exit 2
+    try:
+        suite = suite.select(args.split)
+    except ValueError as exc:
+        raise UsageError(f"argument --split: {exc}") from None
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"argument --out: {str(args.out)!r} exists and is not a directory")
+    controllers = resolve_controllers(args.controllers)  # bad gain files: ConfigError, exit 2
+
+    started = time.perf_counter()
+    result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
+                           progress=not args.quiet)
+    written = write_results(result, args.out)
+    elapsed = time.perf_counter() - started
+    n_failed = sum(len(v) for v in result.failures.values())
+    for c, per in result.failures.items():
+        for s, msg in per.items():
+            print(f"{PROG} benchmark: {c} on {s}: {msg}", file=sys.stderr)
+    if not args.quiet:
+        print(result.summary_markdown())
+        print(f"{len(result.controllers)} controllers x {len(result.scenarios)} scenarios "
+              f"({args.fidelity} fidelity, {args.workers} worker{'s' if args.workers > 1 else ''}): "
+              f"elapsed {elapsed:.1f} s")
+        for path in written:
+            print(f"wrote {path}")
+    return 1 if n_failed else 0
+
+
 # --------------------------------------------------------------------------- entry point
 #: subcommand registrars, in ``--help`` order
-SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno]
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno, _add_benchmark]
 
 
 def build_parser() -> argparse.ArgumentParser:

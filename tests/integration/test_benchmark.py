@@ -1,0 +1,280 @@
+"""The controller benchmark (agents/benchmark.py, configs/benchmark/, ``shockenv benchmark``).
+
+Runs use the CI suite (four short scenarios) with the reduced damper and two controllers; the
+whole file takes a few seconds, most of it starting the two worker processes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.base import Episode
+from agents.benchmark import (
+    DEFAULT_CONTROLLERS,
+    METRIC_KEYS,
+    METRICS,
+    REFERENCE,
+    BenchmarkScenario,
+    episode_metrics,
+    load_suite,
+    make_controller,
+    relative_pct,
+    resolve_controllers,
+    run_benchmark,
+    transmissibility,
+    write_results,
+)
+from shockenv.cli import main
+from shockenv.config import ConfigError
+
+CONTROLLERS = [REFERENCE, "skyhook_on_off"]
+ENV = {"fidelity": "reduced"}
+STATIC_N = 1000.0
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """The CI suite run in this process and over two worker processes."""
+    one = run_benchmark(CONTROLLERS, "ci", env_kwargs=ENV, workers=1, progress=False)
+    two = run_benchmark(CONTROLLERS, "ci", env_kwargs=ENV, workers=2, progress=False)
+    return one, two
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "suite.yaml"
+    path.write_text(text)
+    return path
+
+
+ISO = "{name: r, split: tuning, kind: iso8608, road_class: C, speed_mps: 20.0, road_seed: 1, duration_s: 2.0"
+
+
+# --------------------------------------------------------------------------- suite files
+def test_shipped_suites_load_and_cover_the_brief() -> None:
+    full = load_suite("full")
+    iso = {(s.split, s.road_class, s.speed_mps, s.road_seed) for s in full.scenarios if s.kind == "iso8608"}
+    for c in "ABCD":
+        for v in (10.0, 20.0, 30.0):
+            assert ("tuning", c, v, 1) in iso and ("heldout", c, v, 2) in iso
+    assert all(seed != 1 for split, _, _, seed in iso if split == "heldout")
+    for split in ("tuning", "heldout"):
+        kinds = {s.kind for s in full.scenarios if s.split == split}
+        assert kinds == {"iso8608", "speed_hump", "pothole", "step", "swept_sine"}
+    potholes = {(s.split, s.speed_mps) for s in full.scenarios if s.kind == "pothole"}
+    assert ("tuning", 13.889) in potholes and any(sp == "heldout" and v != 13.889 for sp, v in potholes)
+    hump = next(s for s in full.scenarios if s.kind == "speed_hump" and s.split == "tuning")
+    assert hump.speed_mps == pytest.approx(30 / 3.6, rel=1e-3) and hump.event_start_s >= 1.0
+    ci = load_suite("ci")
+    assert 3 <= len(ci.scenarios) <= 4 and ci.max_duration_s <= 10.0
+
+
+def test_unknown_key_raises(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=r"scenarios\[0\]\.colour"):
+        load_suite(_write(tmp_path, f"name: t\nscenarios:\n  - {ISO}, colour: red}}\n"))
+    with pytest.raises(ConfigError, match="unknown key.*extra"):
+        load_suite(_write(tmp_path, f"name: t\nextra: 1\nscenarios:\n  - {ISO}}}\n"))
+
+
+@pytest.mark.parametrize("scenario, message", [
+    ("{name: p, split: tuning, kind: pothole, speed_mps: 10.0, depth_m: 0.05, length_m: 0.5, amplitude_m: 0.1}",
+     "does not apply"),
+    ("{name: r, split: tuning, kind: iso8608, road_class: C, speed_mps: 20.0}", "road_seed.*required"),
+    ("{name: h, split: tuning, kind: speed_hump, speed_mps: 1.0, duration_s: 2.0}", "too short"),
+    ("{name: r, split: train, kind: iso8608, road_class: C, speed_mps: 20.0, road_seed: 1}", "split"),
+    ("{name: r, split: tuning, kind: iso8608, road_class: C, speed_mps: 20, road_seed: 1.5}", "road_seed"),
+])
+def test_invalid_scenarios_raise(tmp_path: Path, scenario: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        load_suite(_write(tmp_path, f"name: t\nscenarios:\n  - {scenario}\n"))
+
+
+def test_duplicate_names_and_missing_suite_raise(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="duplicate"):
+        load_suite(_write(tmp_path, f"name: t\nscenarios:\n  - {ISO}}}\n  - {ISO}}}\n"))
+    with pytest.raises(ConfigError, match="no benchmark suite"):
+        load_suite("no_such_suite")
+
+
+def test_scenarios_are_reproducible() -> None:
+    a, b = load_suite("full"), load_suite("full")
+    assert a == b
+    for sc in a.scenarios:
+        p, q = sc.road_profile(), b[sc.name].road_profile()
+        np.testing.assert_array_equal(p.x_m, q.x_m)
+        np.testing.assert_array_equal(p.z_m, q.z_m)
+    s1, s2 = a["iso_C_20mps_s1"].road_profile(), a["iso_C_20mps_s2"].road_profile()
+    assert not np.allclose(s1.z_m, s2.z_m)
+    hump = a["hump_30kmh"]
+    lead = hump.road_profile().height(np.linspace(0.0, hump.lead_in, 50))
+    assert np.all(lead == 0.0)  # flat lead-in: the car starts at rest
+
+
+# --------------------------------------------------------------------------- metrics
+def _synthetic_episode() -> Episode:
+    n = 4
+    series = {
+        "wk_acc_sq_mean_m2ps4": np.full(n, 4.0),
+        "wk_acc_4th_mean_m4ps8": np.full(n, 16.0),
+        "wk_acc_peak_mps2": np.array([1.0, 3.0, 2.0, 2.0]),
+        "acc_sq_mean_m2ps4": np.full(n, 9.0),
+        "tyre_load_rel_sq_mean": np.full(n, 0.01),
+        "tyre_force_n": STATIC_N * np.array([1.0, 1.2, 0.5, 1.0]),
+        "lift_off": np.array([False, False, True, False]),
+        "travel_m": np.array([0.01, -0.01, 0.01, -0.01]),
+        "bump_stop": np.array([True, False, True, True]),
+        "damper_work_j": np.array([1.0, 2.0, 3.0, 4.0]),
+        "peak_pressure_pa": np.array([1e6, 3e6, 2e6, 1e6]),
+        "cavitation": np.array([False, True, False, False]),
+    }
+    valves = np.array([[0.0, 0.0], [0.5, 0.1], [0.5, 0.1], [0.0, 0.1]])
+    return Episode("c", "s", 0.005, series, np.zeros(n), np.zeros((n, 2)), valves)
+
+
+def test_metrics_match_hand_computation() -> None:
+    m = episode_metrics(_synthetic_episode(), STATIC_N)
+    assert set(m) == set(METRIC_KEYS)
+    assert m["wk_rms_mps2"] == pytest.approx(2.0)
+    assert m["vdv_mps175"] == pytest.approx((4 * 16.0 * 0.005) ** 0.25)
+    assert m["crest_factor"] == pytest.approx(1.5)
+    assert m["acc_rms_mps2"] == pytest.approx(3.0)
+    assert m["tyre_load_rms_rel"] == pytest.approx(0.1)
+    assert m["tyre_load_peak_rel"] == pytest.approx(0.5)
+    assert m["lift_off_fraction"] == pytest.approx(0.25)
+    assert m["travel_rms_m"] == pytest.approx(0.01)
+    assert m["travel_peak_m"] == pytest.approx(0.01)
+    assert m["bump_stop_contacts"] == 2
+    assert m["damper_energy_j"] == pytest.approx(10.0)
+    assert m["peak_pressure_pa"] == pytest.approx(3e6)
+    assert m["cavitation_fraction"] == pytest.approx(0.25)
+    # entry 0 moves 0.5 + 0 + 0.5, entry 1 moves 0.1 + 0 + 0 over 3 intervals of 5 ms
+    assert m["valve_activity_per_s"] == pytest.approx(0.5 * (1.0 / 3 + 0.1 / 3) / 0.005)
+
+
+def test_relative_pct() -> None:
+    assert relative_pct(1.1, 1.0) == pytest.approx(10.0)
+    assert relative_pct(0.5, 2.0) == pytest.approx(-75.0)
+    assert relative_pct(0.0, 0.0) == 0.0
+    assert math.isnan(relative_pct(1.0, 0.0))
+
+
+def test_transmissibility_of_a_gain_and_delay() -> None:
+    fs = 200.0
+    t = np.arange(int(40 * fs)) / fs
+    x = np.sin(2 * np.pi * 0.5 * 40 / np.log(40) * (np.exp(np.log(40) * t / 40) - 1))  # 0.5-20 Hz log sweep
+    y = 3.0 * np.roll(x, 2)
+    h = transmissibility(x, y, fs, 1.0, 15.0)
+    np.testing.assert_allclose(h["gain"], 3.0, rtol=0.03)
+    assert np.all(h["coherence"] > 0.95)
+
+
+# --------------------------------------------------------------------------- controllers
+def test_controller_gain_files_are_strict(tmp_path: Path) -> None:
+    (tmp_path / "skyhook.yaml").write_text("name: skyhook\nc_sky_nspm: 1234.0\nmin_firmness: 0.1\n")
+    c = make_controller("skyhook", agents_dir=tmp_path)
+    assert (c.c_sky_nspm, c.min_firmness, c.name) == (1234.0, 0.1, "skyhook")
+    assert make_controller("passive_firm", agents_dir=tmp_path).firmness == 1.0
+    assert make_controller("passive_soft", agents_dir=tmp_path).firmness == 0.0
+    assert make_controller("passive_nominal", agents_dir=tmp_path).firmness is None
+    (tmp_path / "groundhook.yaml").write_text("c_gnd: 100.0\n")
+    with pytest.raises(ConfigError, match="groundhook.yaml.*unknown key"):
+        make_controller("groundhook", agents_dir=tmp_path)
+    (tmp_path / "add.yaml").write_text("max_firmness: soft\n")
+    with pytest.raises(ConfigError, match="max_firmness"):
+        make_controller("add", agents_dir=tmp_path)
+    with pytest.raises(ValueError, match="unknown controller"):
+        make_controller("no_such_law")
+
+
+def test_reference_is_always_first() -> None:
+    assert list(resolve_controllers(["skyhook"], agents_dir="/nonexistent")) == [REFERENCE, "skyhook"]
+    assert list(resolve_controllers(None, agents_dir="/nonexistent")) == list(DEFAULT_CONTROLLERS)
+
+
+# --------------------------------------------------------------------------- runs
+def test_workers_give_identical_numbers(runs) -> None:
+    one, two = runs
+    assert one.controllers == two.controllers == tuple(CONTROLLERS)
+    assert one.metrics == two.metrics  # exact, every metric of every episode
+    assert one.relative_pct.keys() == two.relative_pct.keys()
+    assert one.failures == two.failures == {}
+    for name in one.scenarios:
+        for c in CONTROLLERS:
+            assert all(math.isfinite(one.metrics[c][name.name][k]) for k in METRIC_KEYS)
+
+
+def test_relative_to_passive_nominal(runs) -> None:
+    result, _ = runs
+    for sc in result.scenarios:
+        assert all(v == 0.0 for v in result.relative_pct[REFERENCE][sc.name].values())
+        m, ref = result.metrics["skyhook_on_off"][sc.name], result.metrics[REFERENCE][sc.name]
+        assert result.relative_pct["skyhook_on_off"][sc.name]["wk_rms_mps2"] == pytest.approx(
+            100 * (m["wk_rms_mps2"] / ref["wk_rms_mps2"] - 1))
+    for split in ("tuning", "heldout", "all"):
+        agg = result.aggregates[split]
+        names = [s.name for s in result.scenarios if split in ("all", s.split)]
+        assert agg[REFERENCE]["n_scenarios"] == len(names)
+        assert all(v == 0.0 for v in agg[REFERENCE]["mean_relative_pct"].values())
+        expected = np.mean([result.relative_pct["skyhook_on_off"][n]["vdv_mps175"] for n in names])
+        assert agg["skyhook_on_off"]["mean_relative_pct"]["vdv_mps175"] == pytest.approx(expected)
+        expected = np.mean([result.metrics["skyhook_on_off"][n]["wk_rms_mps2"] for n in names])
+        assert agg["skyhook_on_off"]["mean"]["wk_rms_mps2"] == pytest.approx(expected)
+
+
+def test_outputs_are_written(runs, tmp_path: Path) -> None:
+    result, _ = runs
+    written = write_results(result, tmp_path / "out")
+    out = tmp_path / "out"
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["controllers"] == CONTROLLERS and doc["reference"] == REFERENCE
+    assert doc["metrics"]["skyhook_on_off"]["hump_30kmh"]["wk_rms_mps2"] == pytest.approx(
+        result.metrics["skyhook_on_off"]["hump_30kmh"]["wk_rms_mps2"])
+    assert set(doc["aggregates"]) == {"tuning", "heldout", "all"}
+    assert "sweep_short" in doc["transmissibility"]
+    with (out / "results.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(CONTROLLERS) * len(result.scenarios)
+    header = list(rows[0])
+    for m in METRICS:
+        assert f"{m.column} [{m.unit}]" in header and f"{m.column} vs {REFERENCE} [%]" in header
+    assert float(rows[0]["a_w_rms [m/s^2]"]) > 0
+    summary = (out / "summary.md").read_text()
+    assert "## tuning" in summary and "## heldout" in summary and f"| {REFERENCE} |" in summary
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert pngs == ["bars_heldout.png", "hump_hump_30kmh.png", "transmissibility_sweep_short.png"]
+    for p in pngs:
+        assert (out / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (out / p).stat().st_size > 5000
+    with np.load(out / "traces.npz") as traces:
+        assert traces[f"hump_30kmh/{REFERENCE}/acc_sprung_mps2"].size == round(2.5 * 200)
+    assert all(p.is_file() for p in written)
+
+
+def test_scenario_helpers() -> None:
+    sc = BenchmarkScenario(name="s", split="heldout", kind="step", speed_mps=10.0, height_m=0.05, duration_s=2.0)
+    assert sc.lead_in == pytest.approx(10.0) and sc.n_steps(200.0) == 400  # default lead-in: 1 s
+    assert sc.road_profile().height(100.0) == pytest.approx(0.05)
+
+
+# --------------------------------------------------------------------------- CLI
+def test_cli_usage_errors_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["benchmark", "--controllers", "passive_nominal", "no_such_law"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown controller" in err and "no_such_law" in err
+    assert main(["benchmark", "--suite", str(tmp_path / "missing.yaml")]) == 2
+    assert "missing.yaml" in capsys.readouterr().err
+    assert main(["benchmark", "--workers", "0"]) == 2
+
+
+def test_cli_runs_the_ci_suite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "bench"
+    assert main(["benchmark", "--suite", "ci", "--split", "heldout", "--controllers", "passive_firm",
+                 "--fidelity", "reduced", "--workers", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "## heldout" in printed and "## tuning" not in printed and "elapsed" in printed
+    assert "| passive_firm |" in printed and f"| {REFERENCE} |" in printed
+    assert (out / "results.json").is_file() and (out / "bars_heldout.png").is_file()
