@@ -20,9 +20,12 @@ Laws, with ``v_s`` body velocity, ``v_u`` wheel velocity, ``v = v_s - v_u`` stro
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
+
+from shockenv.config import load_yaml_file
 
 from .estimators import VelocityEstimator
 from .inverse import firmness_action, force_map
@@ -146,3 +149,26 @@ CONTROLLERS = {
     "add": ADD,
     "mixed_sh_add": MixedSHADD,
 }
+
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "agents"
+PASSIVE_SETTINGS = {"passive_soft": 0.0, "passive_nominal": None, "passive_firm": 1.0}
+
+
+def make_controller(name: str, **gains):
+    """A controller by name with its tuned gains from ``configs/agents/<name>.yaml`` (if any),
+    updated by ``gains``; ``passive_soft``, ``passive_nominal`` and ``passive_firm`` are the
+    fixed settings."""
+    if name in PASSIVE_SETTINGS:
+        return Passive(name=name, firmness=gains.pop("firmness", PASSIVE_SETTINGS[name]), **gains)
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller {name!r}: unknown; known: {sorted(CONTROLLERS) + sorted(PASSIVE_SETTINGS)}")
+    cls = CONTROLLERS[name]
+    path = CONFIG_DIR / f"{name}.yaml"
+    settings = load_yaml_file(path) if path.is_file() else {}
+    settings.update(gains)
+    valid = {f.name for f in fields(cls) if f.init}
+    unknown = set(settings) - valid
+    if unknown:
+        raise ValueError(f"controller {name!r}: unknown setting(s) {sorted(unknown)}; valid: {sorted(valid)}")
+    return cls(**settings)

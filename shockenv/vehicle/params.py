@@ -40,9 +40,9 @@ class VehicleParams:
     name: str = "thesis_corner"
     source: str = "assumed: a light passenger-car corner matched to the thesis damper (STANDARDS.md)"
     sprung_mass_kg: float = 300.0
-    unsprung_mass_kg: float = 35.0
+    unsprung_mass_kg: float = 45.0
     spring_rate_npm: float = 22_000.0
-    tyre_stiffness_npm: float = 180_000.0
+    tyre_stiffness_npm: float = 200_000.0
     tyre_damping_nspm: float = 100.0
     bump_stops: BumpStopParams = field(default_factory=BumpStopParams)
     gravity_mps2: float = 9.81

@@ -48,3 +48,13 @@ def test_action_channels_map_onto_the_valve_commands(mode, channels, size):
         assert all(m[2:, kn.M_CHAN] < 0)  # bleed areas stay at their nominal
     if channels == "separate":
         assert m[0, kn.M_CHAN] != m[1, kn.M_CHAN]  # rebound and compression apart
+
+
+def test_vehicle_yaml_equals_builtin_default():
+    from shockenv.config import load_config
+    from shockenv.vehicle import VehicleParams
+    assert load_config(VehicleParams, ROOT / "configs/vehicle/thesis_corner.yaml") == VehicleParams()
+    lit = load_config(VehicleParams, ROOT / "configs/vehicle/literature_300kg.yaml")
+    assert (lit.sprung_mass_kg, lit.unsprung_mass_kg, lit.spring_rate_npm, lit.tyre_stiffness_npm) == (
+        300.0, 60.0, 16000.0, 190000.0)
+    assert 8.5 < lit.wheel_hop_frequency_hz < 9.5 and 1.0 < lit.body_frequency_hz < 1.2

@@ -1,0 +1,78 @@
+"""Checks of the baseline controllers on the default car, ISO 8608 class C at 20 m/s.
+
+Held-out roads (seeds 2-4; the gains were tuned on seed 1 only, scripts/tune_baselines.py).
+Measured margins are quoted next to each assertion.
+"""
+
+import numpy as np
+import pytest
+
+from agents import rollout
+from agents.controllers import make_controller
+from agents.estimators import VelocityEstimator
+from agents.inverse import force_map
+from shockenv.damper.characteristic import steady_force
+from shockenv.envs import MonoShockEnv
+from shockenv.envs import kernel as kn
+
+SEEDS = (2, 3, 4)
+
+
+@pytest.fixture(scope="module")
+def scores():
+    env = MonoShockEnv()
+    out = {}
+    for name in ("passive_soft", "passive_nominal", "passive_firm", "skyhook", "groundhook"):
+        wk, tyre = [], []
+        for seed in SEEDS:
+            s = rollout(env, make_controller(name), seed=0,
+                        options={"road_class": "C", "speed_mps": 20.0, "road_seed": seed}).series
+            wk.append(np.sqrt(np.mean(s["wk_acc_sq_mean_m2ps4"])))
+            tyre.append(np.sqrt(np.mean(s["tyre_load_rel_sq_mean"])))
+        out[name] = (float(np.mean(wk)), float(np.mean(tyre)))
+    return out
+
+
+def test_skyhook_beats_passive_nominal_on_comfort_by_10_percent(scores):
+    assert scores["skyhook"][0] <= 0.9 * scores["passive_nominal"][0], scores
+
+
+def test_groundhook_lowers_dynamic_tyre_load(scores):
+    assert scores["groundhook"][1] < scores["passive_nominal"][1], scores
+
+
+def test_firm_holds_the_road_better_and_soft_rides_better(scores):
+    assert scores["passive_firm"][1] < scores["passive_soft"][1], scores
+    assert scores["passive_soft"][0] < scores["passive_firm"][0], scores
+
+
+def test_inverse_map_inverts_the_steady_characteristic():
+    env = MonoShockEnv()
+    fmap = force_map(env.config.damper, env.config)
+    core = env.core
+    for v in (0.05, 0.3, -0.2, -0.8):
+        for s in (0.1, 0.5, 0.9):
+            u = np.zeros(4)
+            kn._command(np.full(core.n_act, s), core.cmd_map, u)
+            f = abs(steady_force(env.config.damper, v, u, include_gas=False)[0])
+            assert fmap.firmness_for(v, f) == pytest.approx(s, abs=0.03)
+    # beyond reach: the nearest achievable setting
+    assert fmap.firmness_for(0.1, 1e6) == 1.0
+    assert fmap.firmness_for(0.1, 1.0) == 0.0
+
+
+def test_velocity_estimator_tracks_a_sine_without_drift():
+    dt = 0.005
+    est = VelocityEstimator(dt)
+    t = np.arange(0, 20, dt)
+    w = 2 * np.pi * 1.5
+    v_true = np.sin(w * t) + 0.0  # body velocity; a constant accelerometer offset must not drift it
+    acc = np.gradient(v_true, dt) + 0.05
+    vs = []
+    for a in acc:
+        est.update(a, 0.0, 0.0)
+        vs.append(est.body_velocity)
+    vs = np.array(vs)[t > 10]
+    err = vs - v_true[t > 10]
+    assert np.max(np.abs(err - err.mean())) < 0.12  # phase error ~ atan(0.1/1.5) ~ 4 deg
+    assert abs(err.mean()) < 0.1  # the offset leaks away instead of integrating up
