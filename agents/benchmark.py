@@ -32,7 +32,6 @@ import multiprocessing
 import re
 import sys
 import time
-import typing
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -44,7 +43,8 @@ import numpy as np
 from shockenv.config import ConfigError, from_mapping, load_yaml_file, to_mapping
 
 from .base import Controller, Episode, rollout
-from .controllers import CONTROLLERS, Passive
+from .controllers import (AGENT_DIR, DEFAULT_CONTROLLERS, PASSIVE_SETTINGS, available_controllers,  # noqa: F401
+                          controller_gains, make_controller)
 
 __all__ = [
     "AGENT_DIR", "DEFAULT_CONTROLLERS", "KEY_METRICS", "METRIC_KEYS", "METRICS", "PASSIVE_SETTINGS",
@@ -56,7 +56,6 @@ __all__ = [
 
 ROOT = Path(__file__).resolve().parents[1]
 SUITE_DIR = ROOT / "configs" / "benchmark"
-AGENT_DIR = ROOT / "configs" / "agents"
 
 #: the controller every metric is compared with
 REFERENCE = "passive_nominal"
@@ -289,73 +288,6 @@ def load_suite(spec: str | Path | Suite | Mapping) -> Suite:
         return from_mapping(Suite, data)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
-
-
-# --------------------------------------------------------------------------- controllers
-#: the passive settings: the damper's own setting, firmness 0 (softest), firmness 1 (firmest)
-PASSIVE_SETTINGS: dict[str, float | None] = {"passive_nominal": None, "passive_soft": 0.0, "passive_firm": 1.0}
-#: the default line-up (``passive`` of CONTROLLERS is passive_nominal under another name)
-DEFAULT_CONTROLLERS: tuple[str, ...] = (*PASSIVE_SETTINGS, *(k for k in CONTROLLERS if k != "passive"))
-
-
-def available_controllers() -> list[str]:
-    """Every controller name the benchmark knows."""
-    return [*PASSIVE_SETTINGS, *CONTROLLERS]
-
-
-def _controller_class(name: str) -> tuple[type, dict[str, Any]]:
-    if name in PASSIVE_SETTINGS:
-        return Passive, {"firmness": PASSIVE_SETTINGS[name]}
-    if name in CONTROLLERS:
-        return CONTROLLERS[name], {}
-    raise ValueError(f"unknown controller {name!r}; known: {', '.join(available_controllers())}")
-
-
-def _gain_schema(cls: type) -> type:
-    """A frozen mirror of a controller dataclass's init fields, for strict YAML mapping."""
-    hints = typing.get_type_hints(cls)
-    spec = []
-    for f in dataclasses.fields(cls):
-        if not f.init:
-            continue
-        default = (dataclasses.field(default=f.default) if f.default is not dataclasses.MISSING
-                   else dataclasses.field(default_factory=f.default_factory))
-        spec.append((f.name, hints[f.name], default))
-    return dataclasses.make_dataclass(f"{cls.__name__}Gains", spec, frozen=True)
-
-
-def controller_gains(name: str, agents_dir: str | Path | None = None) -> dict[str, Any]:
-    """Gains from ``configs/agents/<name>.yaml`` if it exists (else ``{}``).
-
-    The file's keys must be fields of the controller's dataclass, with values of their types;
-    anything else raises :class:`shockenv.config.ConfigError`.
-    """
-    cls, _ = _controller_class(name)
-    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{name}.yaml"
-    if not path.is_file():
-        return {}
-    data = load_yaml_file(path)
-    try:
-        gains = from_mapping(_gain_schema(cls), data)
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
-    return {k: getattr(gains, k) for k in data}
-
-
-def make_controller(name: str, gains: Mapping[str, Any] | None = None, *,
-                    agents_dir: str | Path | None = None) -> Controller:
-    """The controller ``name``: default gains, then ``configs/agents/<name>.yaml``, then ``gains``."""
-    cls, defaults = _controller_class(name)
-    given: dict[str, Any] = {}
-    if gains:
-        try:
-            checked = from_mapping(_gain_schema(cls), dict(gains))
-        except ConfigError as exc:
-            raise ConfigError(f"gains of {name!r}: {exc}") from None
-        given = {k: getattr(checked, k) for k in gains}
-    params = {**defaults, **controller_gains(name, agents_dir), **given}
-    params["name"] = name  # results are keyed by the benchmark's name
-    return cls(**params)
 
 
 def resolve_controllers(controllers: Sequence[str] | Mapping[str, Any] | None,

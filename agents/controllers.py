@@ -20,12 +20,16 @@ Laws, with ``v_s`` body velocity, ``v_u`` wheel velocity, ``v = v_s - v_u`` stro
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+import dataclasses
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from shockenv.config import load_yaml_file
+from shockenv.config import ConfigError, from_mapping, load_yaml_file
 
 from .estimators import VelocityEstimator
 from .inverse import firmness_action, force_map
@@ -55,6 +59,9 @@ class _SemiActive:
     max_firmness: float = 1.0
     integrator_cutoff_hz: float = 0.1
     differentiator_cutoff_hz: float = 40.0
+    # switching laws go firm only when their switching product (e.g. v_s * v) exceeds this [SI],
+    # so the valves rest instead of chattering on round-off when the car stands still
+    switch_threshold: float = 1e-6
     _est: VelocityEstimator | None = field(default=None, init=False, repr=False)
 
     def reset(self, env, dt_s: float) -> None:
@@ -68,7 +75,9 @@ class _SemiActive:
         e = self._est
         return e.body_velocity, e.wheel_velocity, e.relative_velocity, s["acc_sprung_mps2"]
 
-    def _switch(self, firm: bool) -> np.ndarray:
+    def _switch(self, product: float) -> np.ndarray:
+        """Firmest setting when the switching product is positive (beyond the threshold)."""
+        firm = product > self.switch_threshold
         return firmness_action(self.max_firmness if firm else self.min_firmness, self._size)
 
     def _force(self, force_on_body: float, v_rel: float) -> np.ndarray:
@@ -85,7 +94,7 @@ class SkyhookOnOff(_SemiActive):
 
     def act(self, obs, info) -> np.ndarray:
         v_s, _, v, _ = self._observe(info)
-        return self._switch(v_s * v > 0.0)
+        return self._switch(v_s * v)
 
 
 @dataclass
@@ -125,7 +134,7 @@ class ADD(_SemiActive):
 
     def act(self, obs, info) -> np.ndarray:
         _, _, v, a_s = self._observe(info)
-        return self._switch(a_s * v > 0.0)
+        return self._switch(a_s * v)
 
 
 @dataclass
@@ -136,8 +145,8 @@ class MixedSHADD(_SemiActive):
     def act(self, obs, info) -> np.ndarray:
         v_s, _, v, a_s = self._observe(info)
         if v_s * v_s - (self.alpha_s * a_s) ** 2 <= 0.0:
-            return self._switch(a_s * v > 0.0)
-        return self._switch(v_s * v > 0.0)
+            return self._switch(a_s * v)
+        return self._switch(v_s * v)
 
 
 CONTROLLERS = {
@@ -151,24 +160,73 @@ CONTROLLERS = {
 }
 
 
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "agents"
-PASSIVE_SETTINGS = {"passive_soft": 0.0, "passive_nominal": None, "passive_firm": 1.0}
+
+#: where tuned gains live, one YAML per controller (scripts/tune_baselines.py writes them)
+AGENT_DIR = Path(__file__).resolve().parents[1] / "configs" / "agents"
 
 
-def make_controller(name: str, **gains):
-    """A controller by name with its tuned gains from ``configs/agents/<name>.yaml`` (if any),
-    updated by ``gains``; ``passive_soft``, ``passive_nominal`` and ``passive_firm`` are the
-    fixed settings."""
+# --------------------------------------------------------------------------- controllers
+#: the passive settings: the damper's own setting, firmness 0 (softest), firmness 1 (firmest)
+PASSIVE_SETTINGS: dict[str, float | None] = {"passive_nominal": None, "passive_soft": 0.0, "passive_firm": 1.0}
+#: the default line-up (``passive`` of CONTROLLERS is passive_nominal under another name)
+DEFAULT_CONTROLLERS: tuple[str, ...] = (*PASSIVE_SETTINGS, *(k for k in CONTROLLERS if k != "passive"))
+
+
+def available_controllers() -> list[str]:
+    """Every controller name the benchmark knows."""
+    return [*PASSIVE_SETTINGS, *CONTROLLERS]
+
+
+def _controller_class(name: str) -> tuple[type, dict[str, Any]]:
     if name in PASSIVE_SETTINGS:
-        return Passive(name=name, firmness=gains.pop("firmness", PASSIVE_SETTINGS[name]), **gains)
-    if name not in CONTROLLERS:
-        raise ValueError(f"controller {name!r}: unknown; known: {sorted(CONTROLLERS) + sorted(PASSIVE_SETTINGS)}")
-    cls = CONTROLLERS[name]
-    path = CONFIG_DIR / f"{name}.yaml"
-    settings = load_yaml_file(path) if path.is_file() else {}
-    settings.update(gains)
-    valid = {f.name for f in fields(cls) if f.init}
-    unknown = set(settings) - valid
-    if unknown:
-        raise ValueError(f"controller {name!r}: unknown setting(s) {sorted(unknown)}; valid: {sorted(valid)}")
-    return cls(**settings)
+        return Passive, {"firmness": PASSIVE_SETTINGS[name]}
+    if name in CONTROLLERS:
+        return CONTROLLERS[name], {}
+    raise ValueError(f"unknown controller {name!r}; known: {', '.join(available_controllers())}")
+
+
+def _gain_schema(cls: type) -> type:
+    """A frozen mirror of a controller dataclass's init fields, for strict YAML mapping."""
+    hints = typing.get_type_hints(cls)
+    spec = []
+    for f in dataclasses.fields(cls):
+        if not f.init:
+            continue
+        default = (dataclasses.field(default=f.default) if f.default is not dataclasses.MISSING
+                   else dataclasses.field(default_factory=f.default_factory))
+        spec.append((f.name, hints[f.name], default))
+    return dataclasses.make_dataclass(f"{cls.__name__}Gains", spec, frozen=True)
+
+
+def controller_gains(name: str, agents_dir: str | Path | None = None) -> dict[str, Any]:
+    """Gains from ``configs/agents/<name>.yaml`` if it exists (else ``{}``).
+
+    The file's keys must be fields of the controller's dataclass, with values of their types;
+    anything else raises :class:`shockenv.config.ConfigError`.
+    """
+    cls, _ = _controller_class(name)
+    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{name}.yaml"
+    if not path.is_file():
+        return {}
+    data = load_yaml_file(path)
+    try:
+        gains = from_mapping(_gain_schema(cls), data)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    return {k: getattr(gains, k) for k in data}
+
+
+def make_controller(name: str, gains: Mapping[str, Any] | None = None, *,
+                    agents_dir: str | Path | None = None):
+    """The controller ``name``: default gains, then ``configs/agents/<name>.yaml``, then ``gains``."""
+    cls, defaults = _controller_class(name)
+    given: dict[str, Any] = {}
+    if gains:
+        try:
+            checked = from_mapping(_gain_schema(cls), dict(gains))
+        except ConfigError as exc:
+            raise ConfigError(f"gains of {name!r}: {exc}") from None
+        given = {k: getattr(checked, k) for k in gains}
+    params = {**defaults, **controller_gains(name, agents_dir), **given}
+    params["name"] = name  # results are keyed by the benchmark's name
+    return cls(**params)

@@ -24,6 +24,7 @@ from shockenv.envs.core import _command_map
 
 SPEEDS_MPS = np.concatenate([np.linspace(0.0, 0.2, 21)[1:], np.linspace(0.25, 1.0, 16), [1.5, 2.5]])
 FIRMNESS = np.linspace(0.0, 1.0, 21)
+MIN_SPEED_MPS = 1e-4
 
 
 class ForceMap:
@@ -61,8 +62,8 @@ class ForceMap:
 
     def firmness_for(self, v_mps: float, force_n: float) -> float:
         """Firmness in [0, 1] whose damping force magnitude at ``v`` is nearest ``force_n`` (>= 0)."""
-        if force_n <= 0.0 or v_mps == 0.0:
-            return 0.0
+        if force_n <= 0.0 or abs(v_mps) < MIN_SPEED_MPS:
+            return 0.0  # nothing asked, or the piston (nearly) still: any setting gives ~no force
         col = self._column(v_mps)  # increasing in firmness
         return float(np.clip(np.interp(force_n, col, self.firmness), 0.0, 1.0))
 

@@ -179,7 +179,9 @@ class MonoShockEnv(gym.Env, EzPickle):
 
     ## Episode End
     There is no terminal state. Episodes are truncated after ``episode_duration_s`` (default
-    10 s = 2000 steps at 200 Hz, ``max_episode_steps`` of the registration).
+    10 s = 2000 steps at 200 Hz) or at the registration's ``max_episode_steps`` (2000),
+    whichever comes first; for longer episodes pass both, e.g.
+    ``gymnasium.make("MonoShock-v0", episode_duration_s=20, max_episode_steps=4000)``.
 
     ## Arguments
     ``gymnasium.make("MonoShock-v0", **kwargs)`` with
@@ -271,9 +273,7 @@ def check_action(action, shape: tuple[int, ...], name: str) -> np.ndarray:
     """The action as float64, clipped to [-1, 1]; wrong shapes and NaN/inf raise ``ValueError``."""
     a = np.asarray(action, dtype=np.float64)
     if a.shape != shape:
-        if a.size != int(np.prod(shape)):
-            raise ValueError(f"{name} has shape {np.shape(action)}, expected {shape}")
-        a = a.reshape(shape)
+        raise ValueError(f"{name} has shape {np.shape(action)}, expected {shape}")
     lo, hi = a.min(), a.max()
     if not (np.isfinite(lo) and np.isfinite(hi)):
         raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")

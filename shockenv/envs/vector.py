@@ -1,7 +1,8 @@
 """Batched MonoShock-v0: N cars stepped in one compiled call, in parallel over the cores.
 
 ``gymnasium.make_vec("MonoShock-v0", num_envs=N, vectorization_mode="vector_entry_point")``
-creates it. Autoreset is ``NEXT_STEP`` (the step after an episode's end returns the first
+creates it. An episode lasts ``episode_duration_s`` or ``max_episode_steps`` steps, whichever is
+shorter, exactly as a single env under its TimeLimit. Autoreset is ``NEXT_STEP`` (the step after an episode's end returns the first
 observation of the next one, with zero reward, and ignores its action). Sub-environment ``i``
 is seeded with ``seed + i`` (or the i-th of a list of seeds), so it follows exactly the
 trajectory of a single ``MonoShock-v0`` reset with that seed and given the same actions.
@@ -48,10 +49,11 @@ class MonoShockVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, config: EnvConfig | str | Path | Mapping | None = None,
                  render_mode: str | None = None, max_episode_steps: int | None = None, **kwargs: Any) -> None:
         cfg = make_config(config, **kwargs)
-        if max_episode_steps is not None:
+        if max_episode_steps is not None:  # as for the single env under TimeLimit: the shorter wins
             if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
                 raise ValueError(f"max_episode_steps = {max_episode_steps!r}: must be an integer >= 1")
-            cfg = replace(cfg, episode_duration_s=max_episode_steps / cfg.control_rate_hz)
+            if max_episode_steps < cfg.max_episode_steps:
+                cfg = replace(cfg, episode_duration_s=max_episode_steps / cfg.control_rate_hz)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
         self.config = cfg
@@ -130,6 +132,18 @@ class MonoShockVectorEnv(VectorEnv):
         for key, col in (("cavitation", kn.R_ANY_CAV), ("bump_stop", kn.R_ANY_BUMP), ("lift_off", kn.R_ANY_LIFT)):
             infos[key], infos["_" + key] = r[:, col] > 0, mask.copy()
         infos["valve_position"], infos["_valve_position"] = self._core.cs.copy(), mask.copy()
+        sums = {"acc_unsprung_mps2": kn.R_AU, "wk_acc_sq_mean_m2ps4": kn.R_AW2, "wk_acc_4th_mean_m4ps8": kn.R_AW4,
+                "wk_acc_peak_mps2": kn.R_AWPEAK, "acc_sq_mean_m2ps4": kn.R_AS2, "tyre_load_rel_sq_mean": kn.R_TYRE2,
+                "damper_work_j": kn.R_EDISS, "peak_pressure_pa": kn.R_PEAK_P}
+        for key, col in sums.items():
+            infos[key], infos["_" + key] = r[:, col].copy(), mask.copy()
+        infos["valve_command"] = {
+            "blow_off_rebound_pa": r[:, kn.R_U0].copy(), "blow_off_compression_pa": r[:, kn.R_U1].copy(),
+            "bleed_area_rebound_m2": r[:, kn.R_U2].copy(), "bleed_area_compression_m2": r[:, kn.R_U3].copy(),
+            **{f"_{k}": mask.copy() for k in ("blow_off_rebound_pa", "blow_off_compression_pa",
+                                              "bleed_area_rebound_m2", "bleed_area_compression_m2")}}
+        infos["_valve_command"] = mask.copy()
+        infos["blowoff_open"], infos["_blowoff_open"] = np.stack([r[:, kn.R_BO_R] > 0, r[:, kn.R_BO_C] > 0], 1), mask.copy()
         if terms is not None:
             m = active if active is not None else mask
             infos["reward_terms"] = {**terms, **{"_" + k: m.copy() for k in terms}}

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agents import rollout
-from agents.controllers import make_controller
+from agents.controllers import make_controller  # noqa: F401
 from agents.estimators import VelocityEstimator
 from agents.inverse import force_map
 from shockenv.damper.characteristic import steady_force

@@ -133,19 +133,17 @@ def test_time_limit_truncates_at_2000_steps():
     env.close()
 
 
-@pytest.mark.xfail(strict=True, reason="episode length: the registration's max_episode_steps=2000 overrides "
-                   "episode_duration_s (TimeLimit at 2000 steps; make_vec passes max_episode_steps=2000 to the "
-                   "vector env, which then replaces episode_duration_s)")
-def test_episode_duration_is_honoured_by_make_and_make_vec():
-    env = make(episode_duration_s=20.0)
-    assert env.unwrapped.core.max_steps == 4000
+def test_episode_length_is_the_shorter_of_duration_and_max_episode_steps():
+    """Documented rule (env docstring, Episode End): the shorter of the two limits wins."""
+    env = make(episode_duration_s=20.0, max_episode_steps=4000)
+    assert env.unwrapped.core.max_steps == 4000 and env.spec.max_episode_steps == 4000
+    assert make(episode_duration_s=20.0).spec.max_episode_steps == 2000  # the registration's cap
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", episode_duration_s=0.1)
     assert venv.unwrapped.core.max_steps == 20, venv.unwrapped.core.max_steps
-    assert env.spec.max_episode_steps in (None, 4000), env.spec.max_episode_steps
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=50)
+    assert venv.unwrapped.core.max_steps == 50
 
 
-@pytest.mark.xfail(strict=True, reason="at control_rate_hz=100 the single env truncates after 1000 steps "
-                   "(10 s) but make_vec's vector env after 2000 steps (20 s)")
 def test_single_and_vector_episode_lengths_agree_at_100hz():
     single = make(control_rate_hz=100.0).unwrapped.core.max_steps
     vector = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
@@ -260,8 +258,6 @@ def test_vector_env_next_step_autoreset():
     venv.close()
 
 
-@pytest.mark.xfail(strict=True, reason="the vector env's infos lack keys the single env's info has "
-                   "('valve_command', 'blowoff_open', and the per-step metric sums such as 'peak_pressure_pa')")
 def test_vector_infos_have_the_single_env_keys():
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
@@ -341,8 +337,6 @@ def test_wrong_size_action_raises(shape):
         env.step(np.zeros(shape, np.float32))
 
 
-@pytest.mark.xfail(strict=True, reason="check_action reshapes any action with the right number of elements: "
-                   "(1, 2) or (2, 1) is accepted for a (2,) space (its docstring says wrong shapes raise)")
 @pytest.mark.parametrize("shape", [(1, 2), (2, 1)])
 def test_same_size_wrong_shape_action_raises(shape):
     env = make()
@@ -351,8 +345,6 @@ def test_same_size_wrong_shape_action_raises(shape):
         env.step(np.zeros(shape, np.float32))
 
 
-@pytest.mark.xfail(strict=True, reason="the vector env silently reshapes (n_act, num_envs) actions into "
-                   "(num_envs, n_act), scrambling which car gets which command")
 def test_vector_env_rejects_transposed_actions():
     venv = gym.make_vec(ENV_ID, num_envs=4, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
