@@ -20,6 +20,12 @@ What is measured
 Each measurement creates its env, warms up (kernel compilation or cache load, first steps),
 then steps for a fixed wall time. Random actions are drawn before the timed loop; the single
 env resets on truncation inside the timed loop, the vector env autoresets itself.
+
+Shared machines: with numba's OpenMP layer (GNU libgomp) and its default spin-waiting, other
+processes on the cores slow the parallel vector env down by up to two orders of magnitude at
+small N (the worker threads spin while the main thread runs the Python part of the step);
+``OMP_WAIT_POLICY=PASSIVE`` in the environment avoids that. The footer prints the layer, the
+policy and the load average.
 """
 
 from __future__ import annotations
@@ -115,8 +121,12 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
     loop(warmup_s)
     calls, dt = loop(seconds)
     venv.close()
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel launch yet (N = 1 runs the serial kernel)
+        layer = "-"
     return {"mode": "vector", "fidelity": fidelity, "num_envs": num_envs, "steps": calls * num_envs, "seconds": dt,
-            "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS}
+            "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS, "layer": layer}
 
 
 def _single_in_child(fidelities: Sequence[str], seconds: float, warmup_s: float) -> list[dict]:
@@ -201,7 +211,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         print()
         print(format_table(rows))
-        print(f"load average after: {_load()} (other processes on the cores distort the figures)")
+        layers = sorted({r["layer"] for r in rows if r.get("layer", "-") != "-"})
+        print(f"numba threading layer: {', '.join(layers) or '-'}; OMP_WAIT_POLICY="
+              f"{os.environ.get('OMP_WAIT_POLICY', '(unset)')}; load average after: {_load()} "
+              f"(other processes on the cores distort the figures)")
     return 0
 
 
