@@ -6,7 +6,14 @@
     env = gymnasium.make("MonoShock-v0")
 """
 
+import os
+
 __version__ = "0.1.0"
+
+# The batched env runs numba's parallel loops on the OpenMP layer, whose idle threads spin by
+# default; on a busy machine (the RL learner on the same cores) that stalls the env ~10x.
+# Passive waiting costs nothing measurable when the cores are free. Set before numba starts it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def _register() -> None:
