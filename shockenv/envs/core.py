@@ -276,10 +276,15 @@ class SimCore:
                 raise SolverError(f"car {i}: physics failure (status {int(self.status[i])})", t, self.ys[i], names)
         self.ks += self.n_sub * active
         self.steps += active
-        for i in (range(self.n) if self.n == 1 else np.flatnonzero(active)):
+        if self.n == 1:
             if self.delay:
-                self.history[i, :-1] = self.history[i, 1:]
-            self.history[i, -1] = self._state_obs(i)
+                self.history[0, :-1] = self.history[0, 1:]
+            self.history[0, -1] = self._state_obs(0)
+        else:
+            idx = np.flatnonzero(active)
+            if self.delay:
+                self.history[idx, :-1] = self.history[idx, 1:]
+            self.history[idx, -1] = self._state_obs_batch(idx)
 
     # --- observations, rewards, info ----------------------------------------------------
     def _state_obs(self, i: int) -> np.ndarray:
@@ -297,6 +302,35 @@ class SimCore:
         if self._has_noise:
             obs += self.noise[i, min(int(self.steps[i]), self.max_steps)] / self._scales
         return obs
+
+    def _state_obs_batch(self, idx: np.ndarray) -> np.ndarray:
+        """``_state_obs`` for the cars ``idx`` at once (the same arithmetic, row by row)."""
+        r = self.reports[idx]
+        obs = np.empty((idx.size, self.n_obs))
+        m = self._obs_index.size
+        obs[:, :m] = (r[:, self._obs_index] - self._obs_offset) * self._obs_scale
+        k = m
+        if self.config.observation.mode == "full":
+            obs[:, k:k + self.n_act] = 2.0 * self.cs[idx] - 1.0
+            k += self.n_act
+        if self._preview.size:
+            for row, i in enumerate(idx):
+                x = self.speeds[i] * self.ks[i] * self.h
+                obs[row, k:] = (self.profiles[i].height(x + self._preview) - r[row, kn.R_ZR]) / ROAD_SCALE_M
+        if self._has_noise:
+            obs += self.noise[idx, np.minimum(self.steps[idx], self.max_steps)] / self._scales
+        return obs
+
+    def reward_terms_batch(self, idx: np.ndarray, actions: np.ndarray) -> dict[str, np.ndarray]:
+        """``reward_terms`` of the cars ``idx`` as arrays."""
+        r, rc = self.reports[idx], self.config.reward
+        da = actions[idx] - self.last_action[idx]
+        return {
+            "comfort": r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
+            "road_holding": r[:, kn.R_TYRE2],
+            "travel": r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2,
+            "action_rate": np.einsum("ij,ij->i", da, da),
+        }
 
     def observation(self, i: int) -> np.ndarray:
         return self.history[i, 0].astype(np.float32)

@@ -104,12 +104,12 @@ class MonoShockVectorEnv(VectorEnv):
         core.advance(active)
         rewards = np.zeros(self.num_envs)
         terms_all = {k: np.zeros(self.num_envs) for k in core.config.reward.weights}
-        for i in np.flatnonzero(active):
-            terms = core.reward_terms(int(i), a[i])
-            core.last_action[i] = a[i]
-            rewards[i] = core.reward(terms)
-            for k, v in terms.items():
-                terms_all[k][i] = v
+        idx = np.flatnonzero(active)
+        weights = core.config.reward.weights
+        for k, v in core.reward_terms_batch(idx, a).items():
+            terms_all[k][idx] = v
+            rewards[idx] -= weights[k] * v
+        core.last_action[idx] = a[idx]
         truncations = active & (core.steps >= core.max_steps)
         terminations = np.zeros(self.num_envs, dtype=bool)
         self._autoreset = truncations.copy()
