@@ -5,6 +5,7 @@ where it is written or passed, not several calls (or a NaN several reductions) l
 
 Scalar checks: :func:`finite`, :func:`positive`, :func:`non_negative`, :func:`one_of`.
 Series checks: :func:`series`, :func:`flags`, :func:`same_length`, :func:`skip_samples`.
+Fields of parameter dataclasses: :func:`require`, :func:`fields_positive`, :func:`fields_non_negative`.
 """
 
 from __future__ import annotations
@@ -17,11 +18,14 @@ from numpy.typing import ArrayLike, NDArray
 
 # Superset of the road and metrics copies: identical scalar checks plus the metrics series checks.
 __all__ = [
+    "fields_non_negative",
+    "fields_positive",
     "finite",
     "flags",
     "non_negative",
     "one_of",
     "positive",
+    "require",
     "same_length",
     "series",
     "skip_samples",
@@ -270,3 +274,28 @@ def skip_samples(skip_s: float, fs_hz: float, n: int, *, name: str = "skip_s") -
     if start >= n:
         raise ValueError(f"{name} = {skip_s!r} s leaves no sample of the {n}-sample record")
     return start
+
+
+# --- fields of frozen parameter dataclasses ---------------------------------------------------
+# Their errors read "Class.field = value: must be ...", so a bad YAML value is found by its key.
+
+def require(owner: object, name: str, ok: bool, what: str) -> None:
+    """Raise ``ValueError`` naming ``owner``'s field ``name`` and its value unless ``ok``."""
+    if not ok:
+        raise ValueError(f"{type(owner).__name__}.{name} = {getattr(owner, name)!r}: must be {what}")
+
+
+def fields_positive(owner: object, *names: str) -> None:
+    """Each named field is a finite real number > 0."""
+    for n in names:
+        v = getattr(owner, n)
+        require(owner, n, isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0,
+                "finite and > 0")
+
+
+def fields_non_negative(owner: object, *names: str) -> None:
+    """Each named field is a finite real number >= 0."""
+    for n in names:
+        v = getattr(owner, n)
+        require(owner, n, isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0,
+                "finite and >= 0")

@@ -19,25 +19,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+from .._checks import fields_non_negative as _non_negative
+from .._checks import fields_positive as _positive
+from .._checks import require as _check
 from typing import Literal
-
-
-def _check(owner: object, name: str, ok: bool, requirement: str) -> None:
-    if not ok:
-        value = getattr(owner, name)
-        raise ValueError(f"{type(owner).__name__}.{name} = {value!r}: must be {requirement}")
-
-
-def _positive(owner: object, *names: str) -> None:
-    for name in names:
-        v = getattr(owner, name)
-        _check(owner, name, math.isfinite(v) and v > 0, "finite and > 0")
-
-
-def _non_negative(owner: object, *names: str) -> None:
-    for name in names:
-        v = getattr(owner, name)
-        _check(owner, name, math.isfinite(v) and v >= 0, "finite and >= 0")
 
 
 @dataclass(frozen=True)

@@ -6,20 +6,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+from .._checks import fields_non_negative, fields_positive, require
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..vehicle.params import VehicleParams
 
 
 def _fail(owner: object, name: str, what: str) -> None:
-    raise ValueError(f"{type(owner).__name__}.{name} = {getattr(owner, name)!r}: must be {what}")
-
-
-def _pos(owner: object, *names: str) -> None:
-    for n in names:
-        v = getattr(owner, n)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            _fail(owner, n, "finite and > 0")
+    require(owner, name, False, what)
 
 
 @dataclass(frozen=True)
@@ -41,7 +35,7 @@ class RoadConfig:
         lo, hi = self.speed_range_mps
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
             _fail(self, "speed_range_mps", "(low, high) with 0 < low <= high")
-        _pos(self, "n_min_cycles_per_m", "n_max_cycles_per_m")
+        fields_positive(self, "n_min_cycles_per_m", "n_max_cycles_per_m")
         if self.n_max_cycles_per_m <= self.n_min_cycles_per_m:
             _fail(self, "n_max_cycles_per_m", "greater than n_min_cycles_per_m")
 
@@ -75,7 +69,7 @@ class ActionConfig:
         soft, firm = self.bleed_area_range_m2
         if not (math.isfinite(soft) and math.isfinite(firm) and soft > firm > 0):
             _fail(self, "bleed_area_range_m2", "(soft, firm) with soft > firm > 0")
-        _pos(self, "time_constant_firming_s", "time_constant_softening_s", "rate_limit_per_s")
+        fields_positive(self, "time_constant_firming_s", "time_constant_softening_s", "rate_limit_per_s")
 
     @property
     def dims_per_channel(self) -> int:
@@ -113,10 +107,7 @@ class ObservationConfig:
     def __post_init__(self) -> None:
         if self.mode not in ("full", "sensors"):
             _fail(self, "mode", "'full' or 'sensors'")
-        for n in ("accel_noise_std_mps2", "height_noise_std_m", "pressure_noise_std_pa"):
-            v = getattr(self, n)
-            if not (math.isfinite(v) and v >= 0):
-                _fail(self, n, "finite and >= 0")
+        fields_non_negative(self, "accel_noise_std_mps2", "height_noise_std_m", "pressure_noise_std_pa")
         if not (isinstance(self.delay_steps, int) and 0 <= self.delay_steps <= 100):
             _fail(self, "delay_steps", "an integer in [0, 100]")
         if any(not (math.isfinite(d) and 0 <= d <= 50) for d in self.preview_distances_m):
@@ -142,13 +133,10 @@ class RewardConfig:
     travel_scale_m: float = 0.01
 
     def __post_init__(self) -> None:
-        for n in ("comfort", "road_holding", "travel", "action_rate"):
-            v = getattr(self, n)
-            if not (math.isfinite(v) and v >= 0):
-                _fail(self, n, "finite and >= 0")
+        fields_non_negative(self, "comfort", "road_holding", "travel", "action_rate")
         if self.comfort_weighting not in ("wk", "none"):
             _fail(self, "comfort_weighting", "'wk' or 'none'")
-        _pos(self, "comfort_scale_mps2", "travel_scale_m")
+        fields_positive(self, "comfort_scale_mps2", "travel_scale_m")
 
     @property
     def weights(self) -> dict[str, float]:
@@ -174,7 +162,7 @@ class EnvConfig:
     def __post_init__(self) -> None:
         if self.fidelity not in ("full", "reduced"):
             _fail(self, "fidelity", "'full' or 'reduced'")
-        _pos(self, "control_rate_hz", "physics_step_s", "episode_duration_s")
+        fields_positive(self, "control_rate_hz", "physics_step_s", "episode_duration_s")
         ratio = 1.0 / (self.control_rate_hz * self.physics_step_s)
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r} must divide the control period "

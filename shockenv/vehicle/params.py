@@ -5,10 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-
-def _require(owner: object, name: str, ok: bool, what: str) -> None:
-    if not ok:
-        raise ValueError(f"{type(owner).__name__}.{name} = {getattr(owner, name)!r}: must be {what}")
+from .._checks import fields_non_negative, fields_positive
 
 
 @dataclass(frozen=True)
@@ -21,11 +18,8 @@ class BumpStopParams:
     cubic_rate_npm3: float = 3.0e8
 
     def __post_init__(self) -> None:
-        for name in ("compression_clearance_m", "rebound_clearance_m", "linear_rate_npm"):
-            v = getattr(self, name)
-            _require(self, name, math.isfinite(v) and v > 0, "finite and > 0")
-        _require(self, "cubic_rate_npm3", math.isfinite(self.cubic_rate_npm3) and self.cubic_rate_npm3 >= 0,
-                 "finite and >= 0")
+        fields_positive(self, "compression_clearance_m", "rebound_clearance_m", "linear_rate_npm")
+        fields_non_negative(self, "cubic_rate_npm3")
 
 
 @dataclass(frozen=True)
@@ -48,12 +42,8 @@ class VehicleParams:
     gravity_mps2: float = 9.81
 
     def __post_init__(self) -> None:
-        for name in ("sprung_mass_kg", "unsprung_mass_kg", "spring_rate_npm", "tyre_stiffness_npm"):
-            v = getattr(self, name)
-            _require(self, name, math.isfinite(v) and v > 0, "finite and > 0")
-        for name in ("tyre_damping_nspm", "gravity_mps2"):
-            v = getattr(self, name)
-            _require(self, name, math.isfinite(v) and v >= 0, "finite and >= 0")
+        fields_positive(self, "sprung_mass_kg", "unsprung_mass_kg", "spring_rate_npm", "tyre_stiffness_npm")
+        fields_non_negative(self, "tyre_damping_nspm", "gravity_mps2")
 
     @property
     def body_frequency_hz(self) -> float:
