@@ -51,10 +51,11 @@ def test_fast_matches_reference(references, fidelity, stroke):
 
 @pytest.mark.parametrize("stroke", CASES)
 def test_reduced_agrees_with_full(references, stroke):
-    """Quasi-static ports and valves (Sect. 5.4): measured NRMSE 0.05-0.4 %, asserted <= 1 %."""
+    """Quasi-static ports and valves (Sect. 5.4): measured NRMSE 0.03-0.04 % on these strokes
+    (0.15 % at 20 Hz), asserted <= 0.5 %."""
     full = references("full", stroke).column("force_rig")
     reduced = references("reduced", stroke).column("force_rig")
-    assert nrmse(reduced, full) <= 0.01
+    assert nrmse(reduced, full) <= 0.005
     assert reduced.min() == pytest.approx(full.min(), rel=0.01)
 
 
