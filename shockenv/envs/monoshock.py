@@ -264,7 +264,7 @@ class MonoShockEnv(gym.Env, EzPickle):
         return self._renderer.draw(frame_data(self._core, 0))
 
     def close(self) -> None:
-        if self._renderer is not None:
+        if getattr(self, "_renderer", None) is not None:
             self._renderer.close()
             self._renderer = None
 

@@ -159,6 +159,6 @@ class MonoShockVectorEnv(VectorEnv):
         return self._renderer.draw(frame_data(self._core, 0))
 
     def close_extras(self, **kwargs) -> None:
-        if self._renderer is not None:
+        if getattr(self, "_renderer", None) is not None:  # also when __init__ raised early
             self._renderer.close()
             self._renderer = None
