@@ -24,8 +24,8 @@ env resets on truncation inside the timed loop, the vector env autoresets itself
 Shared machines: with numba's OpenMP layer (GNU libgomp) and its default spin-waiting, other
 processes on the cores slow the parallel vector env down by up to two orders of magnitude at
 small N (the worker threads spin while the main thread runs the Python part of the step);
-``OMP_WAIT_POLICY=PASSIVE`` in the environment avoids that. The footer prints the layer, the
-policy and the load average.
+``import shockenv`` therefore sets ``OMP_WAIT_POLICY=PASSIVE`` unless it is already set. The
+footer prints the layer, the policy and the load average.
 """
 
 from __future__ import annotations
