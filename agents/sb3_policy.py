@@ -1,0 +1,149 @@
+"""A trained Stable-Baselines3 policy as a ``Controller``, and loading a training run directory.
+
+>>> from agents.sb3_policy import load_run
+>>> from agents import rollout
+>>> ctrl = load_run("runs/sac_20250101-120000_s0")  # doctest: +SKIP
+>>> env = ctrl.make_env()                             # doctest: +SKIP
+>>> episode = rollout(env, ctrl, seed=0, options={"road_class": "C", "speed_mps": 20.0, "road_seed": 2})
+... # doctest: +SKIP
+
+A run directory (``scripts/train.py``) holds ``model.zip``, ``vecnormalize.pkl`` (the
+observation statistics; absent if the run did not normalise) and ``config.yaml`` (the
+resolved ``TrainConfig`` under ``train`` and the ``EnvConfig`` under ``env``).
+``stable_baselines3`` (and torch) are imported only inside the functions that need them.
+"""
+
+from __future__ import annotations
+
+import copy
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["MODEL_FILE", "VECNORMALIZE_FILE", "CONFIG_FILE", "SB3Controller", "load_run", "load_run_config"]
+
+MODEL_FILE = "model.zip"
+VECNORMALIZE_FILE = "vecnormalize.pkl"
+CONFIG_FILE = "config.yaml"
+
+
+class SB3Controller:
+    """A Stable-Baselines3 model acting through the ``Controller`` protocol.
+
+    ``act`` normalises the observation with the training run's ``VecNormalize`` statistics
+    (frozen: no updates) and returns ``model.predict(obs, deterministic=...)``. The policy
+    reads the env's observation vector, not ``info["sensors"]``: what it sees is set by the
+    env's ``obs_mode`` it was trained with (``env_config``). The model is stateless between
+    steps (MLP policy), so copies share it; a controller loaded with :func:`load_run` pickles
+    as a reference to its run directory (for process-pool benchmarks).
+    """
+
+    def __init__(self, model: Any, vecnormalize: Any = None, name: str = "sb3", deterministic: bool = True, *,
+                 env_config: Any = None, train_config: Any = None, run_dir: str | Path | None = None,
+                 checkpoint: str = MODEL_FILE) -> None:
+        self.model = model
+        self.vecnormalize = vecnormalize
+        self.name = name
+        self.deterministic = deterministic
+        self.env_config = env_config
+        self.train_config = train_config
+        self.run_dir = None if run_dir is None else Path(run_dir)
+        self.checkpoint = checkpoint  # normalize_obs only reads the statistics: they never change here
+
+    # ---- Controller protocol
+    def reset(self, env: Any, dt_s: float) -> None:
+        obs_shape = tuple(env.observation_space.shape)
+        act_shape = tuple(env.action_space.shape)
+        want_obs = tuple(self.model.observation_space.shape)
+        want_act = tuple(self.model.action_space.shape)
+        if obs_shape != want_obs or act_shape != want_act:
+            raise ValueError(f"{self.name}: the env has observations {obs_shape} and actions {act_shape}, the policy "
+                             f"was trained on {want_obs} and {want_act} (use the run's env config: make_env())")
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        o = np.asarray(obs, dtype=np.float32)
+        if self.vecnormalize is not None:
+            o = self.vecnormalize.normalize_obs(o).astype(np.float32)
+        action, _ = self.model.predict(o, deterministic=self.deterministic)
+        return np.asarray(action, dtype=np.float32).reshape(-1)
+
+    # ---- helpers
+    def make_env(self, **overrides: Any):
+        """A ``MonoShockEnv`` with the configuration the policy was trained on (changed by ``overrides``,
+        keyword arguments of the env, e.g. ``fidelity="full"`` or ``episode_duration_s=20``)."""
+        from shockenv.envs import MonoShockEnv
+
+        if self.env_config is None:
+            raise ValueError(f"{self.name}: no env config (load the controller with load_run)")
+        return MonoShockEnv(config=self.env_config, **overrides)
+
+    def __repr__(self) -> str:
+        where = f", run_dir={str(self.run_dir)!r}" if self.run_dir is not None else ""
+        return f"SB3Controller(name={self.name!r}, model={type(self.model).__name__}{where})"
+
+    def __deepcopy__(self, memo: dict) -> SB3Controller:
+        return copy.copy(self)  # the model and statistics are read-only while acting
+
+    def __reduce__(self):
+        if self.run_dir is None:
+            raise TypeError(f"{self.name}: an SB3Controller not loaded from a run directory cannot be pickled")
+        return (_reload, (str(self.run_dir), self.name, self.deterministic, self.checkpoint))
+
+
+def _reload(run_dir: str, name: str, deterministic: bool, checkpoint: str) -> SB3Controller:
+    import torch
+
+    torch.set_num_threads(1)  # one process per core in a pool
+    return load_run(run_dir, name=name, deterministic=deterministic, checkpoint=checkpoint)
+
+
+def load_run_config(run_dir: str | Path):
+    """``(TrainConfig, EnvConfig)`` from a run directory's ``config.yaml``."""
+    from shockenv.config import ConfigError, from_mapping, load_yaml_file
+    from shockenv.envs import EnvConfig
+
+    from .training import train_config_from_mapping
+
+    path = Path(run_dir) / CONFIG_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{run_dir}: no {CONFIG_FILE} (not a training run directory?)")
+    data = load_yaml_file(path)
+    if set(data) != {"train", "env"}:
+        raise ConfigError(f"{path}: expected the keys 'train' and 'env', got {sorted(data)}")
+    try:
+        return train_config_from_mapping(data["train"]), from_mapping(EnvConfig, data["env"], path="env")
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def load_run(run_dir: str | Path, *, name: str | None = None, deterministic: bool = True,
+             checkpoint: str = MODEL_FILE, device: str = "cpu") -> SB3Controller:
+    """The policy of a training run directory as an :class:`SB3Controller`.
+
+    ``checkpoint``: the model file inside the run directory (``model.zip``, the final policy;
+    ``best/best_model.zip``, the best by the EvalCallback, with ``best/vecnormalize.pkl``).
+    ``name`` defaults to ``sb3_<algo>``.
+    """
+    from .training import algo_class
+
+    run_dir = Path(run_dir)
+    train_cfg, env_cfg = load_run_config(run_dir)
+    model_path = run_dir / checkpoint
+    if not model_path.is_file():
+        raise FileNotFoundError(f"{run_dir}: no {checkpoint}")
+    model = algo_class(train_cfg.algo).load(model_path, device=device)
+    stats = model_path.parent / VECNORMALIZE_FILE
+    if not stats.is_file():
+        stats = run_dir / VECNORMALIZE_FILE
+    vecnormalize = None
+    if stats.is_file():
+        with stats.open("rb") as fh:
+            vecnormalize = pickle.load(fh)  # as VecNormalize.load does, without attaching an env
+        vecnormalize.training = False
+        vecnormalize.norm_reward = False
+    elif train_cfg.normalize.enabled:
+        raise FileNotFoundError(f"{run_dir}: the run normalised observations but has no {VECNORMALIZE_FILE}")
+    return SB3Controller(model, vecnormalize, name=name or f"sb3_{train_cfg.algo}", deterministic=deterministic,
+                         env_config=env_cfg, train_config=train_cfg, run_dir=run_dir, checkpoint=checkpoint)

@@ -1,0 +1,167 @@
+"""Smoke test of the SB3 pipeline: scripts/train.py (PPO, SAC) -> load_run -> rollout -> scripts/evaluate.py.
+
+Tiny budgets (2,000 timesteps on 2 cars, 0.5 s episodes, reduced fidelity, small networks),
+so this checks the plumbing and the run directory, not learning.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from agents import rollout  # noqa: E402
+from agents.sb3_policy import SB3Controller, load_run, load_run_config  # noqa: E402
+from agents.training import TrainConfig, load_train_config  # noqa: E402
+from shockenv.config import ConfigError  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = {"hyperparams.policy_kwargs": "dict(net_arch=[32, 32])", "env_kwargs.episode_duration_s": 0.5,
+        "run.eval_freq": 1000, "run.checkpoint_freq": 1000}
+TINY_ALGO = {"ppo": {"n_steps": 256, "batch_size": 64, "n_epochs": 2},
+             "sac": {"learning_starts": 500, "batch_size": 64, "gradient_steps": 1, "buffer_size": 5000}}
+SCENARIO = {"name": "iso_C_20mps_s2_short", "split": "heldout", "kind": "iso8608", "road_class": "C",
+            "road_seed": 2, "speed_mps": 20.0, "duration_s": 0.5}
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(f"_shockenv_script_{name}", ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def train_script():
+    return _script("train")
+
+
+@pytest.fixture(scope="module", params=["ppo", "sac"])
+def trained(request, train_script, tmp_path_factory):
+    algo = request.param
+    config = load_train_config(algo=algo, overrides={**TINY, **TINY_ALGO[algo]}, seed=3, n_envs=2,
+                               total_timesteps=2000, fidelity="reduced")
+    run_dir = train_script.run(config, tmp_path_factory.mktemp(f"runs_{algo}"))
+    return algo, config, run_dir
+
+
+def test_run_directory(trained):
+    algo, config, run_dir = trained
+    assert run_dir.name.startswith(f"{algo}_") and run_dir.name.endswith("_s3")
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "eval.json", "learning_curve.png", "monitor.csv"):
+        assert (run_dir / name).is_file(), name
+    assert (run_dir / "best" / "best_model.zip").is_file()
+    assert (run_dir / "eval" / "evaluations.npz").is_file()
+    assert any((run_dir / "checkpoints").glob("*.zip"))
+    assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
+    assert (run_dir / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    train_cfg, env_cfg = load_run_config(run_dir)
+    assert train_cfg == config
+    assert env_cfg.fidelity == "reduced" and env_cfg.episode_duration_s == 0.5
+
+    ev = json.loads((run_dir / "eval.json").read_text())
+    assert ev["training"]["timesteps"] >= 2000
+    ctrls = ev["controllers"]
+    assert set(ctrls) == {"passive_nominal", "skyhook", f"sb3_{algo}"}
+    assert ctrls["passive_nominal"]["ratio_vs_passive_nominal"]["wk_rms_mps2"] == pytest.approx(1.0)
+    for row in ctrls.values():
+        assert set(row["per_scenario"]) == {"iso_C_20mps_s2", "iso_B_30mps_s3"}
+        for key in ("wk_rms_mps2", "tyre_load_rms_rel"):
+            assert math.isfinite(row["mean"][key]) and row["mean"][key] > 0
+            assert math.isfinite(row["ratio_vs_passive_nominal"][key])
+
+
+def test_load_run_and_rollout(trained):
+    algo, _, run_dir = trained
+    ctrl = load_run(run_dir)
+    assert isinstance(ctrl, SB3Controller) and ctrl.name == f"sb3_{algo}"
+    assert ctrl.vecnormalize is not None and not ctrl.vecnormalize.training
+    env = ctrl.make_env()
+    options = {"road_class": "C", "speed_mps": 20.0, "road_seed": 2}
+    ep = rollout(env, ctrl, seed=0, options=options)
+    assert ep.rewards.size == 100  # 0.5 s at 200 Hz
+    assert ep.actions.shape == (100, env.action_space.shape[0])
+    assert np.all(np.abs(ep.actions) <= 1.0) and np.isfinite(ep.return_)
+    again = rollout(env, load_run(run_dir), seed=0, options=options)
+    np.testing.assert_array_equal(ep.actions, again.actions)  # deterministic policy
+    # the final evaluation in eval.json is the same rollout of the same saved policy
+    ev = json.loads((run_dir / "eval.json").read_text())
+    assert ev["controllers"][ctrl.name]["per_scenario"]["iso_C_20mps_s2"]["return"] == pytest.approx(ep.return_)
+    best = load_run(run_dir, checkpoint="best/best_model.zip")
+    assert best.vecnormalize is not None
+    env.close()
+
+
+def test_evaluate(trained, tmp_path):
+    algo, _, run_dir = trained
+    evaluate = _script("evaluate")
+    result = evaluate.run(run_dir, scenarios=[SCENARIO], controllers=["passive_nominal", "skyhook"], workers=1,
+                          out=tmp_path / "evaluation", progress=False)
+    name = f"sb3_{algo}"
+    assert result.controllers == ("passive_nominal", "skyhook", name)
+    m = result.metrics[name][SCENARIO["name"]]
+    assert m["wk_rms_mps2"] > 0 and m["tyre_load_rms_rel"] > 0
+    assert math.isfinite(result.relative_pct[name][SCENARIO["name"]]["wk_rms_mps2"])
+    summary = (tmp_path / "evaluation" / "summary.md").read_text()
+    assert f"| {name} |" in summary and "| passive_nominal |" in summary
+
+
+def _zoo_file(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "ppo.yaml"
+    path.write_text("MonoShock-v0:\n  n_timesteps: 1000\n  policy: 'MlpPolicy'\n  normalize: true\n" + body)
+    return path
+
+
+def test_unknown_hyperparameter_in_yaml_is_named(tmp_path):
+    with pytest.raises(ConfigError, match="learning_rat") as err:
+        load_train_config(_zoo_file(tmp_path, "  learning_rat: 0.001\n"), algo="ppo")
+    assert "learning_rate" in str(err.value)  # the suggestion
+    with pytest.raises(ConfigError, match="buffer_size"):  # a SAC argument is not a PPO one
+        load_train_config(_zoo_file(tmp_path, "  buffer_size: 1000\n"), algo="ppo")
+    with pytest.raises(ConfigError, match="fidelty"):
+        load_train_config(_zoo_file(tmp_path, "  env_kwargs: {fidelty: reduced}\n"), algo="ppo")
+    with pytest.raises(ConfigError, match="eval_frq"):
+        load_train_config(_zoo_file(tmp_path, "training:\n  eval_frq: 10\n"), algo="ppo")
+    with pytest.raises(ConfigError, match="frame_stack"):
+        load_train_config(_zoo_file(tmp_path, "  frame_stack: 4\n"), algo="ppo")
+
+
+def test_overrides_are_strict():
+    with pytest.raises(ConfigError, match="n_epoch"):
+        load_train_config(algo="ppo", overrides=["n_epoch=3"])
+    with pytest.raises(ConfigError, match="hyperparams.gama"):
+        load_train_config(algo="sac", overrides=["hyperparams.gama=0.9"])
+    cfg = load_train_config(algo="sac", overrides=["gamma=0.98", "env_kwargs.obs_mode=sensors", "run.eval_freq=5"])
+    assert cfg.hyperparams["gamma"] == 0.98 and cfg.vecnormalize_kwargs()["gamma"] == 0.98
+    assert cfg.env_config().observation.mode == "sensors" and cfg.run.eval_freq == 5
+
+
+def test_repository_configs_are_rl_zoo_format():
+    import yaml
+
+    for algo in ("ppo", "sac"):
+        path = ROOT / "configs" / "train" / f"{algo}.yaml"
+        cfg = load_train_config(path, algo=algo)
+        assert isinstance(cfg, TrainConfig) and cfg.algo == algo
+        block = yaml.safe_load(path.read_text())["MonoShock-v0"]  # as RL Zoo reads it
+        assert block["policy"] == "MlpPolicy" and isinstance(block["n_timesteps"], int)
+        floats = [v for k, v in block.items() if k in ("learning_rate", "gamma", "tau", "gae_lambda")]
+        assert all(isinstance(v, float) for v in floats)  # not YAML 1.1 strings such as "3e-4"
+        assert cfg.model_kwargs()["policy_kwargs"]["net_arch"]
+
+
+def test_cli_print_config_and_bad_key(train_script, capsys):
+    import yaml
+
+    assert train_script.main(["--algo", "sac", "--fidelity", "full", "--set", "gamma=0.98", "--print-config"]) == 0
+    printed = yaml.safe_load(capsys.readouterr().out)
+    assert printed["MonoShock-v0"]["gamma"] == 0.98 and printed["MonoShock-v0"]["env_kwargs"]["fidelity"] == "full"
+    assert train_script.main(["--algo", "ppo", "--set", "env_kwargs.fidelty=full", "--print-config"]) == 2
+    assert "fidelty" in capsys.readouterr().err
