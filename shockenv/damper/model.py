@@ -263,6 +263,18 @@ def _volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
     return p[I_VR0] - p[I_AR] * x, p[I_VH0] + p[I_AH] * x - (v_g - p[I_VG0])
 
 
+@njit(cache=True)
+def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndarray):
+    """Both chambers: whether their volumes (and the gas's) are positive, each pressure and
+    compliance with its derivative, and the piston-gap leakage rod -> head (Eq. 2.37)."""
+    vol_r, vol_h = _volumes(x, v_g, p)
+    ok = vol_r > 0.0 and vol_h > 0.0 and v_g > 0.0
+    pr, dpr, cr, dcr = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    ph, dph, ch, dch = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    q_leak = p[I_GLEAK] * (pr - ph) + p[I_AGX] * v
+    return ok, pr, dpr, cr, dcr, ph, dph, ch, dch, q_leak
+
+
 # --- full fidelity (8 states) ------------------------------------------------------------
 
 @njit(cache=True)
@@ -299,13 +311,10 @@ def full_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
 def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                  jac: np.ndarray, want_jac: bool) -> int:
     """``full_rhs`` with the kinematic input as scalars (stroke, stroke rate, tube acceleration)."""
-    vol_r, vol_h = _volumes(x, y[7], p)
-    if not (vol_r > 0.0 and vol_h > 0.0 and y[7] > 0.0):
+    ok, pr, dpr, cr, dcr, ph, dph, ch, dch, q_leak = _chambers(y[0], y[1], x, v, y[7], p)
+    if not ok:
         return BAD_VOLUME
-    pr, dpr, cr, dcr = _chamber(y[0], vol_r, p[I_AIR_R], p[I_CCAV_R], p)
-    ph, dph, ch, dch = _chamber(y[1], vol_h, p[I_AIR_H], p[I_CCAV_H], p)
     g = p[I_GLEAK]
-    q_leak = g * (pr - ph) + p[I_AGX] * v  # Eq. 2.37
     nr, nc = p[REB + D_NP], p[COM + D_NP]
     dqr, dqr_q, dqr_d, dqr_po, dpor, dpor_q, dpor_po, qer = _port_full(
         y[2], y[4], pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
@@ -405,13 +414,10 @@ def reduced_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f:
 def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                     jac: np.ndarray, want_jac: bool) -> int:
     """``reduced_rhs`` with the kinematic input as scalars."""
-    vol_r, vol_h = _volumes(x, y[3], p)
-    if not (vol_r > 0.0 and vol_h > 0.0 and y[3] > 0.0):
+    ok, pr, dpr, cr, dcr, ph, dph, ch, dch, q_leak = _chambers(y[0], y[1], x, v, y[3], p)
+    if not ok:
         return BAD_VOLUME
-    pr, dpr, cr, dcr = _chamber(y[0], vol_r, p[I_AIR_R], p[I_CCAV_R], p)
-    ph, dph, ch, dch = _chamber(y[1], vol_h, p[I_AIR_H], p[I_CCAV_H], p)
     g = p[I_GLEAK]
-    q_leak = g * (pr - ph) + p[I_AGX] * v
     q_reb, dq_reb, _ = chain_flow(pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
     q_com, dq_com, _ = chain_flow(ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
     a_h = p[I_AH]
