@@ -179,12 +179,12 @@ def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarra
 
 
 @njit(cache=True)
-def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float, float]:
+def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Bleed and blow-off flows of one valve and the derivative of their sum (Eq. 2.133)."""
     qk, dqk = orifice_flow(po, a_k, p[b + D_DHK], p[b + D_DELK], p[b + D_CD], p[I_RHO], p[I_MU])
     qb, dqb = blow_off_flow(po, p_bo, p[b + D_KOPEN], p[b + D_CIRC], p[b + D_DELB], p[b + D_CD], p[I_RHO],
                             p[I_MU])
-    return qk, qb, dqk + dqb, po
+    return qk, qb, dqk + dqb
 
 
 @njit(cache=True)
@@ -294,7 +294,7 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
         dq, dq_q, dq_drive, dq_po = head / inert, (-dloss / inert if q_on else 0.0), 1.0 / inert, -1.0 / inert
     else:
         dq, dq_q, dq_drive, dq_po = 0.0, 0.0, 0.0, 0.0
-    qk, qb, dqv, _ = _valve_flow(po, p, b, p_bo, a_k)
+    qk, qb, dqv = _valve_flow(po, p, b, p_bo, a_k)
     cad = (p[b + D_CBO] if po > p_bo else p[b + D_CBC]) * p[b + D_AD2]
     dpo = (n * qe - qk - qb) / cad
     return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if q_on else 0.0), -dqv / cad, qe
@@ -387,7 +387,7 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
     tol = 1e-12 * head + 1e-9
     qv, dqv, dr = 0.0, 0.0, 1.0
     for _ in range(100):
-        qk, qb, dqv, _ = _valve_flow(po, p, b, p_bo, a_k)
+        qk, qb, dqv = _valve_flow(po, p, b, p_bo, a_k)
         qv = qk + qb
         loss, dloss = port_loss(qv / n, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
         r = po + loss - head
@@ -509,10 +509,10 @@ def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, o
     nr, nc = p[REB + D_NP], p[COM + D_NP]
     out[O_POR], out[O_POC] = y[4], y[5]
     out[O_QPR], out[O_QPC] = nr * qr, nc * qc
-    qk, qb, _, _ = _valve_flow(y[4], p, REB, u[U_PBO_R], u[U_AK_R])
+    qk, qb, _ = _valve_flow(y[4], p, REB, u[U_PBO_R], u[U_AK_R])
     out[O_QKR], out[O_QBR] = qk, qb
     w_valve = y[4] * (qk + qb)
-    qk, qb, _, _ = _valve_flow(y[5], p, COM, u[U_PBO_C], u[U_AK_C])
+    qk, qb, _ = _valve_flow(y[5], p, COM, u[U_PBO_C], u[U_AK_C])
     out[O_QKC], out[O_QBC] = qk, qb
     w_valve += y[5] * (qk + qb)
     out[O_WVALVE] = w_valve
@@ -540,7 +540,7 @@ def reduced_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray
             (REB, pr - ph, U_PBO_R, U_AK_R, O_POR, O_QPR, O_QKR, O_QBR, O_CHKR, O_BOR, O_RER),
             (COM, ph - pr, U_PBO_C, U_AK_C, O_POC, O_QPC, O_QKC, O_QBC, O_CHKC, O_BOC, O_REC)):
         q, _, po = chain_flow(drive, p, b, u[i_bo], u[i_ak])
-        qk, qb, _, _ = _valve_flow(po, p, b, u[i_bo], u[i_ak])
+        qk, qb, _ = _valve_flow(po, p, b, u[i_bo], u[i_ak])
         out[o_po], out[o_qp], out[o_qk], out[o_qb] = po, q, qk, qb
         w_valve += po * (qk + qb)
         n = p[b + D_NP]
