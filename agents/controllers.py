@@ -61,7 +61,7 @@ class _SemiActive:
     differentiator_cutoff_hz: float = 40.0
     # switching laws go firm only when their switching product (e.g. v_s * v) exceeds this [SI],
     # so the valves rest instead of chattering on round-off when the car stands still
-    switch_threshold: float = 1e-6
+    switch_threshold: float = 1e-4
     _est: VelocityEstimator | None = field(default=None, init=False, repr=False)
 
     def reset(self, env, dt_s: float) -> None:
