@@ -202,6 +202,12 @@ class MonoShockEnv(gym.Env, EzPickle):
     | ``overrides`` | None | dotted ``"key=value"`` strings applied to the EnvConfig |
     | ``render_mode`` | None | "rgb_array" |
 
+    ## Rendering
+    ``render_mode="rgb_array"`` returns a 640x480 frame of the car on the road with a cut-away
+    damper (chambers coloured by pressure, valve openings, warnings). ``RecordVideo`` works
+    (with moviepy installed); at the default 200 Hz and ``render_fps = 50`` its video plays at a
+    quarter of real time, which suits the fast damper motions.
+
     ## Version History
     * v0: initial release.
     """
