@@ -362,7 +362,34 @@ def _run_benchmark(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- entry point
 #: subcommand registrars, in ``--help`` order
-SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno, _add_benchmark]
+def _add_forwarded(subparsers: argparse._SubParsersAction, name: str, module: str, help_text: str) -> None:
+    """A subcommand whose arguments belong to ``module.main`` (which has its own parser)."""
+    p = subparsers.add_parser(name, help=help_text, add_help=False, prefix_chars="\0")
+    p.add_argument("args", nargs=argparse.REMAINDER)
+
+    def handler(args: argparse.Namespace) -> int:
+        import importlib
+        try:
+            entry = importlib.import_module(module).main
+        except ImportError as exc:  # the train extra (stable-baselines3, torch) is missing
+            raise UsageError(f"{name} needs the train extra (pip install -e \".[train]\"): {exc}") from None
+        return entry(args.args)
+
+    p.set_defaults(func=handler)
+
+
+def _add_train(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``shockenv train`` (see ``agents/train.py``)."""
+    _add_forwarded(subparsers, "train", "agents.train", "train a damping policy with PPO or SAC (SB3)")
+
+
+def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``shockenv evaluate RUN_DIR`` (see ``agents/evaluate.py``)."""
+    _add_forwarded(subparsers, "evaluate", "agents.evaluate", "evaluate a trained run next to the baselines")
+
+
+SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno, _add_benchmark, _add_train,
+                                                                    _add_evaluate]
 
 
 def build_parser() -> argparse.ArgumentParser:

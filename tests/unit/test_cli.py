@@ -158,3 +158,11 @@ def test_plots_leave_pyplot_alone(tmp_path: Path) -> None:
         assert "matplotlib.pyplot" not in sys.modules
     else:
         assert pyplot.get_fignums() == figures_before
+
+
+def test_train_and_evaluate_forward_to_their_own_parsers(capsys):
+    pytest.importorskip("stable_baselines3")
+    assert main(["train", "--algo", "ppo", "--print-config"]) == 0
+    assert "MonoShock-v0" in capsys.readouterr().out
+    assert main(["train", "--algo", "ppo", "--set", "gamme=0.9", "--print-config"]) == 2
+    assert "gamme" in capsys.readouterr().err

@@ -1,0 +1,331 @@
+"""Train a Stable-Baselines3 agent (PPO or SAC) on MonoShock-v0.
+
+    python scripts/train.py --algo sac                       # configs/train/sac.yaml
+    python scripts/train.py --algo ppo --total-timesteps 200000 --seed 1 --n-envs 8
+    python scripts/train.py --algo sac --set learning_rate=0.0001 --set env_kwargs.obs_mode=sensors
+    python scripts/train.py --algo ppo --fidelity full --out runs/ --print-config   # show, do not train
+
+The config (``--config``, default ``configs/train/<algo>.yaml``) is in RL Zoo's format, see
+``agents/training.py``; ``--set dotted.key=value`` changes it (an unknown key is an error).
+The run directory ``<out>/<algo>_<YYYYmmdd-HHMMSS>_s<seed>/`` receives:
+
+* ``config.yaml``: the resolved TrainConfig (``train``) and EnvConfig (``env``);
+* ``model.zip``, ``vecnormalize.pkl``: the final policy and its observation statistics;
+* ``best/``: the best policy by the EvalCallback (with its statistics), ``checkpoints/``;
+* ``monitor.csv`` (training episodes), ``eval/evaluations.npz`` (EvalCallback), ``tb/`` (TensorBoard);
+* ``eval.json``: the final policy on the held-out roads next to passive nominal and skyhook
+  (Wk r.m.s. body acceleration, r.m.s. dynamic tyre load, return, ratios to passive nominal);
+* ``learning_curve.png``: episode return against timesteps.
+
+Training runs on ``MonoShockSB3VecEnv`` (all cars in one compiled step) wrapped in
+``VecMonitor`` and ``VecNormalize``; evaluation during training uses a separate env whose cars
+each drive one fixed held-out road (:class:`FixedScenarioVecEnv`), with the training env's
+normalisation statistics copied over before each evaluation (EvalCallback does this).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from datetime import datetime
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import yaml
+from gymnasium.utils import seeding
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
+from agents.training import ALGOS, EvalScenario, TrainConfig, algo_class, episode_summary, load_train_config
+from shockenv.config import ConfigError, to_mapping
+from shockenv.envs.sb3 import MonoShockSB3VecEnv
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class FixedScenarioVecEnv(MonoShockSB3VecEnv):
+    """One car per fixed scenario: car ``i`` always drives ``scenarios[i]`` (every reset, including
+    SB3's automatic reset at the end of an episode), reseeded, so evaluations are repeatable."""
+
+    def __init__(self, scenarios: Sequence[EvalScenario], **env_kwargs: Any) -> None:
+        self.scenarios = tuple(scenarios)
+        super().__init__(len(self.scenarios), **env_kwargs)
+
+    def _reset_car(self, i: int) -> None:
+        sc = self.scenarios[i]
+        rng, _ = seeding.np_random(sc.seed)
+        self.core.reset_car(i, rng, sc.options)
+        self.reset_infos[i] = self.core.info(i)
+
+    def reset(self):
+        for i in range(self.num_envs):
+            self._reset_car(i)
+        self._reset_seeds()
+        self._reset_options()
+        return self.core.history[:, 0].astype(np.float32)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = super().step_wait()  # finished cars were reset onto random roads:
+        for i in np.flatnonzero(dones):  # put them back on their own
+            self._reset_car(int(i))
+            obs[i] = self.core.history[i, 0]
+        return obs, rewards, dones, infos
+
+
+class SaveVecNormalizeOnBest(BaseCallback):
+    """Save the training env's VecNormalize statistics next to EvalCallback's best model."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        vn = self.model.get_vec_normalize_env()
+        if vn is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            vn.save(str(self.path))
+        return True
+
+
+def _set_threads(config: TrainConfig) -> None:
+    import numba
+    import torch
+
+    numba.set_num_threads(max(1, min(config.run.numba_threads, numba.config.NUMBA_NUM_THREADS)))
+    torch.set_num_threads(config.run.torch_threads)
+
+
+def _run_dir(out: Path, config: TrainConfig, name: str | None) -> Path:
+    stem = name or f"{config.algo}_{datetime.now():%Y%m%d-%H%M%S}_s{config.seed}"
+    path, k = out / stem, 1
+    while path.exists():
+        k += 1
+        path = out / f"{stem}_{k}"
+    path.mkdir(parents=True)
+    return path
+
+
+def write_config(run_dir: Path, config: TrainConfig) -> Path:
+    """``config.yaml``: ``train`` (the TrainConfig) and ``env`` (the resolved EnvConfig)."""
+    path = run_dir / CONFIG_FILE
+    with path.open("w", encoding="utf-8") as fh:
+        fh.write(f"# resolved training configuration, written by scripts/train.py on {datetime.now():%Y-%m-%d %H:%M}\n")
+        yaml.safe_dump({"train": config.to_mapping(), "env": to_mapping(config.env_config())}, fh, sort_keys=False)
+    return path
+
+
+# --------------------------------------------------------------------------- final evaluation
+def _baseline(name: str):
+    """A baseline controller by name (tuned gains from configs/agents/ where they exist)."""
+    from agents.controllers import make_controller
+
+    return make_controller(name)
+
+
+def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_FILE) -> dict[str, Any]:
+    """The saved policy and the baselines on the held-out roads; returns what eval.json holds."""
+    from agents import rollout
+
+    policy = load_run(run_dir, checkpoint=checkpoint)
+    env = policy.make_env()
+    controllers: dict[str, Any] = {}
+    for name in config.run.baselines:
+        try:
+            controllers[name] = _baseline(name)
+        except (KeyError, ValueError, ImportError) as exc:
+            print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
+    controllers[policy.name] = policy
+    per: dict[str, dict[str, dict[str, float]]] = {c: {} for c in controllers}
+    for sc in config.run.eval_scenarios:
+        for cname, ctrl in controllers.items():
+            ep = rollout(env, ctrl, seed=sc.seed, options=sc.options, scenario_name=sc.name)
+            per[cname][sc.name] = episode_summary(ep)
+    ref = per["passive_nominal"]
+    keys = ("wk_rms_mps2", "tyre_load_rms_rel", "return")
+    out: dict[str, Any] = {}
+    for cname, rows in per.items():
+        ratios = {k: float(np.mean([rows[s][k] / ref[s][k] for s in rows])) for k in ("wk_rms_mps2",
+                                                                                     "tyre_load_rms_rel")}
+        out[cname] = {"per_scenario": rows, "mean": {k: float(np.mean([r[k] for r in rows.values()])) for k in keys},
+                      "ratio_vs_passive_nominal": ratios}
+    env.close()
+    return {"policy": policy.name, "checkpoint": checkpoint,
+            "scenarios": [to_mapping(s) for s in config.run.eval_scenarios],
+            "env": {"fidelity": policy.env_config.fidelity, "episode_duration_s": policy.env_config.episode_duration_s,
+                    "obs_mode": policy.env_config.observation.mode, "action_mode": policy.env_config.action.mode},
+            "metrics": {"wk_rms_mps2": "ISO 2631-1 Wk-weighted r.m.s. body acceleration [m/s^2]",
+                        "tyre_load_rms_rel": "r.m.s. dynamic tyre load over the static load [-]",
+                        "return": "episode return (env reward, unnormalised)",
+                        "ratio_vs_passive_nominal": "mean over the scenarios of value / passive nominal's"},
+            "controllers": out}
+
+
+# --------------------------------------------------------------------------- learning curve
+def read_monitor(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(timesteps at episode end, episode return) from a VecMonitor CSV (cumulative episode lengths)."""
+    if not path.is_file():
+        return np.zeros(0), np.zeros(0)
+    rows = [line.split(",") for line in path.read_text(encoding="utf-8").splitlines()[2:] if line.strip()]
+    if not rows:
+        return np.zeros(0), np.zeros(0)
+    data = np.asarray(rows, dtype=float)
+    return np.cumsum(data[:, 1]), data[:, 0]
+
+
+def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | None = None) -> Path:
+    """Training episode returns (random roads) and EvalCallback returns (held-out roads) vs timesteps."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.0, 4.8), dpi=110, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    t, r = read_monitor(run_dir / "monitor.csv")
+    if t.size:
+        ax.plot(t, r, ".", color="0.7", ms=3, label="training episodes (random roads)")
+        k = max(1, min(20, t.size // 5))
+        if t.size >= k:
+            ax.plot(t[k - 1:], np.convolve(r, np.ones(k) / k, mode="valid"), color="0.3", lw=1.2,
+                    label=f"training, mean of {k}")
+    npz = run_dir / "eval" / "evaluations.npz"
+    if npz.is_file():
+        with np.load(npz) as d:
+            ts, res = d["timesteps"], d["results"]
+        if ts.size:
+            ax.errorbar(ts, res.mean(axis=1), yerr=res.std(axis=1), fmt="o-", color="C0", capsize=3,
+                        label="EvalCallback, held-out roads (mean, std)")
+    if evaluation is not None:
+        for i, (cname, row) in enumerate(evaluation["controllers"].items()):
+            if cname == evaluation["policy"]:
+                continue
+            ax.axhline(row["mean"]["return"], color=f"C{i + 1}", ls="--", lw=1.0,
+                       label=f"{cname}, held-out roads")
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("episode return")
+    ax.set_title(f"{run_dir.name}: learning curve")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.savefig(path, format="png")
+    return path
+
+
+# --------------------------------------------------------------------------- training
+def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = None,
+        progress_bar: bool | None = None, extra_callbacks: Sequence[BaseCallback] = ()) -> Path:
+    """Train ``config`` into a new run directory under ``out``; return the run directory."""
+    _set_threads(config)
+    run_dir = _run_dir(Path(out), config, name)
+    write_config(run_dir, config)
+    env_cfg = config.env_config()
+    rs = config.run
+    n_envs = config.n_envs
+
+    venv = VecMonitor(MonoShockSB3VecEnv(n_envs, config=env_cfg), filename=str(run_dir / "monitor.csv"))
+    eval_env = VecMonitor(FixedScenarioVecEnv(rs.eval_scenarios, config=env_cfg))
+    if config.normalize.enabled:
+        venv = VecNormalize(venv, **config.vecnormalize_kwargs())
+        eval_env = VecNormalize(eval_env, training=False, **{**config.vecnormalize_kwargs(), "norm_reward": False})
+
+    cls = algo_class(config.algo)
+    model = cls(config.policy, venv, seed=config.seed, tensorboard_log=str(run_dir / "tb"), verbose=rs.verbose,
+                device=rs.device, **config.model_kwargs())
+
+    callbacks: list[BaseCallback] = []
+    if rs.eval_freq > 0:
+        callbacks.append(EvalCallback(
+            eval_env, n_eval_episodes=len(rs.eval_scenarios), eval_freq=max(rs.eval_freq // n_envs, 1),
+            log_path=str(run_dir / "eval"), best_model_save_path=str(run_dir / "best"), deterministic=True,
+            callback_on_new_best=(SaveVecNormalizeOnBest(run_dir / "best" / VECNORMALIZE_FILE)
+                                  if config.normalize.enabled else None), verbose=rs.verbose))
+    if rs.checkpoint_freq > 0:
+        callbacks.append(CheckpointCallback(max(rs.checkpoint_freq // n_envs, 1), str(run_dir / "checkpoints"),
+                                            name_prefix=config.algo, save_vecnormalize=config.normalize.enabled))
+    callbacks.extend(extra_callbacks)
+
+    started = time.perf_counter()
+    interrupted = False
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="rich is experimental")  # tqdm.rich, SB3's progress bar
+            model.learn(config.total_timesteps, callback=callbacks, tb_log_name=config.algo,
+                        progress_bar=rs.progress_bar if progress_bar is None else progress_bar)
+    except KeyboardInterrupt:
+        interrupted = True
+        print(f"\ninterrupted at {model.num_timesteps} timesteps; saving", file=sys.stderr)
+    elapsed = time.perf_counter() - started
+    model.save(run_dir / MODEL_FILE)
+    if config.normalize.enabled:
+        venv.save(str(run_dir / VECNORMALIZE_FILE))
+    venv.close()
+    eval_env.close()
+
+    evaluation = evaluate_final(run_dir, config)
+    _, train_returns = read_monitor(run_dir / "monitor.csv")
+    evaluation["training"] = {
+        "timesteps": int(model.num_timesteps), "elapsed_s": round(elapsed, 2),
+        "timesteps_per_s": round(model.num_timesteps / elapsed, 1) if elapsed > 0 else None,
+        "episodes": int(train_returns.size), "interrupted": interrupted,
+        "last_episodes_mean_return": float(train_returns[-20:].mean()) if train_returns.size else None,
+    }
+    (run_dir / "eval.json").write_text(json.dumps(evaluation, indent=1) + "\n", encoding="utf-8")
+    plot_learning_curve(run_dir, run_dir / "learning_curve.png", evaluation)
+    return run_dir
+
+
+def summary(evaluation: dict[str, Any]) -> str:
+    """A few lines: each controller's means over the held-out roads and ratios to passive nominal."""
+    lines = [f"{'controller':<18} {'a_w rms [m/s2]':>15} {'tyre rms [-]':>13} {'return':>10}   vs passive nominal"]
+    for cname, row in evaluation["controllers"].items():
+        m, q = row["mean"], row["ratio_vs_passive_nominal"]
+        lines.append(f"{cname:<18} {m['wk_rms_mps2']:>15.4f} {m['tyre_load_rms_rel']:>13.4f} {m['return']:>10.1f}   "
+                     f"a_w x{q['wk_rms_mps2']:.3f}, tyre x{q['tyre_load_rms_rel']:.3f}")
+    return "\n".join(lines)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="shockenv train", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=ALGOS, required=True)
+    p.add_argument("--config", type=Path, default=None, help="RL Zoo-format YAML (default configs/train/<algo>.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="change the config: total_timesteps, n_envs, seed, hyperparams.<name> or a bare "
+                        "hyperparameter name, env_kwargs.<name>, normalize.<name>, run.<name> (repeatable)")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--n-envs", type=int, default=None)
+    p.add_argument("--total-timesteps", type=int, default=None)
+    p.add_argument("--fidelity", choices=("full", "reduced"), default=None, help="the env's damper fidelity")
+    p.add_argument("--out", type=Path, default=Path("runs"), help="parent of the run directory (default runs/)")
+    p.add_argument("--name", default=None, help="run directory name (default <algo>_<timestamp>_s<seed>)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--print-config", action="store_true", help="print the resolved config (RL Zoo format) and exit")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        config = load_train_config(args.config, algo=args.algo, overrides=args.overrides, seed=args.seed,
+                                   n_envs=args.n_envs, total_timesteps=args.total_timesteps, fidelity=args.fidelity)
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.print_config:
+        print(yaml.safe_dump({**config.to_zoo(), "training": config.to_mapping()["run"]}, sort_keys=False), end="")
+        return 0
+    run_dir = run(config, args.out, name=args.name, progress_bar=False if args.no_progress else None)
+    evaluation = json.loads((run_dir / "eval.json").read_text(encoding="utf-8"))
+    tr = evaluation["training"]
+    print(f"run directory: {run_dir}")
+    print(f"{tr['timesteps']} timesteps in {tr['elapsed_s']:.0f} s ({tr['timesteps_per_s']:.0f}/s), "
+          f"{tr['episodes']} training episodes, last mean return {tr['last_episodes_mean_return']}")
+    print(summary(evaluation))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
