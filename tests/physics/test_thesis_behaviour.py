@@ -61,7 +61,8 @@ class TestExampleCase5Hz:
     """Sect. 3.2.1: 100 mm/s at 5 Hz from rest, compression first."""
 
     @pytest.fixture(scope="class")
-    def r(self):
+    @classmethod
+    def r(cls):
         return run(BASE, 0.1, 5.0, 1.0)
 
     def test_compression_check_valve_delays_port_flow_a_few_ms(self, r):
