@@ -288,6 +288,8 @@ class SimCore:
 
     # --- observations, rewards, info ----------------------------------------------------
     def _state_obs(self, i: int) -> np.ndarray:
+        # the single env's hot path: same arithmetic as _state_obs_batch without its indexing,
+        # which would cost ~15 % of a step
         r = self.reports[i]
         obs = np.empty(self.n_obs)
         m = self._obs_index.size
@@ -336,6 +338,7 @@ class SimCore:
         return self.history[i, 0].astype(np.float32)
 
     def reward_terms(self, i: int, action: np.ndarray) -> dict[str, float]:
+        # scalar twin of reward_terms_batch for the single env's hot path
         r, rc = self.reports[i], self.config.reward
         da = action - self.last_action[i]
         return {
