@@ -20,7 +20,7 @@ from shockenv.damper.characteristic import steady_force
 from shockenv.damper.params import DamperParams
 from shockenv.envs import kernel as kn
 from shockenv.envs.config import EnvConfig
-from shockenv.envs.core import _command_map
+from shockenv.envs.core import command_map
 
 SPEEDS_MPS = np.concatenate([np.linspace(0.0, 0.2, 21)[1:], np.linspace(0.25, 1.0, 16), [1.5, 2.5]])
 FIRMNESS = np.linspace(0.0, 1.0, 21)
@@ -31,7 +31,7 @@ class ForceMap:
     """``F(v, s)``: damping force magnitude [N] (gas force excluded) vs stroke speed and firmness."""
 
     def __init__(self, damper: DamperParams, config: EnvConfig) -> None:
-        cmd_map = _command_map(config)
+        cmd_map = command_map(config)
         n_act = config.action.size
         self.speeds = SPEEDS_MPS
         self.firmness = FIRMNESS

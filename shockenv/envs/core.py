@@ -58,7 +58,7 @@ def _obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
     return tuple(rows)
 
 
-def _command_map(config: EnvConfig) -> np.ndarray:
+def command_map(config: EnvConfig) -> np.ndarray:
     """Rows (P_bo reb, P_bo comp, bleed reb, bleed comp): channel driving it, soft, firm, log, fixed."""
     a, d = config.action, config.damper
     m = np.zeros((4, 5))
@@ -90,7 +90,7 @@ class SimCore:
         self.p = qc.pack(config.vehicle, config.damper)
         self.y0 = qc.initial_state(config.damper, config.fidelity)
         self.n_states = self.y0.size
-        self.cmd_map = _command_map(config)
+        self.cmd_map = command_map(config)
         self.n_act = config.action.size
         a = config.action
         self.act = np.array([a.time_constant_firming_s, a.time_constant_softening_s, a.rate_limit_per_s])

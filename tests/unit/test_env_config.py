@@ -6,7 +6,7 @@ import pytest
 
 from shockenv.config import ConfigError
 from shockenv.envs import EnvConfig, make_config
-from shockenv.envs.core import _command_map
+from shockenv.envs.core import command_map
 from shockenv.envs import kernel as kn
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,7 +41,7 @@ def test_bad_settings_name_their_key(kwargs, needle):
 def test_action_channels_map_onto_the_valve_commands(mode, channels, size):
     cfg = make_config(action_mode=mode, action_channels=channels)
     assert cfg.action.size == size
-    m = _command_map(cfg)
+    m = command_map(cfg)
     driven = sorted({int(c) for c in m[:, kn.M_CHAN] if c >= 0})
     assert driven == list(range(size))  # every action entry drives at least one valve command
     if mode == "preload":
