@@ -122,6 +122,13 @@ class RewardConfig:
     weighted if ``comfort_weighting = "wk"``) over ``comfort_scale_mps2^2``; ``road_holding``:
     mean squared dynamic tyre load over static; ``travel``: mean squared bump-stop
     compression over ``travel_scale_m^2``; ``action_rate``: squared change of the action.
+
+    ``road_normalised``: divide the comfort and road-holding terms by the episode's road
+    intensity relative to an ISO 8608 class C road at 20 m/s, Gd(n0) v / (Gd_C(n0) 20 m/s).
+    For the ISO 8608 roads (waviness 2, white road velocity) both mean squares of a linear
+    quarter car scale with that product, so every road then weighs about the same in the
+    return, as it does in a benchmark of per-road ratios; without it a class D road at 30 m/s
+    counts ~200 times a class A road at 10 m/s. Roads given as a profile keep factor 1.
     """
 
     comfort: float = 1.0
@@ -131,9 +138,12 @@ class RewardConfig:
     comfort_weighting: Literal["wk", "none"] = "wk"
     comfort_scale_mps2: float = 1.0
     travel_scale_m: float = 0.01
+    road_normalised: bool = False
 
     def __post_init__(self) -> None:
         fields_non_negative(self, "comfort", "road_holding", "travel", "action_rate")
+        if not isinstance(self.road_normalised, bool):
+            _fail(self, "road_normalised", "true or false")
         if self.comfort_weighting not in ("wk", "none"):
             _fail(self, "comfort_weighting", "'wk' or 'none'")
         fields_positive(self, "comfort_scale_mps2", "travel_scale_m")

@@ -14,6 +14,7 @@ import numpy as np
 from .. import road as roads
 from ..damper import model as dm
 from ..metrics.iso2631 import wk_sos
+from ..road.iso8608 import ISO8608_GD_N0, gd_n0
 from ..solvers import SolverError
 from ..vehicle import quarter_car as qc
 from . import kernel as kn
@@ -27,6 +28,8 @@ TRAVEL_SCALE_M = 0.1
 BODY_ACC_SCALE_MPS2 = 10.0
 WHEEL_ACC_SCALE_MPS2 = 100.0
 ROAD_SCALE_M = 0.05
+# reference road of RewardConfig.road_normalised: ISO 8608 class C at 20 m/s
+_REFERENCE_ROAD_INTENSITY = ISO8608_GD_N0["C"] * 20.0
 
 
 @dataclass(frozen=True)
@@ -117,6 +120,7 @@ class SimCore:
         self.steps = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, self.n_act))
         self.speeds = np.zeros(n)
+        self.reward_gain = np.ones(n)  # per car: 1 / road intensity when the reward is road-normalised
         self.profiles: list[roads.RoadProfile | None] = [None] * n
         self.scenarios: list[Scenario | None] = [None] * n
         ob = config.observation
@@ -212,6 +216,7 @@ class SimCore:
         self.profiles[i] = profile
         self.scenarios[i] = sc
         self.speeds[i] = sc.speed_mps
+        self.reward_gain[i] = self._reward_gain(sc)
         self.ys[i] = self.y0
         self.ks[i] = 0
         self.steps[i] = 0
@@ -226,6 +231,12 @@ class SimCore:
         self._initial_report(i)
         obs = self._state_obs(i)
         self.history[i] = obs
+
+    def _reward_gain(self, sc: Scenario) -> float:
+        """Factor on the comfort and road-holding terms (RewardConfig.road_normalised)."""
+        if not self.config.reward.road_normalised or sc.profile is not None or sc.road_class is None:
+            return 1.0
+        return _REFERENCE_ROAD_INTENSITY / (gd_n0(sc.road_class) * sc.speed_mps)
 
     def nominal_normalised(self) -> np.ndarray:
         """Normalised actuator position (0 soft, 1 firm) of the damper's own valve setting."""
@@ -327,9 +338,10 @@ class SimCore:
         """``reward_terms`` of the cars ``idx`` as arrays."""
         r, rc = self.reports[idx], self.config.reward
         da = actions[idx] - self.last_action[idx]
+        g = self.reward_gain[idx]
         return {
-            "comfort": r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
-            "road_holding": r[:, kn.R_TYRE2],
+            "comfort": g * r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
+            "road_holding": g * r[:, kn.R_TYRE2],
             "travel": r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2,
             "action_rate": np.einsum("ij,ij->i", da, da),
         }
@@ -341,9 +353,10 @@ class SimCore:
         # scalar twin of reward_terms_batch for the single env's hot path
         r, rc = self.reports[i], self.config.reward
         da = action - self.last_action[i]
+        g = self.reward_gain[i]
         return {
-            "comfort": float(r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2),
-            "road_holding": float(r[kn.R_TYRE2]),
+            "comfort": float(g * r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2),
+            "road_holding": float(g * r[kn.R_TYRE2]),
             "travel": float(r[kn.R_BUMP2] / rc.travel_scale_m ** 2),
             "action_rate": float(np.dot(da, da)),
         }

@@ -37,6 +37,7 @@ from shockenv.road.iso8608 import (
     N0,
     WAVINESS,
     displacement_rms,
+    gd_n0,
     generate_iso8608,
     psd_displacement,
 )
@@ -53,6 +54,7 @@ __all__ = [
     "bump",
     "concatenate",
     "displacement_rms",
+    "gd_n0",
     "flat",
     "from_csv",
     "generate_iso8608",

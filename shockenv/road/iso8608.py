@@ -52,7 +52,7 @@ DEFAULT_N_MAX: float = 10.0
 _LINES_PER_N_MIN = 10
 
 
-def _gd_n0(road_class: str | float) -> float:
+def gd_n0(road_class: str | float) -> float:
     """``Gd(n0)`` in m^3 from a class letter (case-insensitive) or a positive value in m^3."""
     if isinstance(road_class, str):
         key = road_class.strip().upper()
@@ -90,7 +90,7 @@ def psd_displacement(
     ValueError
         If ``road_class`` is unknown or not positive, or any ``n`` is not finite and > 0.
     """
-    gd0 = _gd_n0(road_class)
+    gd0 = gd_n0(road_class)
     w = _checks.finite("waviness", waviness)
     freq = np.asarray(n, dtype=np.float64)
     bad = np.flatnonzero(~(np.isfinite(freq) & (freq > 0.0)))
@@ -130,7 +130,7 @@ def displacement_rms(
     float
         RMS road height in m.
     """
-    gd0 = _gd_n0(road_class)
+    gd0 = gd_n0(road_class)
     w = _checks.finite("waviness", waviness)
     lo = _checks.positive("n_min", n_min)
     hi = _checks.positive("n_max", n_max)
@@ -198,7 +198,7 @@ def generate_iso8608(
     """
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    gd0 = _gd_n0(road_class)
+    gd0 = gd_n0(road_class)
     length = _checks.positive("length_m", length_m)
     dx = _checks.positive("dx_m", dx_m)
     w = _checks.finite("waviness", waviness)

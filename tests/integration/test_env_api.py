@@ -444,6 +444,41 @@ def test_info_keys_and_reward_is_weighted_sum(reward_weights):
     assert seen_nonzero["comfort"] and seen_nonzero["road_holding"] and seen_nonzero["action_rate"]
 
 
+@pytest.mark.parametrize("road_class, speed", [("A", 10.0), ("D", 30.0), ("C", 20.0)])
+def test_road_normalised_reward_divides_by_the_road_intensity(road_class, speed):
+    """Same seed, same road, same actions: the normalised comfort and road-holding terms are the
+    plain ones times Gd_C(n0) 20 m/s / (Gd(n0) v); travel and action rate are untouched; the
+    vector env scales its terms the same way."""
+    from shockenv.road import ISO8608_GD_N0
+
+    gain = ISO8608_GD_N0["C"] * 20.0 / (ISO8608_GD_N0[road_class] * speed)
+    options = {"road_class": road_class, "speed_mps": speed, "road_seed": 3}
+    plain = make(road_classes=["D"])
+    scaled = make(road_classes=["D"], overrides=["reward.road_normalised=true"])
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                        overrides=["reward.road_normalised=true"])
+    plain.reset(seed=0, options=options)
+    scaled.reset(seed=0, options=options)
+    venv.reset(seed=0, options=options)
+    for a in actions_for(40, (2,), seed=5):
+        _, r_plain, _, _, i_plain = plain.step(a)
+        _, r_scaled, _, _, i_scaled = scaled.step(a)
+        _, r_vec, _, _, i_vec = venv.step(np.stack([a, a]))
+        p, s = i_plain["reward_terms"], i_scaled["reward_terms"]
+        for k in ("comfort", "road_holding"):
+            assert s[k] == pytest.approx(gain * p[k], rel=1e-12)
+            assert i_vec["reward_terms"][k][0] == pytest.approx(s[k], rel=1e-12)
+        for k in ("travel", "action_rate"):
+            assert s[k] == p[k]
+        assert r_vec[0] == pytest.approx(r_scaled, rel=1e-12)
+    assert p["comfort"] > 0 and (gain == 1.0 or r_scaled != pytest.approx(r_plain))
+
+
+def test_road_normalised_must_be_a_bool():
+    with pytest.raises(ValueError, match="road_normalised"):
+        make(overrides=["reward.road_normalised=2"])
+
+
 # --- rendering ---------------------------------------------------------------------------------
 def test_render_rgb_array():
     pytest.importorskip("shockenv.envs.render")
