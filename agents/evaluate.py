@@ -3,6 +3,7 @@
     python scripts/evaluate.py runs/sac_20250101-120000_s0                 # full suite, held-out split
     python scripts/evaluate.py runs/ppo_... --suite ci --split all --controllers passive_nominal,skyhook
     python scripts/evaluate.py runs/ppo_... --fidelity full --best --workers 2 --out results/ppo_full
+    python scripts/evaluate.py runs/ppo_a_s0 runs/ppo_a_s1 runs/ppo_a_s2 --fidelity full   # seeds: mean +- std
 
 The policy (:func:`agents.sb3_policy.load_run`) joins the baselines in
 :func:`agents.benchmark.run_benchmark`: the same seeded scenarios, the same per-episode
@@ -33,18 +34,32 @@ def _suite(suite: Any, split: str, scenarios: Sequence[Any] | None):
     return load_suite(suite).select(split)
 
 
-def run(run_dir: str | Path, *, suite: Any = "full", split: str = "heldout",
+def _policy_names(policies: Sequence[Any]) -> list[str]:
+    """``sb3_<algo>`` for one run; ``sb3_<algo>_s<seed>`` for several (numbered if seeds repeat)."""
+    if len(policies) == 1:
+        return [policies[0].name]
+    names = [f"{p.name}_s{p.train_config.seed}" for p in policies]
+    if len(set(names)) < len(names):
+        names = [f"{p.name}_run{i}" for i, p in enumerate(policies)]
+    return names
+
+
+def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "heldout",
         scenarios: Sequence[Any] | None = None, controllers: Sequence[str] | Mapping[str, Any] = DEFAULT_BASELINES,
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
         progress: bool = True, write: bool = True):
     """Benchmark the run's policy against ``controllers`` and write the results; returns the
     ``agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``).
 
+    ``run_dir``: one run directory, or several (training seeds of one config): their policies
+    are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` in the output directory gives the
+    mean and standard deviation over the runs (:func:`seed_summary_markdown`).
     ``suite``: a suite name in ``configs/benchmark/``, a YAML path or a ``Suite``, restricted to
     ``split`` (``heldout``, ``tuning`` or ``all``); or ``scenarios``: a list of
     ``BenchmarkScenario`` or their mappings (then ``suite`` and ``split`` are ignored).
     ``checkpoint``: ``model.zip`` (final) or ``best/best_model.zip``. ``workers > 1`` runs in
-    processes, each loading the policy from the run directory.
+    processes, each loading the policy from the run directory. The environment is the first
+    run's; the runs must share it.
     """
     import torch
 
@@ -53,31 +68,90 @@ def run(run_dir: str | Path, *, suite: Any = "full", split: str = "heldout",
     from shockenv.envs import make_config
 
     torch.set_num_threads(1)
-    run_dir = Path(run_dir)
-    policy = load_run(run_dir, checkpoint=checkpoint)
+    run_dirs = [Path(run_dir)] if isinstance(run_dir, (str, Path)) else [Path(d) for d in run_dir]
+    if not run_dirs:
+        raise ValueError("run_dir: give at least one training run directory")
+    policies = [load_run(d, checkpoint=checkpoint) for d in run_dirs]
+    for d, p in zip(run_dirs[1:], policies[1:]):
+        if p.env_config != policies[0].env_config:
+            raise ValueError(f"{d}: its environment differs from {run_dirs[0]}'s; evaluate them separately")
+    names = _policy_names(policies)
+    for p, name in zip(policies, names):
+        p.name = name
     chosen = _suite(suite, split, scenarios)
-    env_cfg = make_config(policy.env_config, fidelity=fidelity)
+    env_cfg = make_config(policies[0].env_config, fidelity=fidelity)
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
-    if policy.name in lineup:
-        raise ValueError(f"controller name {policy.name!r} is taken by the policy")
-    lineup[policy.name] = policy
+    for p in policies:
+        if p.name in lineup:
+            raise ValueError(f"controller name {p.name!r} is taken by the policy")
+        lineup[p.name] = p
     result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress)
     if write:
         if out is None:
             tag = chosen.name if scenarios is not None else f"{chosen.name}_{split}"
             best = "_best" if checkpoint != "model.zip" else ""
-            out = run_dir / f"evaluation_{tag}{'_' + fidelity if fidelity else ''}{best}"
+            suffix = f"{tag}{'_' + fidelity if fidelity else ''}{best}"
+            out = (run_dirs[0] / f"evaluation_{suffix}" if len(run_dirs) == 1
+                   else run_dirs[0].parent / f"evaluation_{suffix}_{len(run_dirs)}runs")
         write_results(result, out)
+        if len(policies) > 1:
+            (Path(out) / "seeds.md").write_text(seed_summary_markdown(result, names, run_dirs))
         if progress:
             print(f"results written to {out}", file=sys.stderr)
     return result
 
 
+#: the metrics of the acceptance table over training seeds (key, label)
+SEED_METRICS = (("wk_rms_mps2", "a_w r.m.s."), ("tyre_load_rms_rel", "tyre load r.m.s."),
+                ("vdv_mps175", "VDV"), ("travel_peak_m", "travel peak"))
+
+
+def seed_statistics(result: Any, names: Sequence[str], split: str = "heldout") -> dict[str, dict[str, float]]:
+    """Per metric of :data:`SEED_METRICS`: mean and sample standard deviation over the policies
+    ``names`` of the split's mean per-scenario change vs passive nominal (%)."""
+    import numpy as np
+
+    agg = result.aggregates[split if split in result.aggregates else "all"]
+    stats = {}
+    for key, _ in SEED_METRICS:
+        values = np.array([agg[n]["mean_relative_pct"][key] for n in names])
+        stats[key] = {"mean": float(values.mean()), "std": float(values.std(ddof=1)) if values.size > 1 else 0.0,
+                      "values": values.tolist()}
+    return stats
+
+
+def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[Path] = ()) -> str:
+    """A table of the policies' mean +- std over training seeds next to each baseline."""
+    split = next((s for s in ("heldout", "tuning") if s in result.aggregates), "all")
+    agg = result.aggregates[split]
+    stats = seed_statistics(result, names, split)
+    header = "| controller | " + " | ".join(f"{label} vs passive nominal [%]" for _, label in SEED_METRICS) + " |"
+    lines = [f"# {len(names)} training runs on suite `{result.suite.name}`, split {split}", "",
+             "Each cell: mean over the split's scenarios of the per-scenario change relative to passive nominal; "
+             "for the policies, mean +- sample standard deviation over the runs.", "", header,
+             "|---|" + "---:|" * len(SEED_METRICS)]
+    for c in result.controllers:
+        if c in names:
+            continue
+        lines.append(f"| {c} | " + " | ".join(f"{agg[c]['mean_relative_pct'][k]:+.1f}" for k, _ in SEED_METRICS)
+                     + " |")
+    algo = names[0].rsplit("_", 1)[0]
+    lines.append(f"| **{algo}, {len(names)} runs** | "
+                 + " | ".join(f"**{stats[k]['mean']:+.1f} +- {stats[k]['std']:.1f}**" for k, _ in SEED_METRICS) + " |")
+    for n in names:
+        lines.append(f"| {n} | " + " | ".join(f"{agg[n]['mean_relative_pct'][k]:+.1f}" for k, _ in SEED_METRICS)
+                     + " |")
+    if run_dirs:
+        lines += ["", "Runs: " + ", ".join(f"`{d}`" for d in run_dirs)]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="shockenv evaluate", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run_dir", type=Path, help="a training run directory (scripts/train.py)")
+    p.add_argument("run_dir", type=Path, nargs="+",
+                   help="a training run directory (scripts/train.py), or several (seeds): mean +- std in seeds.md")
     p.add_argument("--suite", default="full", help="benchmark suite name (configs/benchmark/) or YAML path")
     p.add_argument("--split", default="heldout", choices=("heldout", "tuning", "all"))
     p.add_argument("--controllers", default=",".join(DEFAULT_BASELINES),
@@ -98,6 +172,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                  checkpoint="best/best_model.zip" if args.best else "model.zip", workers=args.workers,
                  out=args.out, progress=not args.no_progress)
     print(result.summary_markdown())
+    if len(args.run_dir) > 1:
+        names = [c for c in result.controllers if c.startswith("sb3_")]
+        print(seed_summary_markdown(result, names, args.run_dir))
     return 0
 
 

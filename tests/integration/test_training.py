@@ -113,6 +113,24 @@ def test_evaluate(trained, tmp_path):
     assert f"| {name} |" in summary and "| passive_nominal |" in summary
 
 
+def test_evaluate_several_runs_gives_mean_and_std(trained, tmp_path):
+    """The same run given twice: two policies with identical metrics, so the std is zero and the
+    mean is either run's value; seeds.md holds the table."""
+    algo, _, run_dir = trained
+    evaluate = _script("evaluate")
+    result = evaluate.run([run_dir, run_dir], scenarios=[SCENARIO], controllers=["passive_nominal"], workers=1,
+                          out=tmp_path / "seeds", progress=False)
+    names = [f"sb3_{algo}_run0", f"sb3_{algo}_run1"]
+    assert result.controllers == ("passive_nominal", *names)
+    from agents.evaluate import seed_statistics
+
+    stats = seed_statistics(result, names)
+    single = result.aggregates["heldout"][names[0]]["mean_relative_pct"]["wk_rms_mps2"]
+    assert stats["wk_rms_mps2"]["mean"] == pytest.approx(single) and stats["wk_rms_mps2"]["std"] == 0.0
+    table = (tmp_path / "seeds" / "seeds.md").read_text()
+    assert f"{algo}, 2 runs" in table and f"| {names[1]} |" in table and "| passive_nominal |" in table
+
+
 def _zoo_file(tmp_path: Path, body: str) -> Path:
     path = tmp_path / "ppo.yaml"
     path.write_text("MonoShock-v0:\n  n_timesteps: 1000\n  policy: 'MlpPolicy'\n  normalize: true\n" + body)
