@@ -13,6 +13,7 @@ road:                           # drawn at every reset from the env's seeded gen
   speed_range_mps: [10.0, 30.0]
   n_min_cycles_per_m: 0.011
   n_max_cycles_per_m: 10.0      # tyre enveloping
+  events_per_km: 0.0            # speed humps, potholes, steps on top (Poisson mean; 0: none)
 
 action:                         # Box(-1, 1): -1 soft, +1 firm
   mode: both                    # preload (blow-off pressure) | bleed (bleed area) | both

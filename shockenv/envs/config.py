@@ -18,13 +18,16 @@ def _fail(owner: object, name: str, what: str) -> None:
 
 @dataclass(frozen=True)
 class RoadConfig:
-    """How each reset draws its road: ISO 8608 class and vehicle speed."""
+    """How each reset draws its road: ISO 8608 class and vehicle speed, and optionally
+    discrete events (speed humps, potholes, steps; ``shockenv.road.scatter_events``) at a mean
+    rate of ``events_per_km`` on top of the random road."""
 
     classes: tuple[str, ...] = ("A", "B", "C", "D")
     class_weights: tuple[float, ...] = (0.15, 0.35, 0.35, 0.15)
     speed_range_mps: tuple[float, float] = (10.0, 30.0)  # uniform
     n_min_cycles_per_m: float = 0.011  # ISO 8608 band
     n_max_cycles_per_m: float = 10.0  # tyre enveloping limit
+    events_per_km: float = 0.0  # Poisson mean; 0: ISO 8608 roads only
 
     def __post_init__(self) -> None:
         if not self.classes or any(c not in ISO8608_GD_N0 for c in self.classes):
@@ -38,6 +41,7 @@ class RoadConfig:
         fields_positive(self, "n_min_cycles_per_m", "n_max_cycles_per_m")
         if self.n_max_cycles_per_m <= self.n_min_cycles_per_m:
             _fail(self, "n_max_cycles_per_m", "greater than n_min_cycles_per_m")
+        fields_non_negative(self, "events_per_km")
 
 
 @dataclass(frozen=True)

@@ -203,7 +203,10 @@ class SimCore:
         gen = np.random.default_rng(sc.road_seed) if sc.road_seed is not None else rng
         dx = 0.05
         n_max = min(rc.n_max_cycles_per_m, 0.5 / dx)
-        return roads.generate_iso8608(gen, sc.road_class, length, dx, n_min=rc.n_min_cycles_per_m, n_max=n_max)
+        profile = roads.generate_iso8608(gen, sc.road_class, length, dx, n_min=rc.n_min_cycles_per_m, n_max=n_max)
+        if rc.events_per_km > 0:  # drawn after the road from the same generator: fixed by road_seed too
+            profile = roads.scatter_events(gen, profile, rc.events_per_km)
+        return profile
 
     def reset_car(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
         sc = self.draw_scenario(rng, options)

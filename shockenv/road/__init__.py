@@ -6,7 +6,8 @@
   :func:`displacement_rms`, :func:`generate_iso8608` (randomness only from a caller's
   ``numpy.random.Generator``).
 - Deterministic events: :func:`flat`, :func:`bump`, :func:`speed_hump`, :func:`pothole`,
-  :func:`step`, :func:`sine`, :func:`swept_sine`.
+  :func:`step`, :func:`sine`, :func:`swept_sine`; random ones scattered over a road:
+  :func:`scatter_events`.
 - Composition and I/O: :func:`concatenate`, :func:`sequence`, :func:`from_csv`,
   :meth:`RoadProfile.to_csv`.
 
@@ -24,7 +25,10 @@ from shockenv.road.events import (
     EDGES,
     bump,
     flat,
+    RANDOM_EVENT_RANGES,
     pothole,
+    random_event,
+    scatter_events,
     sequence,
     sine,
     speed_hump,
@@ -58,7 +62,10 @@ __all__ = [
     "flat",
     "from_csv",
     "generate_iso8608",
+    "RANDOM_EVENT_RANGES",
     "pothole",
+    "random_event",
+    "scatter_events",
     "psd_displacement",
     "sequence",
     "sine",

@@ -390,3 +390,60 @@ def sequence(
     if lead_out > 0.0:
         parts.append(flat(lead_out))
     return concatenate(parts)
+
+
+#: Ranges of the random events of :func:`scatter_events` (uniform draws; SI units). They span
+#: the benchmark's events and beyond: residential humps, potholes, kerb-like steps.
+RANDOM_EVENT_RANGES = {
+    "speed_hump": {"height_m": (0.03, 0.09), "length_m": (3.0, 4.5)},
+    "pothole": {"depth_m": (0.02, 0.06), "length_m": (0.4, 1.2), "edge_fraction": (0.15, 0.5)},
+    "step": {"height_m": (0.015, 0.06), "ramp_length_m": (0.15, 0.3)},  # up or down, equally likely
+}
+
+
+def random_event(rng: np.random.Generator) -> RoadProfile:
+    """One speed hump, pothole or step (equally likely), sized from :data:`RANDOM_EVENT_RANGES`."""
+    kind = ("speed_hump", "pothole", "step")[int(rng.integers(3))]
+    r = RANDOM_EVENT_RANGES[kind]
+
+    def draw(name: str) -> float:
+        return float(rng.uniform(*r[name]))
+
+    if kind == "speed_hump":
+        return speed_hump(draw("height_m"), draw("length_m"))
+    if kind == "pothole":
+        length = draw("length_m")
+        return pothole(draw("depth_m"), length, edge="smooth", edge_length_m=draw("edge_fraction") * length)
+    sign = 1.0 if rng.random() < 0.5 else -1.0
+    return step(sign * draw("height_m"), ramp_length_m=draw("ramp_length_m"))
+
+
+def scatter_events(rng: np.random.Generator, base: RoadProfile, events_per_km: float, *,
+                   margin_m: float = 5.0) -> RoadProfile:
+    """``base`` with a Poisson number of :func:`random_event` added on top at uniform positions.
+
+    The mean count is ``events_per_km * base.length_m / 1000``; events start between ``margin_m``
+    from the start and ``margin_m`` plus an event's length from the end, and may overlap. A step
+    shifts the rest of the road by its height. The result keeps every base sample and adds
+    each event's own samples, so the events are as finely resolved as when driven alone.
+    """
+    rate = _checks.non_negative("events_per_km", events_per_km)
+    margin = _checks.non_negative("margin_m", margin_m)
+    x0, length = float(base.x_m[0]), base.length_m
+    n = int(rng.poisson(rate * length / 1000.0))
+    if n == 0:
+        return base
+    xs, placed = [base.x_m], []
+    for _ in range(n):
+        ev = random_event(rng)
+        room = length - 2.0 * margin - ev.length_m
+        if room <= 0:
+            continue
+        start = x0 + margin + float(rng.uniform(0.0, room))
+        placed.append((start, ev))
+        xs.append(ev.x_m + start)
+    x = np.unique(np.concatenate(xs))
+    z = base.height(x).astype(float)
+    for start, ev in placed:
+        z += ev.height(x - start)
+    return RoadProfile(x, z)

@@ -412,3 +412,44 @@ def _rng() -> np.random.Generator:
 def test_bad_arguments_name_the_argument(call, name: str) -> None:
     with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()
+
+
+# --- random events on a road ---------------------------------------------------------------
+def test_scatter_events_zero_rate_returns_the_base_road():
+    rng = np.random.default_rng(0)
+    base = road.generate_iso8608(rng, "B", 200.0, 0.05)
+    assert road.scatter_events(rng, base, 0.0) is base
+
+
+def test_scatter_events_adds_each_event_on_top_of_the_base_road():
+    """Replaying the draws gives the events; the result is the base plus their sum, on a grid that
+    holds every base and event sample; the mean count follows the rate."""
+    base = road.generate_iso8608(np.random.default_rng(1), "C", 400.0, 0.05)
+    profile = road.scatter_events(np.random.default_rng(7), base, 20.0)
+    replay = np.random.default_rng(7)
+    n = int(replay.poisson(20.0 * base.length_m / 1000.0))
+    assert n > 0
+    expected = base.height(profile.x_m).astype(float)
+    for _ in range(n):
+        ev = road.random_event(replay)
+        start = base.x_m[0] + 5.0 + float(replay.uniform(0.0, base.length_m - 10.0 - ev.length_m))
+        expected += ev.height(profile.x_m - start)
+        assert np.isin(np.round(ev.x_m + start, 9), np.round(profile.x_m, 9)).all()
+    np.testing.assert_allclose(profile.z_m, expected, rtol=0, atol=1e-12)
+    assert np.isin(base.x_m, profile.x_m).all()
+    counts = [int(np.random.default_rng(s).poisson(20.0 * 0.4)) for s in range(200)]
+    assert abs(np.mean(counts) - 8.0) < 1.0
+
+
+def test_random_events_stay_in_their_ranges():
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        ev = road.random_event(rng)
+        peak = float(np.abs(ev.z_m).max())
+        assert 0.015 <= peak <= 0.09 + 1e-12 and ev.length_m <= 4.5 + 1e-9
+
+
+def test_scatter_events_rejects_a_negative_rate():
+    base = road.flat(100.0)
+    with pytest.raises(ValueError, match="events_per_km"):
+        road.scatter_events(np.random.default_rng(0), base, -1.0)
