@@ -13,13 +13,14 @@ The run directory ``<out>/<algo>_<YYYYmmdd-HHMMSS>_s<seed>/`` receives:
 * ``model.zip``, ``vecnormalize.pkl``: the final policy and its observation statistics;
 * ``best/``: the best policy by the EvalCallback (with its statistics), ``checkpoints/``;
 * ``monitor.csv`` (training episodes), ``eval/evaluations.npz`` (EvalCallback), ``tb/`` (TensorBoard);
-* ``eval.json``: the final policy on the held-out roads next to passive nominal and skyhook
+* ``eval.json``: the final policy on the evaluation roads (training.eval_scenarios) next to passive nominal and skyhook
   (Wk r.m.s. body acceleration, r.m.s. dynamic tyre load, return, ratios to passive nominal);
-* ``learning_curve.png``: episode return against timesteps.
+* ``learning_curve.png``: episode return, and Wk r.m.s. and tyre load vs passive nominal on the
+  evaluation roads, against timesteps (``eval/metrics.npz``, ``eval/baselines.npz``).
 
 Training runs on ``MonoShockSB3VecEnv`` (all cars in one compiled step) wrapped in
 ``VecMonitor`` and ``VecNormalize``; evaluation during training uses a separate env whose cars
-each drive one fixed held-out road (:class:`FixedScenarioVecEnv`), with the training env's
+each drive one fixed evaluation road (:class:`FixedScenarioVecEnv`), with the training env's
 normalisation statistics copied over before each evaluation (EvalCallback does this).
 """
 
@@ -92,6 +93,65 @@ class SaveVecNormalizeOnBest(BaseCallback):
         return True
 
 
+class MetricsEvalCallback(EvalCallback):
+    """EvalCallback that also measures, at every evaluation, each evaluation road's Wk r.m.s. body
+    acceleration and r.m.s. dynamic tyre load (the benchmark's metrics, from the env's per-step
+    sums), and their mean ratios to ``reference`` (passive nominal on the same roads). They go to
+    TensorBoard (``eval/wk_rms_ratio``, ``eval/tyre_rms_ratio``) and ``<log_path>/metrics.npz``.
+    The evaluation env must run one episode per car (:class:`FixedScenarioVecEnv`)."""
+
+    def __init__(self, eval_env, reference: dict[str, np.ndarray], **kwargs: Any) -> None:
+        super().__init__(eval_env, **kwargs)
+        self.reference = {k: np.asarray(v, dtype=float) for k, v in reference.items()}
+        n = eval_env.num_envs
+        self._sums, self._steps = np.zeros((n, 2)), np.zeros(n)
+        self.history: dict[str, list] = {"timesteps": [], "wk_rms_mps2": [], "tyre_load_rms_rel": []}
+
+    def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
+        super()._log_success_callback(locals_, globals_)
+        i, info = locals_["i"], locals_["info"]
+        self._sums[i] += (info["wk_acc_sq_mean_m2ps4"], info["tyre_load_rel_sq_mean"])
+        self._steps[i] += 1
+
+    def _on_step(self) -> bool:
+        due = self.eval_freq > 0 and self.n_calls % self.eval_freq == 0
+        if due:
+            self._sums[:], self._steps[:] = 0.0, 0
+        go_on = super()._on_step()
+        if due and self._steps.all():
+            wk, tyre = np.sqrt(self._sums / self._steps[:, None]).T
+            h = self.history
+            h["timesteps"].append(self.num_timesteps)
+            h["wk_rms_mps2"].append(wk)
+            h["tyre_load_rms_rel"].append(tyre)
+            self.logger.record("eval/wk_rms_ratio", float(np.mean(wk / self.reference["wk_rms_mps2"])))
+            self.logger.record("eval/tyre_rms_ratio", float(np.mean(tyre / self.reference["tyre_load_rms_rel"])))
+            if self.log_path is not None:
+                np.savez(Path(self.log_path).parent / "metrics.npz", **{k: np.asarray(v) for k, v in h.items()},
+                         **{f"reference_{k}": v for k, v in self.reference.items()})
+        return go_on
+
+
+def baseline_metrics(config: TrainConfig, env_cfg: Any) -> dict[str, dict[str, np.ndarray]]:
+    """Per baseline of ``config.run.baselines``: Wk r.m.s. and tyre r.m.s. on each evaluation road."""
+    from agents import rollout
+    from shockenv.envs import MonoShockEnv
+
+    env = MonoShockEnv(config=env_cfg)
+    out = {}
+    for name in config.run.baselines:
+        try:
+            ctrl = _baseline(name)
+        except (KeyError, ValueError, ImportError) as exc:
+            print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
+            continue
+        rows = [episode_summary(rollout(env, ctrl, seed=sc.seed, options=sc.options, scenario_name=sc.name))
+                for sc in config.run.eval_scenarios]
+        out[name] = {k: np.array([r[k] for r in rows]) for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
+    env.close()
+    return out
+
+
 def _set_threads(config: TrainConfig) -> None:
     import numba
     import torch
@@ -128,7 +188,7 @@ def _baseline(name: str):
 
 
 def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_FILE) -> dict[str, Any]:
-    """The saved policy and the baselines on the held-out roads; returns what eval.json holds."""
+    """The saved policy and the baselines on the evaluation roads; returns what eval.json holds."""
     from agents import rollout
 
     policy = load_run(run_dir, checkpoint=checkpoint)
@@ -178,13 +238,19 @@ def read_monitor(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | None = None) -> Path:
-    """Training episode returns (random roads) and EvalCallback returns (held-out roads) vs timesteps."""
+    """Top: training episode returns (random roads) and EvalCallback returns (evaluation roads)
+    against timesteps. Bottom (when ``eval/metrics.npz`` exists): the policy's Wk r.m.s. body
+    acceleration and r.m.s. dynamic tyre load on the evaluation roads, as mean ratios to passive
+    nominal, with the baselines' ratios as dashed lines."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9.0, 4.8), dpi=110, layout="constrained")
+    metrics_path, baselines_path = run_dir / "eval" / "metrics.npz", run_dir / "eval" / "baselines.npz"
+    with_metrics = metrics_path.is_file()
+    fig = Figure(figsize=(9.0, 7.6 if with_metrics else 4.8), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
+    axes = fig.subplots(2 if with_metrics else 1, 1, sharex=True, squeeze=False)[:, 0]
+    ax = axes[0]
     t, r = read_monitor(run_dir / "monitor.csv")
     if t.size:
         ax.plot(t, r, ".", color="0.7", ms=3, label="training episodes (random roads)")
@@ -198,18 +264,38 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
             ts, res = d["timesteps"], d["results"]
         if ts.size:
             ax.errorbar(ts, res.mean(axis=1), yerr=res.std(axis=1), fmt="o-", color="C0", capsize=3,
-                        label="EvalCallback, held-out roads (mean, std)")
+                        label="EvalCallback, evaluation roads (mean, std)")
     if evaluation is not None:
         for i, (cname, row) in enumerate(evaluation["controllers"].items()):
             if cname == evaluation["policy"]:
                 continue
             ax.axhline(row["mean"]["return"], color=f"C{i + 1}", ls="--", lw=1.0,
-                       label=f"{cname}, held-out roads")
-    ax.set_xlabel("timesteps")
+                       label=f"{cname}, evaluation roads")
     ax.set_ylabel("episode return")
     ax.set_title(f"{run_dir.name}: learning curve")
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
+    if with_metrics:
+        ax = axes[1]
+        with np.load(metrics_path) as m:
+            ts = m["timesteps"]
+            ref = {k: m[f"reference_{k}"] for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
+            series = {k: (m[k] / ref[k]).mean(axis=1) for k in ref}
+        styles = {"wk_rms_mps2": ("C0", "Wk r.m.s. body acceleration"), "tyre_load_rms_rel": ("C3", "r.m.s. dynamic tyre load")}
+        for k, (colour, label) in styles.items():
+            ax.plot(ts, series[k], "o-", color=colour, ms=3, label=f"policy: {label}")
+        if baselines_path.is_file():
+            with np.load(baselines_path) as b:
+                names = sorted({key.split("__")[0] for key in b.files} - {"passive_nominal"})
+                for j, name in enumerate(names):
+                    for k, (colour, _) in styles.items():
+                        ax.axhline(float(np.mean(b[f"{name}__{k}"] / ref[k])), color=colour, ls=("--", ":", "-.")[j % 3],
+                                   lw=1.0, label=f"{name}: {'a_w' if k == 'wk_rms_mps2' else 'tyre'}")
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_ylabel("ratio to passive nominal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small", ncol=2)
+    axes[-1].set_xlabel("timesteps")
     fig.savefig(path, format="png")
     return path
 
@@ -237,8 +323,14 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
 
     callbacks: list[BaseCallback] = []
     if rs.eval_freq > 0:
-        callbacks.append(EvalCallback(
-            eval_env, n_eval_episodes=len(rs.eval_scenarios), eval_freq=max(rs.eval_freq // n_envs, 1),
+        baselines = baseline_metrics(config, env_cfg)
+        (run_dir / "eval").mkdir(exist_ok=True)
+        np.savez(run_dir / "eval" / "baselines.npz",
+                 **{f"{b}__{k}": v for b, per in baselines.items() for k, v in per.items()})
+        reference = baselines.get("passive_nominal") or {
+            k: np.ones(len(rs.eval_scenarios)) for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
+        callbacks.append(MetricsEvalCallback(
+            eval_env, reference, n_eval_episodes=len(rs.eval_scenarios), eval_freq=max(rs.eval_freq // n_envs, 1),
             log_path=str(run_dir / "eval"), best_model_save_path=str(run_dir / "best"), deterministic=True,
             callback_on_new_best=(SaveVecNormalizeOnBest(run_dir / "best" / VECNORMALIZE_FILE)
                                   if config.normalize.enabled else None), verbose=rs.verbose))
@@ -278,7 +370,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
 
 
 def summary(evaluation: dict[str, Any]) -> str:
-    """A few lines: each controller's means over the held-out roads and ratios to passive nominal."""
+    """A few lines: each controller's means over the evaluation roads and ratios to passive nominal."""
     lines = [f"{'controller':<18} {'a_w rms [m/s2]':>15} {'tyre rms [-]':>13} {'return':>10}   vs passive nominal"]
     for cname, row in evaluation["controllers"].items():
         m, q = row["mean"], row["ratio_vs_passive_nominal"]

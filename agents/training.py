@@ -15,7 +15,7 @@ format, so ``python -m rl_zoo3.train --algo sac --env MonoShock-v0 --gym-package
       ...                              # every other key: a constructor argument of the algorithm
     training:                          # optional; RL Zoo ignores other top-level keys
       eval_freq: 50000
-      eval_scenarios: [{name: iso_C_20mps_s2, road_class: C, speed_mps: 20.0, road_seed: 2}]
+      eval_scenarios: [{name: iso_C_20mps_s1, road_class: C, speed_mps: 20.0, road_seed: 1}]
 
 :func:`load_train_config` maps it onto the frozen :class:`TrainConfig`. Everything is checked
 when the config is built: the hyperparameter names against the algorithm's constructor
@@ -171,8 +171,9 @@ def _schedule(value: Any, key: str) -> Any:
 # --------------------------------------------------------------------------- the config
 @dataclass(frozen=True)
 class EvalScenario:
-    """A held-out road: ISO 8608 ``road_class`` at ``speed_mps``, drawn from ``road_seed``; ``seed``
-    seeds the reset. ``options`` are the env's ``reset(options=...)``."""
+    """An evaluation road during training: ISO 8608 ``road_class`` at ``speed_mps``, drawn from
+    ``road_seed``; ``seed`` seeds the reset. ``options`` are the env's ``reset(options=...)``.
+    Keep these off the benchmark's held-out split (its ISO roads use road seeds 2 to 5)."""
 
     name: str
     road_class: str
@@ -198,7 +199,9 @@ class EvalScenario:
 
 
 #: roads the training never draws on purpose (the env draws its training roads from its own generator)
-DEFAULT_EVAL_SCENARIOS = (EvalScenario("iso_C_20mps_s2", "C", 20.0, 2), EvalScenario("iso_B_30mps_s3", "B", 30.0, 3))
+# roads of the benchmark's tuning split (road seed 1), none of its held-out ones
+DEFAULT_EVAL_SCENARIOS = (EvalScenario("iso_B_30mps_s1", "B", 30.0, 1), EvalScenario("iso_C_20mps_s1", "C", 20.0, 1),
+                          EvalScenario("iso_D_10mps_s1", "D", 10.0, 1))
 
 
 @dataclass(frozen=True)

@@ -51,6 +51,7 @@ training:
   eval_freq: 20000
   checkpoint_freq: 100000
   eval_scenarios:
-    - {name: iso_C_20mps_s2, road_class: C, speed_mps: 20.0, road_seed: 2}
-    - {name: iso_B_30mps_s3, road_class: B, speed_mps: 30.0, road_seed: 3}
+    - {name: iso_B_30mps_s1, road_class: B, speed_mps: 30.0, road_seed: 1}
+    - {name: iso_C_20mps_s1, road_class: C, speed_mps: 20.0, road_seed: 1}
+    - {name: iso_D_10mps_s1, road_class: D, speed_mps: 10.0, road_seed: 1}
   baselines: [passive_nominal, skyhook]

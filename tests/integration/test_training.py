@@ -72,7 +72,7 @@ def test_run_directory(trained):
     assert set(ctrls) == {"passive_nominal", "skyhook", f"sb3_{algo}"}
     assert ctrls["passive_nominal"]["ratio_vs_passive_nominal"]["wk_rms_mps2"] == pytest.approx(1.0)
     for row in ctrls.values():
-        assert set(row["per_scenario"]) == {"iso_C_20mps_s2", "iso_B_30mps_s3"}
+        assert set(row["per_scenario"]) == {s.name for s in config.run.eval_scenarios}
         for key in ("wk_rms_mps2", "tyre_load_rms_rel"):
             assert math.isfinite(row["mean"][key]) and row["mean"][key] > 0
             assert math.isfinite(row["ratio_vs_passive_nominal"][key])
@@ -84,7 +84,7 @@ def test_load_run_and_rollout(trained):
     assert isinstance(ctrl, SB3Controller) and ctrl.name == f"sb3_{algo}"
     assert ctrl.vecnormalize is not None and not ctrl.vecnormalize.training
     env = ctrl.make_env()
-    options = {"road_class": "C", "speed_mps": 20.0, "road_seed": 2}
+    options = {"road_class": "C", "speed_mps": 20.0, "road_seed": 1}
     ep = rollout(env, ctrl, seed=0, options=options)
     assert ep.rewards.size == 100  # 0.5 s at 200 Hz
     assert ep.actions.shape == (100, env.action_space.shape[0])
@@ -93,9 +93,35 @@ def test_load_run_and_rollout(trained):
     np.testing.assert_array_equal(ep.actions, again.actions)  # deterministic policy
     # the final evaluation in eval.json is the same rollout of the same saved policy
     ev = json.loads((run_dir / "eval.json").read_text())
-    assert ev["controllers"][ctrl.name]["per_scenario"]["iso_C_20mps_s2"]["return"] == pytest.approx(ep.return_)
+    assert ev["controllers"][ctrl.name]["per_scenario"]["iso_C_20mps_s1"]["return"] == pytest.approx(ep.return_)
     best = load_run(run_dir, checkpoint="best/best_model.zip")
     assert best.vecnormalize is not None
+    env.close()
+
+
+def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained):
+    """eval/metrics.npz: at the evaluation that saved best/, the recorded Wk and tyre r.m.s. per
+    road equal a fresh rollout of best/; its passive-nominal reference is eval.json's."""
+    _, config, run_dir = trained
+    with np.load(run_dir / "eval" / "metrics.npz") as m:
+        metrics = {k: m[k] for k in m.files}
+    with np.load(run_dir / "eval" / "evaluations.npz") as e:
+        returns = e["results"].mean(axis=1)
+    scenarios = config.run.eval_scenarios
+    assert metrics["wk_rms_mps2"].shape == (returns.size, len(scenarios))
+    best_row = int(np.argmax(returns))  # EvalCallback keeps the first of equal maxima too
+    best = load_run(run_dir, checkpoint="best/best_model.zip")
+    env = best.make_env()
+    ev = json.loads((run_dir / "eval.json").read_text())
+    from agents.training import episode_summary
+
+    # not bitwise: the vector env and the controller normalise float32 observations apart
+    for j, sc in enumerate(scenarios):
+        got = episode_summary(rollout(env, best, seed=sc.seed, options=sc.options))
+        assert metrics["wk_rms_mps2"][best_row, j] == pytest.approx(got["wk_rms_mps2"], rel=1e-6)
+        assert metrics["tyre_load_rms_rel"][best_row, j] == pytest.approx(got["tyre_load_rms_rel"], rel=1e-6)
+        ref = ev["controllers"]["passive_nominal"]["per_scenario"][sc.name]["wk_rms_mps2"]
+        assert metrics["reference_wk_rms_mps2"][j] == pytest.approx(ref, rel=1e-12)
     env.close()
 
 
