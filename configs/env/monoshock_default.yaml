@@ -41,4 +41,4 @@ reward:                         # r = -(sum of weight * term), terms in info["re
   comfort_weighting: wk         # ISO 2631-1 Wk | none
   comfort_scale_mps2: 1.0
   travel_scale_m: 0.01
-  road_normalised: false        # divide comfort and road holding by the road intensity (class C, 20 m/s = 1)
+  normalise_by: none            # none | road_intensity (Gd(n0) v vs class C, 20 m/s) | passive (ratios to the passive damper on the same road)

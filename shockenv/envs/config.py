@@ -127,12 +127,17 @@ class RewardConfig:
     mean squared dynamic tyre load over static; ``travel``: mean squared bump-stop
     compression over ``travel_scale_m^2``; ``action_rate``: squared change of the action.
 
-    ``road_normalised``: divide the comfort and road-holding terms by the episode's road
-    intensity relative to an ISO 8608 class C road at 20 m/s, Gd(n0) v / (Gd_C(n0) 20 m/s).
-    For the ISO 8608 roads (waviness 2, white road velocity) both mean squares of a linear
-    quarter car scale with that product, so every road then weighs about the same in the
-    return, as it does in a benchmark of per-road ratios; without it a class D road at 30 m/s
-    counts ~200 times a class A road at 10 m/s. Roads given as a profile keep factor 1.
+    ``normalise_by`` puts every road on the same footing, as a benchmark of per-road ratios does
+    (otherwise a class D road at 30 m/s counts ~200 times a class A road at 10 m/s):
+
+    - ``road_intensity``: comfort and road holding divided by the road's Gd(n0) v relative to
+      class C at 20 m/s; for ISO 8608 roads (waviness 2, white road velocity) both mean squares of
+      a linear quarter car scale with it. Roads given as a profile keep factor 1.
+    - ``passive``: comfort and road holding divided by their episode means for the passive
+      damper (the damper's own valve setting) on the same road, simulated at reset (the cost of
+      one more episode of physics per reset). The terms are then ratios to passive, as in the
+      benchmark, whatever the road (events included); ``comfort_scale_mps2`` drops out. Means
+      are floored at (1e-3 m/s^2)^2 and 1e-6 so that a flat road cannot divide by zero.
     """
 
     comfort: float = 1.0
@@ -142,12 +147,12 @@ class RewardConfig:
     comfort_weighting: Literal["wk", "none"] = "wk"
     comfort_scale_mps2: float = 1.0
     travel_scale_m: float = 0.01
-    road_normalised: bool = False
+    normalise_by: Literal["none", "road_intensity", "passive"] = "none"
 
     def __post_init__(self) -> None:
         fields_non_negative(self, "comfort", "road_holding", "travel", "action_rate")
-        if not isinstance(self.road_normalised, bool):
-            _fail(self, "road_normalised", "true or false")
+        if self.normalise_by not in ("none", "road_intensity", "passive"):
+            _fail(self, "normalise_by", "'none', 'road_intensity' or 'passive'")
         if self.comfort_weighting not in ("wk", "none"):
             _fail(self, "comfort_weighting", "'wk' or 'none'")
         fields_positive(self, "comfort_scale_mps2", "travel_scale_m")

@@ -28,8 +28,11 @@ TRAVEL_SCALE_M = 0.1
 BODY_ACC_SCALE_MPS2 = 10.0
 WHEEL_ACC_SCALE_MPS2 = 100.0
 ROAD_SCALE_M = 0.05
-# reference road of RewardConfig.road_normalised: ISO 8608 class C at 20 m/s
+# RewardConfig.normalise_by: reference road of "road_intensity" (ISO 8608 class C at 20 m/s), and
+# the floors of the passive means of "passive"
 _REFERENCE_ROAD_INTENSITY = ISO8608_GD_N0["C"] * 20.0
+_PASSIVE_FLOOR_ACC2 = 1e-6  # (m/s^2)^2
+_PASSIVE_FLOOR_TYRE2 = 1e-6
 
 
 @dataclass(frozen=True)
@@ -120,7 +123,8 @@ class SimCore:
         self.steps = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, self.n_act))
         self.speeds = np.zeros(n)
-        self.reward_gain = np.ones(n)  # per car: 1 / road intensity when the reward is road-normalised
+        self.reward_gain = np.ones((n, 2))  # per car: factors on comfort, road holding (RewardConfig.normalise_by)
+        self._shadow: SimCore | None = None  # one passive car for normalise_by = "passive"
         self.profiles: list[roads.RoadProfile | None] = [None] * n
         self.scenarios: list[Scenario | None] = [None] * n
         ob = config.observation
@@ -219,7 +223,6 @@ class SimCore:
         self.profiles[i] = profile
         self.scenarios[i] = sc
         self.speeds[i] = sc.speed_mps
-        self.reward_gain[i] = self._reward_gain(sc)
         self.ys[i] = self.y0
         self.ks[i] = 0
         self.steps[i] = 0
@@ -234,12 +237,44 @@ class SimCore:
         self._initial_report(i)
         obs = self._state_obs(i)
         self.history[i] = obs
+        self.reward_gain[i] = self._reward_gain(i, sc)
 
-    def _reward_gain(self, sc: Scenario) -> float:
-        """Factor on the comfort and road-holding terms (RewardConfig.road_normalised)."""
-        if not self.config.reward.road_normalised or sc.profile is not None or sc.road_class is None:
-            return 1.0
-        return _REFERENCE_ROAD_INTENSITY / (gd_n0(sc.road_class) * sc.speed_mps)
+    def _reward_gain(self, i: int, sc: Scenario) -> tuple[float, float]:
+        """Factors on car ``i``'s comfort and road-holding terms (RewardConfig.normalise_by)."""
+        how = self.config.reward.normalise_by
+        if how == "road_intensity" and sc.profile is None and sc.road_class is not None:
+            g = _REFERENCE_ROAD_INTENSITY / (gd_n0(sc.road_class) * sc.speed_mps)
+            return g, g
+        if how == "passive":
+            acc2, tyre2 = self.passive_means(i)
+            return (self.config.reward.comfort_scale_mps2 ** 2 / max(acc2, _PASSIVE_FLOOR_ACC2),
+                    1.0 / max(tyre2, _PASSIVE_FLOOR_TYRE2))
+        return 1.0, 1.0
+
+    def passive_means(self, i: int) -> tuple[float, float]:
+        """Episode means of the comfort mean square (Wk-weighted or not, as the reward) and of the
+        squared relative tyre load, for the passive damper on car ``i``'s road from rest."""
+        if self._shadow is None:
+            self._shadow = SimCore(self.config, 1)
+        sh = self._shadow
+        sh.roads[0] = self.roads[i]
+        sh.ys[0], sh.ks[0], sh.wk_zs[0] = self.y0, 0, 0.0
+        sh.cs[0] = sh.targets[0] = self.nominal_normalised()
+        key = kn.R_AW2 if self.config.reward.comfort_weighting == "wk" else kn.R_AS2
+        active = np.ones(1, dtype=bool)
+        acc2 = tyre2 = 0.0
+        for _ in range(self.max_steps):  # the kernel alone: no observations, no rewards
+            kn.advance_serial(sh.full, active, sh.ys, sh.ks, sh.n_sub, sh.h, sh.roads, sh.p, sh.targets, sh.cs, sh.act,
+                              sh.cmd_map, sh.sos, sh.wk_zs, sh.us, sh.fs, sh.jacs, sh.ws_, sh.pivs, sh.k1s, sh.k2s,
+                              sh.ytmps, sh.reports, sh.status)
+            if sh.status[0]:
+                t = (sh.ks[0] + sh.n_sub) * sh.h
+                raise SolverError(f"car {i}: physics failure of the passive reference (status {int(sh.status[0])})",
+                                  t, sh.ys[0], self._state_names())
+            sh.ks[0] += sh.n_sub
+            acc2 += sh.reports[0, key]
+            tyre2 += sh.reports[0, kn.R_TYRE2]
+        return acc2 / self.max_steps, tyre2 / self.max_steps
 
     def nominal_normalised(self) -> np.ndarray:
         """Normalised actuator position (0 soft, 1 firm) of the damper's own valve setting."""
@@ -286,8 +321,8 @@ class SimCore:
             if bad.size:
                 i = int(bad[0])
                 t = (self.ks[i] + self.n_sub) * self.h
-                names = ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
-                raise SolverError(f"car {i}: physics failure (status {int(self.status[i])})", t, self.ys[i], names)
+                raise SolverError(f"car {i}: physics failure (status {int(self.status[i])})", t, self.ys[i],
+                                  self._state_names())
         self.ks += self.n_sub * active
         self.steps += active
         if self.n == 1:
@@ -299,6 +334,9 @@ class SimCore:
             if self.delay:
                 self.history[idx, :-1] = self.history[idx, 1:]
             self.history[idx, -1] = self._state_obs_batch(idx)
+
+    def _state_names(self) -> tuple[str, ...]:
+        return ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
 
     # --- observations, rewards, info ----------------------------------------------------
     def _state_obs(self, i: int) -> np.ndarray:
@@ -343,8 +381,8 @@ class SimCore:
         da = actions[idx] - self.last_action[idx]
         g = self.reward_gain[idx]
         return {
-            "comfort": g * r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
-            "road_holding": g * r[:, kn.R_TYRE2],
+            "comfort": g[:, 0] * r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
+            "road_holding": g[:, 1] * r[:, kn.R_TYRE2],
             "travel": r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2,
             "action_rate": np.einsum("ij,ij->i", da, da),
         }
@@ -358,8 +396,8 @@ class SimCore:
         da = action - self.last_action[i]
         g = self.reward_gain[i]
         return {
-            "comfort": float(g * r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2),
-            "road_holding": float(g * r[kn.R_TYRE2]),
+            "comfort": float(g[0] * r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2),
+            "road_holding": float(g[1] * r[kn.R_TYRE2]),
             "travel": float(r[kn.R_BUMP2] / rc.travel_scale_m ** 2),
             "action_rate": float(np.dot(da, da)),
         }

@@ -445,7 +445,7 @@ def test_info_keys_and_reward_is_weighted_sum(reward_weights):
 
 
 @pytest.mark.parametrize("road_class, speed", [("A", 10.0), ("D", 30.0), ("C", 20.0)])
-def test_road_normalised_reward_divides_by_the_road_intensity(road_class, speed):
+def test_road_intensity_normalised_reward_divides_by_gd_times_speed(road_class, speed):
     """Same seed, same road, same actions: the normalised comfort and road-holding terms are the
     plain ones times Gd_C(n0) 20 m/s / (Gd(n0) v); travel and action rate are untouched; the
     vector env scales its terms the same way."""
@@ -454,9 +454,9 @@ def test_road_normalised_reward_divides_by_the_road_intensity(road_class, speed)
     gain = ISO8608_GD_N0["C"] * 20.0 / (ISO8608_GD_N0[road_class] * speed)
     options = {"road_class": road_class, "speed_mps": speed, "road_seed": 3}
     plain = make(road_classes=["D"])
-    scaled = make(road_classes=["D"], overrides=["reward.road_normalised=true"])
+    scaled = make(road_classes=["D"], overrides=["reward.normalise_by=road_intensity"])
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
-                        overrides=["reward.road_normalised=true"])
+                        overrides=["reward.normalise_by=road_intensity"])
     plain.reset(seed=0, options=options)
     scaled.reset(seed=0, options=options)
     venv.reset(seed=0, options=options)
@@ -474,9 +474,37 @@ def test_road_normalised_reward_divides_by_the_road_intensity(road_class, speed)
     assert p["comfort"] > 0 and (gain == 1.0 or r_scaled != pytest.approx(r_plain))
 
 
-def test_road_normalised_must_be_a_bool():
-    with pytest.raises(ValueError, match="road_normalised"):
-        make(overrides=["reward.road_normalised=2"])
+@pytest.mark.parametrize("road_class, speed, events", [("A", 10.0, 0.0), ("D", 30.0, 20.0)])
+def test_passive_normalised_reward_is_the_ratio_to_the_passive_damper(road_class, speed, events):
+    """normalise_by = passive: the gains are the reciprocal episode means of a passive run on the same
+    road (checked against an episode driven at the damper's own setting in an un-normalised env),
+    so holding the valve there gives comfort and road-holding terms of mean 1."""
+    options = {"road_class": road_class, "speed_mps": speed, "road_seed": 4}
+    roads = [f"road.events_per_km={events}"]
+    plain = make(overrides=roads)
+    ratio = make(overrides=roads + ["reward.normalise_by=passive"])
+    plain.reset(seed=0, options=options)
+    ratio.reset(seed=0, options=options)
+    nominal = (2.0 * ratio.unwrapped.core.nominal_normalised() - 1.0).astype(np.float32)
+    acc2, tyre2, terms = [], [], {"comfort": [], "road_holding": []}
+    for _ in range(2000):
+        *_, info = plain.step(nominal)
+        acc2.append(info["wk_acc_sq_mean_m2ps4"])
+        tyre2.append(info["tyre_load_rel_sq_mean"])
+        *_, info = ratio.step(nominal)
+        for k in terms:
+            terms[k].append(info["reward_terms"][k])
+    gain = ratio.unwrapped.core.reward_gain[0]
+    # not bitwise: the actions are float32, the passive reference holds the float64 setting
+    assert gain[0] == pytest.approx(1.0 / np.mean(acc2), rel=1e-6)
+    assert gain[1] == pytest.approx(1.0 / np.mean(tyre2), rel=1e-6)
+    assert np.mean(terms["comfort"]) == pytest.approx(1.0, rel=1e-6)
+    assert np.mean(terms["road_holding"]) == pytest.approx(1.0, rel=1e-6)
+
+
+def test_bad_normalise_by_is_named():
+    with pytest.raises(ValueError, match="normalise_by"):
+        make(overrides=["reward.normalise_by=passiv"])
 
 
 # --- rendering ---------------------------------------------------------------------------------
