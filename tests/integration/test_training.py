@@ -125,6 +125,17 @@ def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained)
     env.close()
 
 
+def test_same_seed_trains_the_same_policy(trained, train_script, tmp_path):
+    """A second run of the same config and seed gives bitwise the same parameters and statistics
+    (what makes the shipped policy reproducible by its command)."""
+    algo, config, run_dir = trained
+    again = train_script.run(config, tmp_path)
+    a, b = load_run(run_dir), load_run(again)
+    for (name, pa), (_, pb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items()):
+        assert np.array_equal(pa.numpy(), pb.numpy()), name
+    np.testing.assert_array_equal(a.vecnormalize.obs_rms.mean, b.vecnormalize.obs_rms.mean)
+
+
 def test_evaluate(trained, tmp_path):
     algo, _, run_dir = trained
     evaluate = _script("evaluate")
