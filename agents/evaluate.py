@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -80,6 +81,9 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         p.name = name
     chosen = _suite(suite, split, scenarios)
     env_cfg = make_config(policies[0].env_config, fidelity=fidelity)
+    # the benchmark reads its metrics from the physics, not the reward: skip the passive
+    # reference run that reward.normalise_by = "passive" would make at every reset
+    env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none"))
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
     for p in policies:

@@ -167,12 +167,16 @@ class MonoShockEnv(gym.Env, EzPickle):
     + w_travel * (bump-stop compression / 0.01 m)^2 + w_action_rate * |a - a_prev|^2)``, the
     first three averaged over the physics substeps of the step, ``a_w`` the ISO 2631-1
     Wk-weighted body acceleration. Defaults (1, 0.5, 1, 0.01) favour comfort; every term is
-    returned in ``info["reward_terms"]``.
+    returned in ``info["reward_terms"]``. ``reward.normalise_by`` divides the comfort and
+    road-holding terms per road: by the ISO 8608 road intensity (``road_intensity``), or by the
+    passive damper's episode means on the same road (``passive``; the terms are then ratios to
+    passive, 1 for the damper's own setting), see ``RewardConfig``.
 
     ## Starting State
     Static equilibrium at ride height (damper at mid-stroke, chambers at the gas charge
     pressure, floating piston stuck), the valves at the damper's nominal setting, on a road
-    drawn at reset: ISO 8608 class (default A-D) and speed (default 10-30 m/s) from the
+    drawn at reset: ISO 8608 class (default A-D) and speed (default 10-30 m/s), with random
+    humps, potholes and steps on top if ``road.events_per_km`` > 0, from the
     environment's seeded generator, or fixed with ``reset(options=...)``: ``road_class``,
     ``speed_mps``, ``road_seed``, ``road_profile`` (a ``shockenv.road.RoadProfile``) or
     ``scenario`` (a ``shockenv.envs.Scenario``).

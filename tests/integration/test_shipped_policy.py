@@ -1,0 +1,47 @@
+"""The shipped policy (agents/policies/sac/): it loads, it is what configs/train/sac.yaml trains,
+and re-driving held-out scenarios reproduces the benchmark results shipped with it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from agents import rollout  # noqa: E402
+from agents.benchmark import episode_metrics, load_suite  # noqa: E402
+from agents.sb3_policy import load_run  # noqa: E402
+from agents.training import load_train_config  # noqa: E402
+from shockenv.envs import MonoShockEnv, make_config  # noqa: E402
+
+POLICY = Path(__file__).resolve().parents[2] / "agents" / "policies" / "sac"
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return load_run(POLICY)
+
+
+def test_shipped_policy_is_the_shipped_config(shipped):
+    """Same hyperparameters and env as configs/train/sac.yaml (only the seed is the run's)."""
+    train_cfg = shipped.train_config
+    assert train_cfg == load_train_config(algo="sac", seed=train_cfg.seed)
+    assert shipped.env_config == train_cfg.env_config()
+
+
+@pytest.mark.parametrize("scenario", ["iso_C_20mps_s2", "pothole_30kmh"])
+def test_shipped_results_are_reproduced(shipped, scenario):
+    """The shipped benchmark (full fidelity) holds what the policy does now, to 1e-6."""
+    results = json.loads((POLICY / "benchmark" / "results.json").read_text())
+    name = next(c for c in results["controllers"] if c.startswith("sb3_"))
+    expected = results["metrics"][name][scenario]
+    sc = load_suite("full")[scenario]
+    env = MonoShockEnv(config=make_config(shipped.env_config, fidelity="full", episode_duration_s=sc.duration_s,
+                                          overrides=["reward.normalise_by=none"]))
+    episode = rollout(env, shipped, seed=sc.seed, options={"road_profile": sc.road_profile(), "speed_mps": sc.speed_mps},
+                      scenario_name=scenario)
+    got = episode_metrics(episode, env.unwrapped.config.vehicle.static_tyre_force_n)
+    for key in ("wk_rms_mps2", "tyre_load_rms_rel"):
+        assert got[key] == pytest.approx(expected[key], rel=1e-6), key
