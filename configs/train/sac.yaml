@@ -1,36 +1,27 @@
-# SAC on MonoShock-v0: the shipped policy's configuration (agents/policies/sac/), in RL
-# Baselines3 Zoo's hyperparameter format. Read by scripts/train.py (agents/training.py) and,
-# unchanged, by
+# SAC on MonoShock-v0, in RL Baselines3 Zoo's hyperparameter format. Read by scripts/train.py
+# (agents/training.py) and, unchanged, by
 #   python -m rl_zoo3.train --algo sac --env MonoShock-v0 --gym-packages shockenv -conf configs/train/sac.yaml
 #
-# How it was tuned (by hand, one or two runs at a time on the 2-core dev machine, each judged on
-# the benchmark's held-out split or, during training, on the evaluation roads below; the
-# figures are in agents/policies/sac/README.md):
-# - The reward decides more than any hyperparameter. The env's default weights make comfort
-#   dominate (a_w^2 ~ 1-12 (m/s^2)^2 against a squared relative tyre load of ~0.001-0.3), and
-#   both PPO and SAC learn "always soft" (-32 % a_w, +25 % tyre load). A rough class D road
-#   at 30 m/s also outweighs a class A road at 10 m/s some 200 times. With
-#   reward.normalise_by = passive both terms are ratios to the passive damper on the same
-#   road, so every road counts alike (as in the benchmark's per-road ratios) and road_holding
-#   is the exchange rate between the relative mean squares of tyre load and comfort.
-# - road_holding 1.5: the slope between Mixed SH-ADD and hybrid on the comfort/tyre front in
-#   those units is ~1.4; 1.2 ran at +9 % tyre load on the evaluation roads after 120k steps.
-# - road.events_per_km 10 and equal class weights: policies trained on ISO 8608 roads alone
-#   fell behind the classic laws on the held-out humps, potholes, steps and the swept sine.
-# - gamma 0.95 (horizon ~20 steps = 0.1 s): the valve acts on the force, hence the body
-#   acceleration and the tyre load, within a few steps; the short horizon keeps the
-#   critic's targets low in variance. (PPO at gamma 0.95-0.99 learned little beyond a softer
-#   passive setting within 2M steps; SAC did better after 100k.)
-# - net_arch [64, 64], n_envs 8, train_freq 1, gradient_steps 1 (one update per 8 transitions):
-#   by cost. An update takes ~20-30 ms on one torch thread here, so the updates, not the
-#   physics, set the pace (~330 transitions/s with two runs sharing the machine); 600k
-#   transitions fit the 30-minute budget.
-# - fidelity reduced (quasi-static port valves, <1 % force difference to the full model):
-#   ~1.6x faster physics. The policy is evaluated on the full model (scripts/evaluate.py
-#   RUN --fidelity full).
-# - normalize observations only: the normalised per-step reward is of order one (-(1 + 1.5)
-#   for the passive damper) and SAC's automatic entropy coefficient adapts to its scale.
-# - learning_rate, batch_size, tau, buffer: SB3/RL Zoo's usual SAC values, not varied.
+# NOT the shipped policy's config (that is configs/train/ppo.yaml): within the 30-minute budget
+# SAC did not get past the classic laws. What was tried, on the 2-core dev machine:
+# - the env's default reward: "always soft", as PPO; road_holding 2 (not normalised), 437k
+#   steps: -19.8 % a_w / +5.0 % tyre load on the benchmark's held-out split;
+# - this config: reward.normalise_by = passive (comfort and tyre terms as ratios to the passive
+#   damper on the same road, so every road counts alike and road_holding is the exchange rate
+#   between their relative mean squares), random humps, potholes and steps on the roads
+#   (road.events_per_km 10, equal class weights: policies trained on ISO roads alone fell
+#   behind on the held-out events), gamma 0.95 (the valve acts on force, body acceleration
+#   and tyre load within a few steps). road_holding 1.2: +9 % tyre on the evaluation roads
+#   after 120k steps; 1.5 (here): held-out -15.0 % / +0.7 % after 200k steps, and on the
+#   evaluation roads a_w x0.82-0.88 at 160-240k drifting back to x0.91 / tyre x1.02 at 440k
+#   (two seeds), i.e. towards the passive damper.
+# - The budget is the limit: one SAC update (batch 256, [64, 64], one torch thread) takes
+#   ~20-30 ms here, so 600k transitions at one update per 8 (n_envs 8, train_freq 1,
+#   gradient_steps 1) are ~75k updates in 30 minutes (~330 transitions/s with two runs
+#   sharing the machine), a tenth of what SAC usually gets on control benchmarks.
+# - fidelity reduced (quasi-static port valves, <1 % force difference): ~1.6x faster physics;
+#   normalize observations only (the normalised reward is of order one: -(1 + 1.5) for the
+#   passive damper). learning_rate, batch_size, tau, buffer: SB3/RL Zoo's usual SAC values.
 MonoShock-v0:
   n_timesteps: 600000
   policy: 'MlpPolicy'

@@ -1,4 +1,4 @@
-"""The shipped policy (agents/policies/sac/): it loads, it is what configs/train/sac.yaml trains,
+"""The shipped policy (agents/policies/ppo/): it loads, it is what configs/train/ppo.yaml trains,
 and re-driving held-out scenarios reproduces the benchmark results shipped with it."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from agents.sb3_policy import load_run  # noqa: E402
 from agents.training import load_train_config  # noqa: E402
 from shockenv.envs import MonoShockEnv, make_config  # noqa: E402
 
-POLICY = Path(__file__).resolve().parents[2] / "agents" / "policies" / "sac"
+POLICY = Path(__file__).resolve().parents[2] / "agents" / "policies" / "ppo"
 
 
 @pytest.fixture(scope="module")
@@ -25,17 +25,18 @@ def shipped():
 
 
 def test_shipped_policy_is_the_shipped_config(shipped):
-    """Same hyperparameters and env as configs/train/sac.yaml (only the seed is the run's)."""
+    """Same hyperparameters and env as configs/train/ppo.yaml (only the seed is the run's)."""
     train_cfg = shipped.train_config
-    assert train_cfg == load_train_config(algo="sac", seed=train_cfg.seed)
+    assert train_cfg == load_train_config(algo="ppo", seed=train_cfg.seed)
     assert shipped.env_config == train_cfg.env_config()
 
 
 @pytest.mark.parametrize("scenario", ["iso_C_20mps_s2", "pothole_30kmh"])
 def test_shipped_results_are_reproduced(shipped, scenario):
-    """The shipped benchmark (full fidelity) holds what the policy does now, to 1e-6."""
+    """The shipped benchmark (full fidelity, agents/policies/ppo/benchmark/) holds what the policy
+    does now, to 1e-6."""
     results = json.loads((POLICY / "benchmark" / "results.json").read_text())
-    name = next(c for c in results["controllers"] if c.startswith("sb3_"))
+    name = f"sb3_ppo_s{shipped.train_config.seed}"  # the seeds' benchmark: one policy per seed
     expected = results["metrics"][name][scenario]
     sc = load_suite("full")[scenario]
     env = MonoShockEnv(config=make_config(shipped.env_config, fidelity="full", episode_duration_s=sc.duration_s,
