@@ -19,8 +19,8 @@
 #   (normalise_by = passive, road_holding 1.2) and events, gamma 0.99 / 0.98 / 0.95 and
 #   log_std_init 0 / -1: the training return stayed flat over 1M steps (evaluation roads a_w
 #   x0.83-0.85, tyre x1.01-1.03: skyhook's level).
-# - For scale: a constant mid valve setting (action 0) gives -22.6 % / +6.9 %; most of what
-#   PPO finds is a softer damper with some switching on top.
+# - For scale: a fixed valve setting at firmness 0.35 gives -21.9 % / +3.7 % (full model);
+#   much of what PPO finds is a softer damper with some switching on top.
 # The hyperparameters are RL Zoo's usual PPO ones; 16 cars x 512 steps = 8192 transitions per
 # update (eight roads per batch, ~4 episodes' length), gamma 0.99 (0.5 s horizon, half a body
 # period). fidelity reduced (quasi-static port valves, <1 % force difference): ~1.6x faster
