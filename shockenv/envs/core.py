@@ -263,15 +263,8 @@ class SimCore:
         key = kn.R_AW2 if self.config.reward.comfort_weighting == "wk" else kn.R_AS2
         active = np.ones(1, dtype=bool)
         acc2 = tyre2 = 0.0
-        for _ in range(self.max_steps):  # the kernel alone: no observations, no rewards
-            kn.advance_serial(sh.full, active, sh.ys, sh.ks, sh.n_sub, sh.h, sh.roads, sh.p, sh.targets, sh.cs, sh.act,
-                              sh.cmd_map, sh.sos, sh.wk_zs, sh.us, sh.fs, sh.jacs, sh.ws_, sh.pivs, sh.k1s, sh.k2s,
-                              sh.ytmps, sh.reports, sh.status)
-            if sh.status[0]:
-                t = (sh.ks[0] + sh.n_sub) * sh.h
-                raise SolverError(f"car {i}: physics failure of the passive reference (status {int(sh.status[0])})",
-                                  t, sh.ys[0], self._state_names())
-            sh.ks[0] += sh.n_sub
+        for _ in range(self.max_steps):
+            sh._advance_physics(active, whose=f" (the passive reference of car {i})")
             acc2 += sh.reports[0, key]
             tyre2 += sh.reports[0, kn.R_TYRE2]
         return acc2 / self.max_steps, tyre2 / self.max_steps
@@ -312,18 +305,7 @@ class SimCore:
 
     def advance(self, active: np.ndarray) -> None:
         """One control step of every active car (the batch in parallel over the cores)."""
-        fn = kn.advance_batch if self.n > 1 else kn.advance_serial
-        fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
-           self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
-           self.k2s, self.ytmps, self.reports, self.status)
-        if self.status.any():
-            bad = np.flatnonzero(active & (self.status != 0))
-            if bad.size:
-                i = int(bad[0])
-                t = (self.ks[i] + self.n_sub) * self.h
-                raise SolverError(f"car {i}: physics failure (status {int(self.status[i])})", t, self.ys[i],
-                                  self._state_names())
-        self.ks += self.n_sub * active
+        self._advance_physics(active)
         self.steps += active
         if self.n == 1:
             if self.delay:
@@ -335,8 +317,22 @@ class SimCore:
                 self.history[idx, :-1] = self.history[idx, 1:]
             self.history[idx, -1] = self._state_obs_batch(idx)
 
-    def _state_names(self) -> tuple[str, ...]:
-        return ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
+    def _advance_physics(self, active: np.ndarray, whose: str = "") -> None:
+        """The compiled control step of the active cars alone (no observations, no rewards); a
+        failure raises ``SolverError`` with the time and the named state (``whose`` says whose car)."""
+        fn = kn.advance_batch if self.n > 1 else kn.advance_serial
+        fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
+           self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
+           self.k2s, self.ytmps, self.reports, self.status)
+        if self.status.any():
+            bad = np.flatnonzero(active & (self.status != 0))
+            if bad.size:
+                i = int(bad[0])
+                t = (self.ks[i] + self.n_sub) * self.h
+                names = ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
+                raise SolverError(f"car {i}{whose}: physics failure (status {int(self.status[i])})", t, self.ys[i],
+                                  names)
+        self.ks += self.n_sub * active
 
     # --- observations, rewards, info ----------------------------------------------------
     def _state_obs(self, i: int) -> np.ndarray:
