@@ -44,6 +44,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
 from agents.training import ALGOS, EvalScenario, TrainConfig, algo_class, episode_summary, load_train_config
 from shockenv.config import ConfigError, to_mapping
+from shockenv.envs import MonoShockEnv
 from shockenv.envs.sb3 import MonoShockSB3VecEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -132,12 +133,11 @@ class MetricsEvalCallback(EvalCallback):
         return go_on
 
 
-def baseline_metrics(config: TrainConfig, env_cfg: Any) -> dict[str, dict[str, np.ndarray]]:
-    """Per baseline of ``config.run.baselines``: Wk r.m.s. and tyre r.m.s. on each evaluation road."""
+def baseline_summaries(config: TrainConfig, env: Any) -> dict[str, dict[str, dict[str, float]]]:
+    """``episode_summary`` of each available baseline of ``config.run.baselines`` on each
+    evaluation road, driven in ``env``: baseline, then scenario name."""
     from agents import rollout
-    from shockenv.envs import MonoShockEnv
 
-    env = MonoShockEnv(config=env_cfg)
     out = {}
     for name in config.run.baselines:
         try:
@@ -145,11 +145,16 @@ def baseline_metrics(config: TrainConfig, env_cfg: Any) -> dict[str, dict[str, n
         except (KeyError, ValueError, ImportError) as exc:
             print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
             continue
-        rows = [episode_summary(rollout(env, ctrl, seed=sc.seed, options=sc.options, scenario_name=sc.name))
-                for sc in config.run.eval_scenarios]
-        out[name] = {k: np.array([r[k] for r in rows]) for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
-    env.close()
+        out[name] = {sc.name: episode_summary(rollout(env, ctrl, seed=sc.seed, options=sc.options,
+                                                      scenario_name=sc.name))
+                     for sc in config.run.eval_scenarios}
     return out
+
+
+def _per_road(summaries: dict[str, dict[str, float]], config: TrainConfig) -> dict[str, np.ndarray]:
+    """Wk r.m.s. and tyre r.m.s. of one controller's summaries as arrays over the evaluation roads."""
+    return {k: np.array([summaries[sc.name][k] for sc in config.run.eval_scenarios])
+            for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
 
 
 def _set_threads(config: TrainConfig) -> None:
@@ -187,24 +192,18 @@ def _baseline(name: str):
     return make_controller(name)
 
 
-def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_FILE) -> dict[str, Any]:
-    """The saved policy and the baselines on the evaluation roads; returns what eval.json holds."""
+def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_FILE,
+                   baselines: dict[str, dict[str, dict[str, float]]] | None = None) -> dict[str, Any]:
+    """The saved policy and the baselines on the evaluation roads; returns what eval.json holds.
+    ``baselines``: :func:`baseline_summaries` already driven in the run's env (else driven here)."""
     from agents import rollout
 
     policy = load_run(run_dir, checkpoint=checkpoint)
     env = policy.make_env()
-    controllers: dict[str, Any] = {}
-    for name in config.run.baselines:
-        try:
-            controllers[name] = _baseline(name)
-        except (KeyError, ValueError, ImportError) as exc:
-            print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
-    controllers[policy.name] = policy
-    per: dict[str, dict[str, dict[str, float]]] = {c: {} for c in controllers}
-    for sc in config.run.eval_scenarios:
-        for cname, ctrl in controllers.items():
-            ep = rollout(env, ctrl, seed=sc.seed, options=sc.options, scenario_name=sc.name)
-            per[cname][sc.name] = episode_summary(ep)
+    per = dict(baselines) if baselines is not None else baseline_summaries(config, env)
+    per[policy.name] = {sc.name: episode_summary(rollout(env, policy, seed=sc.seed, options=sc.options,
+                                                         scenario_name=sc.name))
+                        for sc in config.run.eval_scenarios}
     ref = per["passive_nominal"]
     keys = ("wk_rms_mps2", "tyre_load_rms_rel", "return")
     out: dict[str, Any] = {}
@@ -322,15 +321,17 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
                 device=rs.device, **config.model_kwargs())
 
     callbacks: list[BaseCallback] = []
+    baselines = None
     if rs.eval_freq > 0:
-        baselines = baseline_metrics(config, env_cfg)
+        ref_env = MonoShockEnv(config=env_cfg)
+        baselines = baseline_summaries(config, ref_env)  # reused by the final evaluation
+        ref_env.close()
         (run_dir / "eval").mkdir(exist_ok=True)
         np.savez(run_dir / "eval" / "baselines.npz",
-                 **{f"{b}__{k}": v for b, per in baselines.items() for k, v in per.items()})
-        reference = baselines.get("passive_nominal") or {
-            k: np.ones(len(rs.eval_scenarios)) for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
+                 **{f"{b}__{k}": v for b, rows in baselines.items() for k, v in _per_road(rows, config).items()})
         callbacks.append(MetricsEvalCallback(
-            eval_env, reference, n_eval_episodes=len(rs.eval_scenarios), eval_freq=max(rs.eval_freq // n_envs, 1),
+            eval_env, _per_road(baselines["passive_nominal"], config), n_eval_episodes=len(rs.eval_scenarios),
+            eval_freq=max(rs.eval_freq // n_envs, 1),
             log_path=str(run_dir / "eval"), best_model_save_path=str(run_dir / "best"), deterministic=True,
             callback_on_new_best=(SaveVecNormalizeOnBest(run_dir / "best" / VECNORMALIZE_FILE)
                                   if config.normalize.enabled else None), verbose=rs.verbose))
@@ -356,7 +357,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     venv.close()
     eval_env.close()
 
-    evaluation = evaluate_final(run_dir, config)
+    evaluation = evaluate_final(run_dir, config, baselines=baselines)
     _, train_returns = read_monitor(run_dir / "monitor.csv")
     evaluation["training"] = {
         "timesteps": int(model.num_timesteps), "elapsed_s": round(elapsed, 2),
