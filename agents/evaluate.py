@@ -82,8 +82,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     chosen = _suite(suite, split, scenarios)
     env_cfg = make_config(policies[0].env_config, fidelity=fidelity)
     # the benchmark reads its metrics from the physics, not the reward: skip the passive
-    # reference run that reward.normalise_by = "passive" would make at every reset
-    env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none"))
+    # reference run that reward.normalise_by = "passive" or relative_to_passive make at every reset
+    env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none", relative_to_passive=False))
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
     for p in policies:

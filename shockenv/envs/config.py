@@ -138,6 +138,13 @@ class RewardConfig:
       one more episode of physics per reset). The terms are then ratios to passive, as in the
       benchmark, whatever the road (events included); ``comfort_scale_mps2`` drops out. Means
       are floored at (1e-3 m/s^2)^2 and 1e-6 so that a flat road cannot divide by zero.
+
+    ``relative_to_passive``: the comfort and road-holding terms of each step become the
+    difference to those of the passive damper at the same step on the same road (simulated at
+    reset, as for ``normalise_by = passive``), after the same gain. The subtracted series is
+    fixed by the road alone, not by the actions, so the best policy is unchanged; what goes is
+    the road's own share of the return's variance (a control variate): a pothole the policy
+    cannot see coming costs the passive car nearly as much, and cancels.
     """
 
     comfort: float = 1.0
@@ -148,9 +155,12 @@ class RewardConfig:
     comfort_scale_mps2: float = 1.0
     travel_scale_m: float = 0.01
     normalise_by: Literal["none", "road_intensity", "passive"] = "none"
+    relative_to_passive: bool = False
 
     def __post_init__(self) -> None:
         fields_non_negative(self, "comfort", "road_holding", "travel", "action_rate")
+        if not isinstance(self.relative_to_passive, bool):
+            _fail(self, "relative_to_passive", "true or false")
         if self.normalise_by not in ("none", "road_intensity", "passive"):
             _fail(self, "normalise_by", "'none', 'road_intensity' or 'passive'")
         if self.comfort_weighting not in ("wk", "none"):

@@ -125,6 +125,11 @@ class SimCore:
         self.speeds = np.zeros(n)
         self.reward_gain = np.ones((n, 2))  # per car: factors on comfort, road holding (RewardConfig.normalise_by)
         self._shadow: SimCore | None = None  # one passive car for normalise_by = "passive"
+        rc = config.reward
+        self._needs_passive = rc.normalise_by == "passive" or rc.relative_to_passive
+        # per car and step: the passive car's comfort and road-holding terms, gain applied
+        # (RewardConfig.relative_to_passive; zero otherwise)
+        self.passive_terms = np.zeros((n, self.max_steps if rc.relative_to_passive else 1, 2))
         self.profiles: list[roads.RoadProfile | None] = [None] * n
         self.scenarios: list[Scenario | None] = [None] * n
         ob = config.observation
@@ -237,23 +242,28 @@ class SimCore:
         self._initial_report(i)
         obs = self._state_obs(i)
         self.history[i] = obs
-        self.reward_gain[i] = self._reward_gain(i, sc)
+        series = self.passive_series(i) if self._needs_passive else None
+        self.reward_gain[i] = self._reward_gain(sc, series)
+        if self.config.reward.relative_to_passive:
+            rc = self.config.reward
+            self.passive_terms[i, :, 0] = self.reward_gain[i, 0] * series[:, 0] / rc.comfort_scale_mps2 ** 2
+            self.passive_terms[i, :, 1] = self.reward_gain[i, 1] * series[:, 1]
 
-    def _reward_gain(self, i: int, sc: Scenario) -> tuple[float, float]:
-        """Factors on car ``i``'s comfort and road-holding terms (RewardConfig.normalise_by)."""
+    def _reward_gain(self, sc: Scenario, series: np.ndarray | None) -> tuple[float, float]:
+        """Factors on a car's comfort and road-holding terms (RewardConfig.normalise_by)."""
         how = self.config.reward.normalise_by
         if how == "road_intensity" and sc.profile is None and sc.road_class is not None:
             g = _REFERENCE_ROAD_INTENSITY / (gd_n0(sc.road_class) * sc.speed_mps)
             return g, g
         if how == "passive":
-            acc2, tyre2 = self.passive_means(i)
+            acc2, tyre2 = series.mean(axis=0)
             return (self.config.reward.comfort_scale_mps2 ** 2 / max(acc2, _PASSIVE_FLOOR_ACC2),
                     1.0 / max(tyre2, _PASSIVE_FLOOR_TYRE2))
         return 1.0, 1.0
 
-    def passive_means(self, i: int) -> tuple[float, float]:
-        """Episode means of the comfort mean square (Wk-weighted or not, as the reward) and of the
-        squared relative tyre load, for the passive damper on car ``i``'s road from rest."""
+    def passive_series(self, i: int) -> np.ndarray:
+        """Per control step (rows), the comfort mean square (Wk-weighted or not, as the reward)
+        and the squared relative tyre load of the passive damper on car ``i``'s road from rest."""
         if self._shadow is None:
             self._shadow = SimCore(self.config, 1)
         sh = self._shadow
@@ -262,12 +272,12 @@ class SimCore:
         sh.cs[0] = sh.targets[0] = self.nominal_normalised()
         key = kn.R_AW2 if self.config.reward.comfort_weighting == "wk" else kn.R_AS2
         active = np.ones(1, dtype=bool)
-        acc2 = tyre2 = 0.0
-        for _ in range(self.max_steps):
+        out = np.empty((self.max_steps, 2))
+        for k in range(self.max_steps):
             sh._advance_physics(active, whose=f" (the passive reference of car {i})")
-            acc2 += sh.reports[0, key]
-            tyre2 += sh.reports[0, kn.R_TYRE2]
-        return acc2 / self.max_steps, tyre2 / self.max_steps
+            out[k, 0] = sh.reports[0, key]
+            out[k, 1] = sh.reports[0, kn.R_TYRE2]
+        return out
 
     def nominal_normalised(self) -> np.ndarray:
         """Normalised actuator position (0 soft, 1 firm) of the damper's own valve setting."""
@@ -376,9 +386,11 @@ class SimCore:
         r, rc = self.reports[idx], self.config.reward
         da = actions[idx] - self.last_action[idx]
         g = self.reward_gain[idx]
+        ref = self.passive_terms[idx, np.minimum(self.steps[idx], self.passive_terms.shape[1]) - 1]
         return {
-            "comfort": g[:, 0] * r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2,
-            "road_holding": g[:, 1] * r[:, kn.R_TYRE2],
+            "comfort": g[:, 0] * r[:, kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2
+            - ref[:, 0],
+            "road_holding": g[:, 1] * r[:, kn.R_TYRE2] - ref[:, 1],
             "travel": r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2,
             "action_rate": np.einsum("ij,ij->i", da, da),
         }
@@ -391,9 +403,11 @@ class SimCore:
         r, rc = self.reports[i], self.config.reward
         da = action - self.last_action[i]
         g = self.reward_gain[i]
+        ref = self.passive_terms[i, min(int(self.steps[i]), self.passive_terms.shape[1]) - 1]
         return {
-            "comfort": float(g[0] * r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2),
-            "road_holding": float(g[1] * r[kn.R_TYRE2]),
+            "comfort": float(g[0] * r[kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2] / rc.comfort_scale_mps2 ** 2
+                             - ref[0]),
+            "road_holding": float(g[1] * r[kn.R_TYRE2] - ref[1]),
             "travel": float(r[kn.R_BUMP2] / rc.travel_scale_m ** 2),
             "action_rate": float(np.dot(da, da)),
         }

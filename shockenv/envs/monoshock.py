@@ -170,7 +170,8 @@ class MonoShockEnv(gym.Env, EzPickle):
     returned in ``info["reward_terms"]``. ``reward.normalise_by`` divides the comfort and
     road-holding terms per road: by the ISO 8608 road intensity (``road_intensity``), or by the
     passive damper's episode means on the same road (``passive``; the terms are then ratios to
-    passive, 1 for the damper's own setting), see ``RewardConfig``.
+    passive, 1 for the damper's own setting); ``reward.relative_to_passive`` subtracts the
+    passive damper's terms step by step (same optimum, less variance), see ``RewardConfig``.
 
     ## Starting State
     Static equilibrium at ride height (damper at mid-stroke, chambers at the gas charge

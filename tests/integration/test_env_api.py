@@ -502,6 +502,52 @@ def test_passive_normalised_reward_is_the_ratio_to_the_passive_damper(road_class
     assert np.mean(terms["road_holding"]) == pytest.approx(1.0, rel=1e-6)
 
 
+@pytest.mark.parametrize("normalise_by", ["none", "passive"])
+def test_relative_to_passive_subtracts_a_series_fixed_by_the_road(normalise_by):
+    """relative_to_passive: each step's comfort and road-holding terms are those of the plain
+    env minus the passive car's at that step, the same series whatever the actions (so the best
+    policy is unchanged), and about zero when the valve is held at the damper's own setting. The
+    vector env subtracts the same series."""
+    options = {"road_class": "C", "speed_mps": 25.0, "road_seed": 6}
+    roads = ["road.events_per_km=20.0", f"reward.normalise_by={normalise_by}"]
+    plain = make(overrides=roads)
+    relative = make(overrides=roads + ["reward.relative_to_passive=true"])
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                        overrides=roads + ["reward.relative_to_passive=true"])
+    nominal = (2.0 * relative.unwrapped.core.nominal_normalised() - 1.0).astype(np.float32)
+    n_steps = 300
+    drives = {"random": list(actions_for(n_steps, (2,), seed=7)), "firm": [np.ones(2, np.float32)] * n_steps,
+              "nominal": [nominal] * n_steps}
+    subtracted = {}
+    for drive, actions in drives.items():
+        for env in (plain, relative):
+            env.reset(seed=0, options=options)
+        venv.reset(seed=0, options=options)
+        rows = []
+        for a in actions:
+            *_, i_plain = plain.step(a)
+            _, r_rel, _, _, i_rel = relative.step(a)
+            _, r_vec, _, _, i_vec = venv.step(np.stack([a, a]))
+            p, q = i_plain["reward_terms"], i_rel["reward_terms"]
+            rows.append([p["comfort"] - q["comfort"], p["road_holding"] - q["road_holding"]])
+            for k in ("comfort", "road_holding"):
+                assert i_vec["reward_terms"][k][0] == pytest.approx(q[k], rel=1e-12, abs=1e-15)
+            assert (q["travel"], q["action_rate"]) == (p["travel"], p["action_rate"])
+            assert r_vec[0] == pytest.approx(r_rel, rel=1e-12, abs=1e-15)
+            if drive == "nominal":  # float32 actions against the passive car's float64 setting
+                assert abs(q["comfort"]) <= 1e-5 * p["comfort"] + 1e-12
+                assert abs(q["road_holding"]) <= 1e-5 * p["road_holding"] + 1e-12
+        subtracted[drive] = np.array(rows)
+    assert np.all(subtracted["nominal"] > 0)
+    np.testing.assert_allclose(subtracted["random"], subtracted["nominal"], rtol=1e-10)
+    np.testing.assert_allclose(subtracted["firm"], subtracted["nominal"], rtol=1e-10)
+
+
+def test_bad_relative_to_passive_is_named():
+    with pytest.raises(ValueError, match="relative_to_passive"):
+        make(overrides=["reward.relative_to_passive=3"])
+
+
 def test_bad_normalise_by_is_named():
     with pytest.raises(ValueError, match="normalise_by"):
         make(overrides=["reward.normalise_by=passiv"])
