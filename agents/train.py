@@ -320,6 +320,17 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     model = cls(config.policy, venv, seed=config.seed, tensorboard_log=str(run_dir / "tb"), verbose=rs.verbose,
                 device=rs.device, **config.model_kwargs())
 
+    warm = None
+    if rs.warm_start_controller:
+        from .warm_start import collect_demonstrations, warm_start_ppo
+
+        started = time.perf_counter()
+        demos = collect_demonstrations(rs.warm_start_controller, env_cfg, rs.warm_start_episodes,
+                                       seed=10_000 + config.seed)  # roads apart from the training env's
+        warm = warm_start_ppo(model, venv, demos, epochs=rs.warm_start_epochs, seed=config.seed)
+        warm = {"controller": rs.warm_start_controller, **warm, "elapsed_s": round(time.perf_counter() - started, 2)}
+        print(f"warm start from {rs.warm_start_controller}: {warm}", file=sys.stderr)
+
     callbacks: list[BaseCallback] = []
     baselines = None
     if rs.eval_freq > 0:
@@ -350,7 +361,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     except KeyboardInterrupt:
         interrupted = True
         print(f"\ninterrupted at {model.num_timesteps} timesteps; saving", file=sys.stderr)
-    elapsed = time.perf_counter() - started
+    elapsed = time.perf_counter() - started + (warm["elapsed_s"] if warm else 0.0)
     model.save(run_dir / MODEL_FILE)
     if config.normalize.enabled:
         venv.save(str(run_dir / VECNORMALIZE_FILE))
@@ -365,6 +376,8 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         "episodes": int(train_returns.size), "interrupted": interrupted,
         "last_episodes_mean_return": float(train_returns[-20:].mean()) if train_returns.size else None,
     }
+    if warm is not None:
+        evaluation["training"]["warm_start"] = warm
     (run_dir / "eval.json").write_text(json.dumps(evaluation, indent=1) + "\n", encoding="utf-8")
     plot_learning_curve(run_dir, run_dir / "learning_curve.png", evaluation)
     return run_dir

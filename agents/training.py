@@ -229,6 +229,9 @@ class RunSettings:
     ``baselines`` are compared with the final policy in ``eval.json`` (those that exist).
     ``numba_threads`` / ``torch_threads``: threads of the batched physics and of torch (on a
     small shared machine one each is fastest: numba's parallel step oversubscribes otherwise).
+    ``warm_start_controller``: if set (a controller name, e.g. ``hybrid``; PPO only), the policy
+    is first fitted to ``warm_start_episodes`` episodes of that controller on training roads,
+    ``warm_start_epochs`` passes over them (``agents.warm_start``); "" trains from scratch.
     """
 
     eval_freq: int = 50_000
@@ -240,12 +243,15 @@ class RunSettings:
     device: str = "cpu"
     progress_bar: bool = True
     verbose: int = 0
+    warm_start_controller: str = ""
+    warm_start_episodes: int = 64
+    warm_start_epochs: int = 20
 
     def __post_init__(self) -> None:
         for name in ("eval_freq", "checkpoint_freq"):
             if getattr(self, name) < 0:
                 raise ValueError(f"RunSettings.{name} = {getattr(self, name)!r}: must be >= 0")
-        for name in ("numba_threads", "torch_threads"):
+        for name in ("numba_threads", "torch_threads", "warm_start_episodes", "warm_start_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"RunSettings.{name} = {getattr(self, name)!r}: must be >= 1")
         if not self.eval_scenarios:
@@ -255,6 +261,12 @@ class RunSettings:
             raise ValueError(f"RunSettings.eval_scenarios: duplicate names in {names}")
         if "passive_nominal" not in self.baselines:
             raise ValueError("RunSettings.baselines must include 'passive_nominal' (the reference)")
+        if self.warm_start_controller:
+            from .controllers import available_controllers
+
+            if self.warm_start_controller not in available_controllers():
+                raise ValueError(f"RunSettings.warm_start_controller = {self.warm_start_controller!r}: "
+                                 f"must be one of {available_controllers()} or ''")
 
 
 def _unknown(key: str, name: str, valid: Sequence[str]) -> ConfigError:
@@ -296,6 +308,9 @@ class TrainConfig:
         object.__setattr__(self, "hyperparams", dict(self.hyperparams))
         self._check_hyperparams()
         self.env_config()  # raises on a bad env keyword argument
+        if self.run.warm_start_controller and self.algo != "ppo":
+            raise ConfigError(f"run.warm_start_controller = {self.run.warm_start_controller!r}: "
+                              f"implemented for ppo, not {self.algo}")
 
     def _check_hyperparams(self) -> None:
         valid = hyperparameter_names(self.algo)
