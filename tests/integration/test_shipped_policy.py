@@ -40,7 +40,8 @@ def test_shipped_results_are_reproduced(shipped, scenario):
     expected = results["metrics"][name][scenario]
     sc = load_suite("full")[scenario]
     env = MonoShockEnv(config=make_config(shipped.env_config, fidelity="full", episode_duration_s=sc.duration_s,
-                                          overrides=["reward.normalise_by=none"]))
+                                          overrides=["reward.normalise_by=none",
+                                                     "reward.relative_to_passive=false"]))
     episode = rollout(env, shipped, seed=sc.seed, options={"road_profile": sc.road_profile(), "speed_mps": sc.speed_mps},
                       scenario_name=scenario)
     got = episode_metrics(episode, env.unwrapped.config.vehicle.static_tyre_force_n)
