@@ -361,7 +361,8 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     except KeyboardInterrupt:
         interrupted = True
         print(f"\ninterrupted at {model.num_timesteps} timesteps; saving", file=sys.stderr)
-    elapsed = time.perf_counter() - started + (warm["elapsed_s"] if warm else 0.0)
+    learning = time.perf_counter() - started
+    elapsed = learning + (warm["elapsed_s"] if warm else 0.0)  # the run's wall-clock, warm start included
     model.save(run_dir / MODEL_FILE)
     if config.normalize.enabled:
         venv.save(str(run_dir / VECNORMALIZE_FILE))
@@ -372,7 +373,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     _, train_returns = read_monitor(run_dir / "monitor.csv")
     evaluation["training"] = {
         "timesteps": int(model.num_timesteps), "elapsed_s": round(elapsed, 2),
-        "timesteps_per_s": round(model.num_timesteps / elapsed, 1) if elapsed > 0 else None,
+        "timesteps_per_s": round(model.num_timesteps / learning, 1) if learning > 0 else None,  # PPO/SAC alone
         "episodes": int(train_returns.size), "interrupted": interrupted,
         "last_episodes_mean_return": float(train_returns[-20:].mean()) if train_returns.size else None,
     }

@@ -22,12 +22,16 @@
 #    critic to their returns, then PPO fine-tunes at a tenth of the usual step (learning rate
 #    1e-4, log_std_init -1.5: exploration of +-0.2 around the demonstrated command). The
 #    reward is the ratio to passive per road (normalise_by = passive: every road counts alike, as
-#    in the benchmark) minus passive step by step; road_holding 1.5: -29.0 % / +6.2 % (seed 0),
-#    2.5: -26.7 % / +4.2 % (here).
+#    in the benchmark) minus passive step by step. road_holding 1.5: -29.0 % / +6.2 % (seed 0);
+#    2.5: -25.4 +- 1.3 % / +3.4 +- 0.7 % (3 seeds); 2.0 (here): -25.9 +- 1.5 % / +3.8 +- 0.6 %.
+#    PPO moves slowly from the hybrid law towards more tyre grip (on the evaluation roads the
+#    tyre-load ratio falls from 1.12 to 1.08 over the 1M steps): the result is the law's event
+#    handling with part of the way to the reward's optimum, not the optimum itself.
 # Other settings: 16 cars x 512 steps = 8192 transitions per update, gamma 0.99 (0.5 s horizon);
 # fidelity reduced (quasi-static port valves, <1 % force difference, ~1.6x faster physics), the
 # policy evaluated on the full model (scripts/evaluate.py RUN --fidelity full). 1M steps take
-# ~13 minutes here with a second run sharing the machine (warm start 2.7 minutes of it).
+# ~13 minutes here with a second run sharing the machine (warm start 2.7 minutes of it), ~20
+# minutes with three runs at once.
 MonoShock-v0:
   n_timesteps: 1000000
   policy: 'MlpPolicy'
@@ -35,7 +39,7 @@ MonoShock-v0:
   normalize: true
   env_kwargs:
     fidelity: reduced
-    reward_weights: {road_holding: 2.5}
+    reward_weights: {road_holding: 2.0}
     overrides: [reward.normalise_by=passive, reward.relative_to_passive=true, road.events_per_km=5.0,
                 "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
   n_steps: 512

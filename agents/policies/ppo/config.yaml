@@ -1,7 +1,7 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-15 08:06
+# resolved training configuration, written by scripts/train.py on 2026-12-15 10:18
 train:
   algo: ppo
-  total_timesteps: 1200000
+  total_timesteps: 1000000
   n_envs: 16
   seed: 0
   policy: MlpPolicy
@@ -14,21 +14,24 @@ train:
   env_kwargs:
     fidelity: reduced
     reward_weights:
-      road_holding: 55.0
+      road_holding: 2.0
     overrides:
-    - reward.normalise_by=road_intensity
+    - reward.normalise_by=passive
+    - reward.relative_to_passive=true
+    - road.events_per_km=5.0
+    - road.class_weights=[0.25, 0.25, 0.25, 0.25]
   hyperparams:
     n_steps: 512
     batch_size: 256
     n_epochs: 10
-    learning_rate: 0.0003
+    learning_rate: 0.0001
     gamma: 0.99
     gae_lambda: 0.95
     clip_range: 0.2
     ent_coef: 0.0
     vf_coef: 0.5
     max_grad_norm: 0.5
-    policy_kwargs: dict(net_arch=[64, 64])
+    policy_kwargs: dict(net_arch=[64, 64], log_std_init=-1.5)
   run:
     eval_freq: 100000
     checkpoint_freq: 400000
@@ -56,6 +59,9 @@ train:
     device: cpu
     progress_bar: true
     verbose: 0
+    warm_start_controller: hybrid
+    warm_start_episodes: 64
+    warm_start_epochs: 50
 env:
   fidelity: reduced
   vehicle:
@@ -153,16 +159,16 @@ env:
     - C
     - D
     class_weights:
-    - 0.15
-    - 0.35
-    - 0.35
-    - 0.15
+    - 0.25
+    - 0.25
+    - 0.25
+    - 0.25
     speed_range_mps:
     - 10.0
     - 30.0
     n_min_cycles_per_m: 0.011
     n_max_cycles_per_m: 10.0
-    events_per_km: 0.0
+    events_per_km: 5.0
   action:
     mode: both
     channels: shared
@@ -185,13 +191,14 @@ env:
     preview_distances_m: []
   reward:
     comfort: 1.0
-    road_holding: 55.0
+    road_holding: 2.0
     travel: 1.0
     action_rate: 0.01
     comfort_weighting: wk
     comfort_scale_mps2: 1.0
     travel_scale_m: 0.01
-    normalise_by: road_intensity
+    normalise_by: passive
+    relative_to_passive: true
   control_rate_hz: 200.0
   physics_step_s: 0.00025
   episode_duration_s: 10.0
