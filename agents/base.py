@@ -38,7 +38,8 @@ def sensors(info: dict) -> dict[str, float]:
 
 @dataclass
 class Episode:
-    """A recorded episode: per-step series (name -> array) and the rewards."""
+    """A recorded episode: per-step series (name -> array), the rewards, the actions and the
+    observations they were chosen from."""
 
     controller: str
     scenario: str
@@ -47,6 +48,7 @@ class Episode:
     rewards: np.ndarray = field(default_factory=lambda: np.zeros(0))
     actions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     valve_position: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    observations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def return_(self) -> float:
@@ -62,10 +64,11 @@ def rollout(env: Any, controller: Controller, *, seed: int | None = None, option
     controller.reset(base, dt)
     limit = base.core.max_steps if max_steps is None else max_steps
     rows: dict[str, list] = {k: [] for k in RECORDED}
-    rewards, actions, valves = [], [], []
+    rewards, actions, valves, observations = [], [], [], []
     info = dict(info, sensors=sensors(info))
     for _ in range(limit):
         action = np.asarray(controller.act(obs, info), dtype=np.float32)
+        observations.append(obs)
         obs, reward, terminated, truncated, info = env.step(action)
         info = dict(info, sensors=sensors(info))
         for k in RECORDED:
@@ -76,4 +79,4 @@ def rollout(env: Any, controller: Controller, *, seed: int | None = None, option
         if terminated or truncated:
             break
     return Episode(controller.name, scenario_name, dt, {k: np.asarray(v) for k, v in rows.items()},
-                   np.asarray(rewards), np.asarray(actions), np.asarray(valves))
+                   np.asarray(rewards), np.asarray(actions), np.asarray(valves), np.asarray(observations))

@@ -27,7 +27,7 @@ from scipy.signal import lfilter
 
 from shockenv.envs import MonoShockEnv
 
-from .base import sensors
+from .base import rollout
 from .controllers import make_controller
 
 __all__ = ["Demonstrations", "collect_demonstrations", "warm_start_ppo"]
@@ -51,30 +51,12 @@ def collect_demonstrations(controller_name: str, env_config, episodes: int, seed
     if episodes < 1:
         raise ValueError(f"episodes = {episodes!r}: must be >= 1")
     env = MonoShockEnv(config=env_config)
-    dt = 1.0 / env_config.control_rate_hz
-    observations, actions, rewards = [], [], []
     try:
-        for k in range(episodes):
-            controller = make_controller(controller_name)
-            obs, info = env.reset(seed=seed + k)
-            controller.reset(env, dt)
-            info = dict(info, sensors=sensors(info))
-            o, a, r = [], [], []
-            for _ in range(env.core.max_steps):
-                action = np.asarray(controller.act(obs, info), dtype=np.float32)
-                o.append(obs)
-                a.append(action)
-                obs, reward, terminated, truncated, info = env.step(action)
-                info = dict(info, sensors=sensors(info))
-                r.append(reward)
-                if terminated or truncated:
-                    break
-            observations.append(np.asarray(o, dtype=np.float32))
-            actions.append(np.asarray(a, dtype=np.float32))
-            rewards.append(np.asarray(r, dtype=np.float64))
+        runs = [rollout(env, make_controller(controller_name), seed=seed + k) for k in range(episodes)]
     finally:
         env.close()
-    return Demonstrations(observations, actions, rewards)
+    return Demonstrations([ep.observations.astype(np.float32) for ep in runs], [ep.actions for ep in runs],
+                          [ep.rewards.astype(np.float64) for ep in runs])
 
 
 def _running_return(rewards: np.ndarray, gamma: float) -> np.ndarray:
