@@ -10,7 +10,7 @@ once), computes the ride, road-holding and damper metrics of every episode
 their means per split. :func:`write_results` writes ``results.json``, ``results.csv``,
 ``summary.md``, ``traces.npz`` and the plots.
 
->>> from agents.benchmark import run_benchmark, write_results
+>>> from shockenv.agents.benchmark import run_benchmark, write_results
 >>> result = run_benchmark(["passive_nominal", "skyhook"], "ci", env_kwargs={"fidelity": "reduced"})
 ... # doctest: +SKIP
 >>> write_results(result, "benchmark_out")  # doctest: +SKIP
@@ -41,6 +41,7 @@ from typing import Any, Literal
 import numpy as np
 
 from shockenv.config import ConfigError, from_mapping, load_yaml_file, to_mapping
+from shockenv.resources import config_dir
 
 from .base import Controller, Episode, rollout
 from .controllers import (AGENT_DIR, DEFAULT_CONTROLLERS, PASSIVE_SETTINGS, available_controllers,  # noqa: F401
@@ -54,8 +55,7 @@ __all__ = [
     "resolve_controllers", "run_benchmark", "transmissibility", "write_results",
 ]
 
-ROOT = Path(__file__).resolve().parents[1]
-SUITE_DIR = ROOT / "configs" / "benchmark"
+SUITE_DIR = config_dir("benchmark")
 
 #: the controller every metric is compared with
 REFERENCE = "passive_nominal"

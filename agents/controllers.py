@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from shockenv.config import ConfigError, from_mapping, load_yaml_file
+from shockenv.resources import config_dir
 
 from .estimators import VelocityEstimator
 from .inverse import firmness_action, force_map
@@ -162,7 +163,7 @@ CONTROLLERS = {
 
 
 #: where tuned gains live, one YAML per controller (scripts/tune_baselines.py writes them)
-AGENT_DIR = Path(__file__).resolve().parents[1] / "configs" / "agents"
+AGENT_DIR = config_dir("agents")
 
 
 # --------------------------------------------------------------------------- controllers
@@ -198,15 +199,22 @@ def _gain_schema(cls: type) -> type:
     return dataclasses.make_dataclass(f"{cls.__name__}Gains", spec, frozen=True)
 
 
-def controller_gains(name: str, agents_dir: str | Path | None = None) -> dict[str, Any]:
-    """Gains from ``configs/agents/<name>.yaml`` if it exists (else ``{}``).
+def controller_gains(name: str, agents_dir: str | Path | None = None, *, required: bool = True) -> dict[str, Any]:
+    """Tuned gains of ``name`` from ``<agents_dir>/<name>.yaml`` (default: the shipped
+    ``configs/agents/``); the passive settings have none.
 
     The file's keys must be fields of the controller's dataclass, with values of their types;
-    anything else raises :class:`shockenv.config.ConfigError`.
+    anything else raises :class:`shockenv.config.ConfigError`, and so does a missing file unless
+    ``required`` is false: a law never runs on untuned defaults by accident.
     """
     cls, _ = _controller_class(name)
+    if name in PASSIVE_SETTINGS or cls is Passive:
+        return {}
     path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{name}.yaml"
     if not path.is_file():
+        if required:
+            raise ConfigError(f"controller {name!r}: no gains file {path} (write it with "
+                              "scripts/tune_baselines.py, or pass the gains explicitly)")
         return {}
     data = load_yaml_file(path)
     try:
@@ -218,7 +226,9 @@ def controller_gains(name: str, agents_dir: str | Path | None = None) -> dict[st
 
 def make_controller(name: str, gains: Mapping[str, Any] | None = None, *,
                     agents_dir: str | Path | None = None):
-    """The controller ``name``: default gains, then ``configs/agents/<name>.yaml``, then ``gains``."""
+    """The controller ``name``: default gains, then ``<agents_dir>/<name>.yaml``, then ``gains``.
+
+    The gains file must exist unless ``gains`` are given explicitly (see :func:`controller_gains`)."""
     cls, defaults = _controller_class(name)
     given: dict[str, Any] = {}
     if gains:
@@ -227,6 +237,6 @@ def make_controller(name: str, gains: Mapping[str, Any] | None = None, *,
         except ConfigError as exc:
             raise ConfigError(f"gains of {name!r}: {exc}") from None
         given = {k: getattr(checked, k) for k in gains}
-    params = {**defaults, **controller_gains(name, agents_dir), **given}
+    params = {**defaults, **controller_gains(name, agents_dir, required=not gains), **given}
     params["name"] = name  # results are keyed by the benchmark's name
     return cls(**params)

@@ -5,8 +5,8 @@
     python scripts/evaluate.py runs/ppo_... --fidelity full --best --workers 2 --out results/ppo_full
     python scripts/evaluate.py runs/ppo_a_s0 runs/ppo_a_s1 runs/ppo_a_s2 --fidelity full   # seeds: mean +- std
 
-The policy (:func:`agents.sb3_policy.load_run`) joins the baselines in
-:func:`agents.benchmark.run_benchmark`: the same seeded scenarios, the same per-episode
+The policy (:func:`shockenv.agents.sb3_policy.load_run`) joins the baselines in
+:func:`shockenv.agents.benchmark.run_benchmark`: the same seeded scenarios, the same per-episode
 metrics (``episode_metrics``), each relative to passive nominal on the same scenario, and the
 same outputs (``results.json``, ``results.csv``, ``summary.md``, plots) in the output
 directory (default ``<run>/evaluation_<suite>_<split>[_<fidelity>]``). The environment is the
@@ -26,8 +26,17 @@ from typing import Any
 DEFAULT_BASELINES = ("passive_nominal", "skyhook", "groundhook")
 
 
+def _is_shipped(run_dir: Path) -> bool:
+    """Is ``run_dir`` one of the policies shipped inside the package?"""
+    from shockenv.resources import policy_dir
+    try:
+        return run_dir.resolve() == policy_dir(run_dir.name).resolve()
+    except FileNotFoundError:
+        return False
+
+
 def _suite(suite: Any, split: str, scenarios: Sequence[Any] | None):
-    from agents.benchmark import BenchmarkScenario, Suite, load_suite
+    from shockenv.agents.benchmark import BenchmarkScenario, Suite, load_suite
 
     if scenarios is not None:
         items = tuple(s if isinstance(s, BenchmarkScenario) else BenchmarkScenario(**dict(s)) for s in scenarios)
@@ -50,7 +59,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
         progress: bool = True, write: bool = True):
     """Benchmark the run's policy against ``controllers`` and write the results; returns the
-    ``agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``).
+    ``shockenv.agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``).
 
     ``run_dir``: one run directory, or several (training seeds of one config): their policies
     are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` in the output directory gives the
@@ -64,12 +73,12 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     """
     import torch
 
-    from agents.benchmark import run_benchmark, write_results
-    from agents.sb3_policy import load_run
+    from shockenv.agents.benchmark import run_benchmark, write_results
+    from shockenv.agents.sb3_policy import load_run, resolve_run_dir
     from shockenv.envs import make_config
 
     torch.set_num_threads(1)
-    run_dirs = [Path(run_dir)] if isinstance(run_dir, (str, Path)) else [Path(d) for d in run_dir]
+    run_dirs = [resolve_run_dir(d) for d in ([run_dir] if isinstance(run_dir, (str, Path)) else run_dir)]
     if not run_dirs:
         raise ValueError("run_dir: give at least one training run directory")
     policies = [load_run(d, checkpoint=checkpoint) for d in run_dirs]
@@ -96,8 +105,12 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
             tag = chosen.name if scenarios is not None else f"{chosen.name}_{split}"
             best = "_best" if checkpoint != "model.zip" else ""
             suffix = f"{tag}{'_' + fidelity if fidelity else ''}{best}"
-            out = (run_dirs[0] / f"evaluation_{suffix}" if len(run_dirs) == 1
-                   else run_dirs[0].parent / f"evaluation_{suffix}_{len(run_dirs)}runs")
+            if _is_shipped(run_dirs[0]):  # the package's own files stay as they are: write here
+                out = Path.cwd() / f"evaluation_{run_dirs[0].name}_{suffix}"
+            elif len(run_dirs) == 1:
+                out = run_dirs[0] / f"evaluation_{suffix}"
+            else:
+                out = run_dirs[0].parent / f"evaluation_{suffix}_{len(run_dirs)}runs"
         write_results(result, out)
         if len(policies) > 1:
             (Path(out) / "seeds.md").write_text(seed_summary_markdown(result, names, run_dirs))
@@ -154,8 +167,9 @@ def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="shockenv evaluate", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run_dir", type=Path, nargs="+",
-                   help="a training run directory (scripts/train.py), or several (seeds): mean +- std in seeds.md")
+    p.add_argument("run_dir", nargs="+",
+                   help="a training run directory (scripts/train.py) or a shipped policy's name (ppo), or several "
+                        "(seeds): mean +- std in seeds.md")
     p.add_argument("--suite", default="full", help="benchmark suite name (configs/benchmark/) or YAML path")
     p.add_argument("--split", default="heldout", choices=("heldout", "tuning", "all"))
     p.add_argument("--controllers", default=",".join(DEFAULT_BASELINES),
@@ -168,7 +182,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.controllers == "all":
-        from agents.controllers import DEFAULT_CONTROLLERS
+        from shockenv.agents.controllers import DEFAULT_CONTROLLERS
         names: Sequence[str] = DEFAULT_CONTROLLERS
     else:
         names = [n.strip() for n in args.controllers.split(",") if n.strip()]

@@ -1,8 +1,9 @@
 """A trained Stable-Baselines3 policy as a ``Controller``, and loading a training run directory.
 
->>> from agents.sb3_policy import load_run
->>> from agents import rollout
+>>> from shockenv.agents.sb3_policy import load_run
+>>> from shockenv.agents import rollout
 >>> ctrl = load_run("runs/sac_20250101-120000_s0")  # doctest: +SKIP
+>>> shipped = load_run("ppo")                         # the shipped policy  # doctest: +SKIP
 >>> env = ctrl.make_env()                             # doctest: +SKIP
 >>> episode = rollout(env, ctrl, seed=0, options={"road_class": "C", "speed_mps": 20.0, "road_seed": 2})
 ... # doctest: +SKIP
@@ -22,7 +23,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MODEL_FILE", "VECNORMALIZE_FILE", "CONFIG_FILE", "SB3Controller", "load_run", "load_run_config"]
+from shockenv.resources import policy_dir
+
+__all__ = ["MODEL_FILE", "VECNORMALIZE_FILE", "CONFIG_FILE", "SB3Controller", "load_run", "load_run_config",
+           "resolve_run_dir"]
 
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
@@ -99,14 +103,29 @@ def _reload(run_dir: str, name: str, deterministic: bool, checkpoint: str) -> SB
     return load_run(run_dir, name=name, deterministic=deterministic, checkpoint=checkpoint)
 
 
+def resolve_run_dir(run_dir: str | Path) -> Path:
+    """A training run directory, or the name of a shipped policy (``ppo``: ``agents/policies/ppo``,
+    installed as ``shockenv.agents/policies/ppo``)."""
+    path = Path(run_dir)
+    if path.is_dir():
+        return path
+    if isinstance(run_dir, str) and path.name == run_dir:  # a bare name: a shipped policy
+        try:
+            return policy_dir(run_dir)
+        except FileNotFoundError as err:
+            raise FileNotFoundError(f"{run_dir}: not a run directory, and {err}") from None
+    raise FileNotFoundError(f"{run_dir}: no such run directory")
+
+
 def load_run_config(run_dir: str | Path):
-    """``(TrainConfig, EnvConfig)`` from a run directory's ``config.yaml``."""
+    """``(TrainConfig, EnvConfig)`` from a run directory's ``config.yaml`` (see :func:`resolve_run_dir`)."""
     from shockenv.config import ConfigError, from_mapping, load_yaml_file
     from shockenv.envs import EnvConfig
 
     from .training import train_config_from_mapping
 
-    path = Path(run_dir) / CONFIG_FILE
+    run_dir = resolve_run_dir(run_dir)
+    path = run_dir / CONFIG_FILE
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir}: no {CONFIG_FILE} (not a training run directory?)")
     data = load_yaml_file(path)
@@ -128,7 +147,7 @@ def load_run(run_dir: str | Path, *, name: str | None = None, deterministic: boo
     """
     from .training import algo_class
 
-    run_dir = Path(run_dir)
+    run_dir = resolve_run_dir(run_dir)
     train_cfg, env_cfg = load_run_config(run_dir)
     model_path = run_dir / checkpoint
     if not model_path.is_file():

@@ -41,13 +41,11 @@ from gymnasium.utils import seeding
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
-from agents.training import ALGOS, EvalScenario, TrainConfig, algo_class, episode_summary, load_train_config
+from shockenv.agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
+from shockenv.agents.training import ALGOS, EvalScenario, TrainConfig, algo_class, episode_summary, load_train_config
 from shockenv.config import ConfigError, to_mapping
 from shockenv.envs import MonoShockEnv
 from shockenv.envs.sb3 import MonoShockSB3VecEnv
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 class FixedScenarioVecEnv(MonoShockSB3VecEnv):
@@ -136,7 +134,7 @@ class MetricsEvalCallback(EvalCallback):
 def baseline_summaries(config: TrainConfig, env: Any) -> dict[str, dict[str, dict[str, float]]]:
     """``episode_summary`` of each available baseline of ``config.run.baselines`` on each
     evaluation road, driven in ``env``: baseline, then scenario name."""
-    from agents import rollout
+    from shockenv.agents import rollout
 
     out = {}
     for name in config.run.baselines:
@@ -187,7 +185,7 @@ def write_config(run_dir: Path, config: TrainConfig) -> Path:
 # --------------------------------------------------------------------------- final evaluation
 def _baseline(name: str):
     """A baseline controller by name (tuned gains from configs/agents/ where they exist)."""
-    from agents.controllers import make_controller
+    from shockenv.agents.controllers import make_controller
 
     return make_controller(name)
 
@@ -196,7 +194,7 @@ def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_F
                    baselines: dict[str, dict[str, dict[str, float]]] | None = None) -> dict[str, Any]:
     """The saved policy and the baselines on the evaluation roads; returns what eval.json holds.
     ``baselines``: :func:`baseline_summaries` already driven in the run's env (else driven here)."""
-    from agents import rollout
+    from shockenv.agents import rollout
 
     policy = load_run(run_dir, checkpoint=checkpoint)
     env = policy.make_env()

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from shockenv.config import ConfigError, from_mapping, load_yaml_file, to_mapping
+from shockenv.resources import config_dir
 
 __all__ = [
     "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EvalScenario", "LinearSchedule", "NormalizeConfig",
@@ -48,7 +49,7 @@ __all__ = [
 
 ENV_ID = "MonoShock-v0"
 ALGOS = ("ppo", "sac")
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "train"
+CONFIG_DIR = config_dir("train")
 
 #: RL Zoo keys of the env block that are not constructor arguments
 _ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs")
@@ -231,7 +232,7 @@ class RunSettings:
     small shared machine one each is fastest: numba's parallel step oversubscribes otherwise).
     ``warm_start_controller``: if set (a controller name, e.g. ``hybrid``; PPO only), the policy
     is first fitted to ``warm_start_episodes`` episodes of that controller on training roads,
-    ``warm_start_epochs`` passes over them (``agents.warm_start``); "" trains from scratch.
+    ``warm_start_epochs`` passes over them (``shockenv.agents.warm_start``); "" trains from scratch.
     """
 
     eval_freq: int = 50_000
@@ -317,7 +318,7 @@ class TrainConfig:
         for name, value in self.hyperparams.items():
             key = f"{ENV_ID}.{name}"
             if name in _ZOO_UNSUPPORTED:
-                raise ConfigError(f"{key}: RL Zoo's {name!r} is not supported by agents.training")
+                raise ConfigError(f"{key}: RL Zoo's {name!r} is not supported by shockenv.agents.training")
             if name in _RESERVED:
                 raise ConfigError(f"{key}: set by scripts/train.py, not a hyperparameter")
             if name not in valid:
@@ -563,7 +564,7 @@ def load_train_config(path: str | Path | None = None, *, algo: str | None = None
 # --------------------------------------------------------------------------- episode summary
 def episode_summary(episode) -> dict[str, float]:
     """Wk r.m.s. body acceleration, r.m.s. dynamic tyre load (over static) and return of an
-    ``agents.Episode``, from the env's exact per-step sums over the physics substeps."""
+    ``shockenv.agents.Episode``, from the env's exact per-step sums over the physics substeps."""
     s = episode.series
     wk2 = np.asarray(s["wk_acc_sq_mean_m2ps4"], dtype=float)
     if wk2.size == 0:

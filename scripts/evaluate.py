@@ -3,7 +3,7 @@
     python scripts/evaluate.py RUN_DIR        # same as: shockenv evaluate RUN_DIR
 """
 
-from agents.evaluate import main, run  # noqa: F401
+from shockenv.agents.evaluate import main, run  # noqa: F401
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -3,7 +3,7 @@
     python scripts/train.py --algo sac        # same as: shockenv train --algo sac
 """
 
-from agents.train import main, run  # noqa: F401
+from shockenv.agents.train import main, run  # noqa: F401
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.base import rollout
-from agents.controllers import CONTROLLERS, Passive
+from shockenv.agents.base import rollout
+from shockenv.agents.controllers import CONTROLLERS, Passive
 from shockenv.envs import MonoShockEnv
 
 ROOT = Path(__file__).resolve().parents[1]

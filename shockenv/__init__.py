@@ -15,6 +15,8 @@ __version__ = "0.1.0"
 # Passive waiting costs nothing measurable when the cores are free. Set before numba starts it.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
+from . import _jit  # noqa: E402,F401  (numba's cache location, chosen before numba loads)
+
 
 def _register() -> None:
     from gymnasium.envs.registration import register, registry

@@ -323,7 +323,7 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
 
 def _run_benchmark(args: argparse.Namespace) -> int:
     """Handler of ``shockenv benchmark``."""
-    from agents.benchmark import available_controllers, load_suite, resolve_controllers, run_benchmark, write_results
+    from shockenv.agents.benchmark import available_controllers, load_suite, resolve_controllers, run_benchmark, write_results
 
     if args.controllers is not None:
         known = available_controllers()
@@ -372,7 +372,7 @@ def _add_forwarded(subparsers: argparse._SubParsersAction, name: str, module: st
         try:
             entry = importlib.import_module(module).main
         except ImportError as exc:  # the train extra (stable-baselines3, torch) is missing
-            raise UsageError(f"{name} needs the train extra (pip install -e \".[train]\"): {exc}") from None
+            raise UsageError(f"{name} needs the train extra (pip install \"shockenv[train]\"): {exc}") from None
         return entry(args.args)
 
     p.set_defaults(func=handler)
@@ -380,12 +380,12 @@ def _add_forwarded(subparsers: argparse._SubParsersAction, name: str, module: st
 
 def _add_train(subparsers: argparse._SubParsersAction) -> None:
     """Register ``shockenv train`` (see ``agents/train.py``)."""
-    _add_forwarded(subparsers, "train", "agents.train", "train a damping policy with PPO or SAC (SB3)")
+    _add_forwarded(subparsers, "train", "shockenv.agents.train", "train a damping policy with PPO or SAC (SB3)")
 
 
 def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
     """Register ``shockenv evaluate RUN_DIR`` (see ``agents/evaluate.py``)."""
-    _add_forwarded(subparsers, "evaluate", "agents.evaluate", "evaluate a trained run next to the baselines")
+    _add_forwarded(subparsers, "evaluate", "shockenv.agents.evaluate", "evaluate a trained run next to the baselines")
 
 
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno, _add_benchmark, _add_train,

@@ -27,6 +27,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from .._jit import CACHE
 from .elements import blow_off_flow, chamber_compliance, gas_pressure, orifice_flow, port_loss, sliding_friction
 from .params import DamperParams, PortParams, ValveParams
 
@@ -168,7 +169,7 @@ def initial_state(params: DamperParams, fidelity: Fidelity = "full") -> np.ndarr
 
 # --- shared pieces -----------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Pressure, d(pressure)/d(state), compliance and d(compliance)/d(state) of a chamber."""
     if state > p[I_PVAP]:
@@ -178,7 +179,7 @@ def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarra
     return p[I_PVAP], 0.0, c_cav, 0.0
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Bleed and blow-off flows of one valve and the derivative of their sum (Eq. 2.133)."""
     qk, dqk = orifice_flow(po, a_k, p[b + D_DHK], p[b + D_DELK], p[b + D_CD], p[I_RHO], p[I_MU])
@@ -187,7 +188,7 @@ def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tu
     return qk, qb, dqk + dqb
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
     """Floating piston (Eqs. 2.151-2.153): acceleration relative to the tube and its partials.
 
@@ -209,7 +210,7 @@ def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
     return (applied - ff) / m, -dff / m, -a / m, a * dpg / m, pg, ff
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def fp_load(v_g: float, p_h_state: float, a_tube: float, p: np.ndarray) -> float:
     """Load on the floating piston apart from friction [N]: gas minus oil pressure, weight, inertia."""
     pg, _ = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
@@ -217,7 +218,7 @@ def fp_load(v_g: float, p_h_state: float, a_tube: float, p: np.ndarray) -> float
     return p[I_AH] * (pg - ph) - p[I_MFP] * (p[I_G] + a_tube)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.ndarray,
                direction: float) -> tuple[float, float, float, float]:
     """Acceleration of a piston sliding in ``direction`` (+1/-1), continued smoothly through
@@ -235,7 +236,7 @@ def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.n
     return (applied - ff) / m, -dff / m, -a * dph / m, a * dpg / m
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _stick_projection(v_old: float, v_new: float) -> float:
     """A sliding piston whose relative speed passes through zero within a step sticks."""
     if v_old != 0.0 and v_old * v_new <= 0.0:
@@ -243,7 +244,7 @@ def _stick_projection(v_old: float, v_new: float) -> float:
     return v_new
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
     """Post-step constraints of the full model: closed check valves hold zero flow, stiction."""
     y[2] = max(y[2], 0.0)
@@ -251,19 +252,19 @@ def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
     y[6] = _stick_projection(y_old[6], y[6])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def reduced_project(y_old: np.ndarray, y: np.ndarray) -> None:
     """Post-step constraint of the reduced model: stiction of the floating piston."""
     y[2] = _stick_projection(y_old[2], y[2])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
     """Chamber volumes at stroke x (2.34): the head side also gives way to the gas."""
     return p[I_VR0] - p[I_AR] * x, p[I_VH0] + p[I_AH] * x - (v_g - p[I_VG0])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndarray):
     """Both chambers: whether their volumes (and the gas's) are positive, each pressure and
     compliance with its derivative, and the piston-gap leakage rod -> head (Eq. 2.37)."""
@@ -277,7 +278,7 @@ def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndar
 
 # --- full fidelity (8 states) ------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float):
     """One port-valve chain: the port flow (2.82-2.87) and the valve pressure (2.133).
 
@@ -300,14 +301,14 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
     return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if q_on else 0.0), -dqv / cad, qe
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def full_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool) -> int:
     """Time derivative of the 8 full-fidelity states (and its Jacobian if ``want_jac``)."""
     return full_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                  jac: np.ndarray, want_jac: bool) -> int:
     """``full_rhs`` with the kinematic input as scalars (stroke, stroke rate, tube acceleration)."""
@@ -369,7 +370,7 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
 
 # --- reduced fidelity (4 states, quasi-static port-valve chains, Sect. 5.4) -----------------
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Quasi-static flow through a port-valve chain for a pressure difference ``drive``.
 
@@ -403,14 +404,14 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
     return qv, dqv / dr, po
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def reduced_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
                 want_jac: bool) -> int:
     """Time derivative of the 4 reduced states (p_r, p_h, v_fp, v_g) and its Jacobian."""
     return reduced_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                     jac: np.ndarray, want_jac: bool) -> int:
     """``reduced_rhs`` with the kinematic input as scalars."""
@@ -447,7 +448,7 @@ def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray
 
 # --- outputs -------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v_g: float, inp: np.ndarray,
                     p: np.ndarray, out: np.ndarray) -> None:
     """Outputs shared by both fidelities: pressures, volumes, forces, gas and piston terms."""
@@ -485,7 +486,7 @@ def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v
     out[O_EKIN] = 0.5 * m * v_fp * v_fp
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _valve_energy(po: float, p_bo: float, ad2: float, c_closed: float, c_open: float) -> float:
     """Energy stored in a disk valve's compliance, integral of P_o d(C A_d^2 P_o)."""
     if po <= p_bo:
@@ -493,13 +494,13 @@ def _valve_energy(po: float, p_bo: float, ad2: float, c_closed: float, c_open: f
     return 0.5 * ad2 * (c_closed * p_bo * p_bo + c_open * (po * po - p_bo * p_bo))
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _reynolds(q: float, p: np.ndarray, b: int) -> float:
     d = math.sqrt(4.0 * p[b + D_AP] / math.pi)
     return p[I_RHO] * d * (q / p[b + D_AP]) / p[I_MU]
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a full-fidelity state (see ``OUTPUTS`` for names and units)."""
     pr = max(y[0], p[I_PVAP])
@@ -529,7 +530,7 @@ def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, o
     out[O_RER], out[O_REC] = _reynolds(qr, p, REB), _reynolds(qc, p, COM)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def reduced_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a reduced-fidelity state (same layout as ``full_outputs``)."""
     pr = max(y[0], p[I_PVAP])

@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .._jit import CACHE
 from ..damper import model as dm
 from ..solvers.fast import OK, ros2_step
 from ..vehicle import quarter_car as qc
@@ -30,7 +31,7 @@ A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
 M_CHAN, M_LO, M_HI, M_LOG, M_FIXED = range(5)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
     """Physical valve command from the normalised actuator states (0 soft .. 1 firm)."""
     for s in range(4):
@@ -43,7 +44,7 @@ def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
             u[s] = cmd_map[s, M_LO] + (cmd_map[s, M_HI] - cmd_map[s, M_LO]) * c[ch]
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> None:
     """First-order lag towards the held target with a rate limit (exact over one substep)."""
     for i in range(c.shape[0]):
@@ -58,7 +59,7 @@ def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> No
         c[i] += dc
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
     """Cascade of biquads (transposed direct form II): the Wk weighting, sample by sample."""
     x = a
@@ -71,7 +72,7 @@ def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
     return x
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: np.ndarray, p: np.ndarray,
                 target: np.ndarray, c: np.ndarray, act: np.ndarray, cmd_map: np.ndarray, sos: np.ndarray,
                 wk_z: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
@@ -155,7 +156,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     return OK
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=CACHE, parallel=True)
 def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
                   roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                   cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
@@ -169,7 +170,7 @@ def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray
                                     reports[i])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
                    roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                    cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,

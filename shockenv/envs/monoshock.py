@@ -13,15 +13,15 @@ from gymnasium.utils import EzPickle
 
 from ..config import apply_overrides, from_mapping, load_config, load_yaml_file
 from ..damper.params import DamperParams
+from ..resources import config_file
 from ..vehicle.params import VehicleParams
 from .config import EnvConfig, RewardConfig, RoadConfig
 from .core import Scenario, SimCore
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
 
 
 def _named_params(cls: type, value: Any, folder: str, arg: str):
-    """A parameter set given as an instance, a mapping, a YAML path or a name in configs/."""
+    """A parameter set given as an instance, a mapping, a YAML path or a shipped name (shockenv.configs)."""
     if value is None or isinstance(value, cls):
         return value
     if isinstance(value, Mapping):
@@ -29,9 +29,12 @@ def _named_params(cls: type, value: Any, folder: str, arg: str):
     if isinstance(value, (str, Path)):
         path = Path(value)
         if not path.suffix:
-            path = CONFIG_DIR / folder / f"{value}.yaml"
+            try:
+                path = config_file(folder, str(value))
+            except FileNotFoundError as err:
+                raise ValueError(f"{arg} = {value!r}: {err}") from None
         if not path.is_file():
-            raise ValueError(f"{arg} = {value!r}: no such parameter file or name (looked for {path})")
+            raise ValueError(f"{arg} = {value!r}: no such parameter file")
         return load_config(cls, path)
     raise TypeError(f"{arg} must be a {cls.__name__}, a mapping, a YAML path or a name, got {type(value).__name__}")
 

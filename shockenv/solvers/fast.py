@@ -22,12 +22,14 @@ import math
 import numpy as np
 from numba import njit
 
+from .._jit import CACHE
+
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
 OK, NON_FINITE, BAD_VOLUME, SINGULAR = 0, 1, 2, 3
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """In-place LU factorisation with partial pivoting; returns SINGULAR on a zero pivot."""
     n = a.shape[0]
@@ -52,7 +54,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     return OK
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve ``A z = b`` in place with the factors of ``lu_factor``."""
     n = a.shape[0]

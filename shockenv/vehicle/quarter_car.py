@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .._jit import CACHE
 from ..damper import model as dm
 from ..damper.params import DamperParams
 from .params import VehicleParams
@@ -64,7 +65,7 @@ def initial_state(damper: DamperParams, fidelity: dm.Fidelity) -> np.ndarray:
     return np.concatenate([np.zeros(N_CAR), dm.initial_state(damper, fidelity)])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
     """Bump-stop force on the body (+ up) at stroke ``x`` and its derivative d/dx."""
     d = -x - p[V_CCOMP]
@@ -76,7 +77,7 @@ def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarray) -> tuple[float, float, float]:
     """Tyre contact force (>= 0: the tyre cannot pull) and its derivatives d/dz_u, d/dzdot_u."""
     f = p[V_FT0] + p[V_KT] * (z_r - z_u) + p[V_CT] * (zdot_r - zdot_u)
@@ -85,7 +86,7 @@ def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarr
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def damper_force(s_r: float, s_h: float, v: float, pd: np.ndarray) -> tuple[float, float, float, float]:
     """Force of the damper on the body (+ up, = -Eq. 2.173) and d/d(p_r state, p_h state, v)."""
     pv = pd[dm.I_PVAP]
@@ -97,7 +98,7 @@ def damper_force(s_r: float, s_h: float, v: float, pd: np.ndarray) -> tuple[floa
     return f, -(pd[dm.I_AR] + agx) * dpr, (pd[dm.I_AH] + agx) * dph, -pd[dm.I_RGX]
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool, full: bool) -> int:
     pv = p[:N_VEHICLE]
@@ -153,24 +154,24 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
     return st
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def car_rhs_full(y, inp, p, u, f, jac, want_jac):
     """Quarter car with the full (8-state) damper."""
     return _car_rhs(y, inp, p, u, f, jac, want_jac, True)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def car_rhs_reduced(y, inp, p, u, f, jac, want_jac):
     """Quarter car with the reduced (4-state) damper."""
     return _car_rhs(y, inp, p, u, f, jac, want_jac, False)
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def car_project_full(y_old, y):
     dm.full_project(y_old[N_CAR:], y[N_CAR:])
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def car_project_reduced(y_old, y):
     dm.reduced_project(y_old[N_CAR:], y[N_CAR:])
 

@@ -7,10 +7,10 @@ Measured margins are quoted next to each assertion.
 import numpy as np
 import pytest
 
-from agents import rollout
-from agents.controllers import make_controller  # noqa: F401
-from agents.estimators import VelocityEstimator
-from agents.inverse import force_map
+from shockenv.agents import rollout
+from shockenv.agents.controllers import make_controller  # noqa: F401
+from shockenv.agents.estimators import VelocityEstimator
+from shockenv.agents.inverse import force_map
 from shockenv.damper.characteristic import steady_force
 from shockenv.envs import MonoShockEnv
 from shockenv.envs import kernel as kn

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents.base import Episode
-from agents.benchmark import (
+from shockenv.agents.base import Episode
+from shockenv.agents.benchmark import (
     DEFAULT_CONTROLLERS,
     METRIC_KEYS,
     METRICS,
@@ -191,9 +191,20 @@ def test_controller_gain_files_are_strict(tmp_path: Path) -> None:
         make_controller("no_such_law")
 
 
+def test_a_missing_gains_file_is_an_error(tmp_path: Path) -> None:
+    """A law never silently runs on its untuned defaults."""
+    with pytest.raises(ConfigError, match="hybrid.*no gains file"):
+        make_controller("hybrid", agents_dir=tmp_path)
+    with pytest.raises(ConfigError, match="skyhook.*no gains file"):
+        resolve_controllers(["skyhook"], agents_dir=tmp_path)
+    # explicit gains need no file; the passive settings have none
+    assert make_controller("skyhook", {"c_sky_nspm": 900.0}, agents_dir=tmp_path).c_sky_nspm == 900.0
+    assert make_controller("passive_nominal", agents_dir=tmp_path).firmness is None
+
+
 def test_reference_is_always_first() -> None:
-    assert list(resolve_controllers(["skyhook"], agents_dir="/nonexistent")) == [REFERENCE, "skyhook"]
-    assert list(resolve_controllers(None, agents_dir="/nonexistent")) == list(DEFAULT_CONTROLLERS)
+    assert list(resolve_controllers(["skyhook"])) == [REFERENCE, "skyhook"]
+    assert list(resolve_controllers(None)) == list(DEFAULT_CONTROLLERS)
 
 
 # --------------------------------------------------------------------------- runs

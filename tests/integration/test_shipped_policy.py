@@ -10,13 +10,21 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from agents import rollout  # noqa: E402
-from agents.benchmark import episode_metrics, load_suite  # noqa: E402
-from agents.sb3_policy import load_run  # noqa: E402
-from agents.training import load_train_config  # noqa: E402
+from shockenv.agents import rollout  # noqa: E402
+from shockenv.agents.benchmark import episode_metrics, load_suite  # noqa: E402
+from shockenv.agents.sb3_policy import load_run  # noqa: E402
+from shockenv.agents.training import load_train_config  # noqa: E402
 from shockenv.envs import MonoShockEnv, make_config  # noqa: E402
 
 POLICY = Path(__file__).resolve().parents[2] / "agents" / "policies" / "ppo"
+
+
+def test_the_shipped_policy_is_found_by_name():
+    """Installed or checked out, ``load_run("ppo")`` finds the same files through the package."""
+    from shockenv.agents.sb3_policy import resolve_run_dir
+    assert resolve_run_dir("ppo").resolve() == POLICY.resolve()
+    with pytest.raises(FileNotFoundError, match="no shipped policy named 'nope'"):
+        resolve_run_dir("nope")
 
 
 @pytest.fixture(scope="module")

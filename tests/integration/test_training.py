@@ -16,9 +16,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from agents import rollout  # noqa: E402
-from agents.sb3_policy import SB3Controller, load_run, load_run_config  # noqa: E402
-from agents.training import TrainConfig, load_train_config  # noqa: E402
+from shockenv.agents import rollout  # noqa: E402
+from shockenv.agents.sb3_policy import SB3Controller, load_run, load_run_config  # noqa: E402
+from shockenv.agents.training import TrainConfig, load_train_config  # noqa: E402
 from shockenv.config import ConfigError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -113,7 +113,7 @@ def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained)
     best = load_run(run_dir, checkpoint="best/best_model.zip")
     env = best.make_env()
     ev = json.loads((run_dir / "eval.json").read_text())
-    from agents.training import episode_summary
+    from shockenv.agents.training import episode_summary
 
     # not bitwise: the vector env and the controller normalise float32 observations apart
     for j, sc in enumerate(scenarios):
@@ -159,7 +159,7 @@ def test_evaluate_several_runs_gives_mean_and_std(trained, tmp_path):
                           out=tmp_path / "seeds", progress=False)
     names = [f"sb3_{algo}_run0", f"sb3_{algo}_run1"]
     assert result.controllers == ("passive_nominal", *names)
-    from agents.evaluate import seed_statistics
+    from shockenv.agents.evaluate import seed_statistics
 
     stats = seed_statistics(result, names)
     single = result.aggregates["heldout"][names[0]]["mean_relative_pct"]["wk_rms_mps2"]

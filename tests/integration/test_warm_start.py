@@ -13,8 +13,8 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
 
-from agents.training import algo_class, load_train_config  # noqa: E402
-from agents.warm_start import collect_demonstrations, warm_start_ppo  # noqa: E402
+from shockenv.agents.training import algo_class, load_train_config  # noqa: E402
+from shockenv.agents.warm_start import collect_demonstrations, warm_start_ppo  # noqa: E402
 from shockenv.config import ConfigError  # noqa: E402
 from shockenv.envs import MonoShockEnv  # noqa: E402
 from shockenv.envs.sb3 import MonoShockSB3VecEnv  # noqa: E402
@@ -72,14 +72,14 @@ def test_warm_start_fits_the_controller_and_the_normalisation():
 
 
 def test_warm_started_run_is_reproducible(tmp_path):
-    from agents import train
+    from shockenv.agents import train
 
     config = _config(**{"run.warm_start_controller": "hybrid", "run.warm_start_episodes": 2,
                         "run.warm_start_epochs": 3, "run.eval_freq": 0, "run.checkpoint_freq": 0,
                         "hyperparams.n_steps": 256, "hyperparams.batch_size": 64, "hyperparams.n_epochs": 1})
     first = train.run(config, tmp_path / "a", progress_bar=False)
     second = train.run(config, tmp_path / "b", progress_bar=False)
-    from agents.sb3_policy import load_run
+    from shockenv.agents.sb3_policy import load_run
 
     a, b = load_run(first), load_run(second)
     for (name, pa), (_, pb) in zip(a.model.policy.state_dict().items(), b.model.policy.state_dict().items()):

@@ -1,0 +1,54 @@
+"""Where numba caches the compiled kernels, chosen once before numba loads.
+
+numba writes its cache beside the source (``__pycache__``) or in the user's cache folder; in
+a read-only install with no writable HOME it has neither and ``cache=True`` fails at import
+("no locator available"). :func:`configure_cache` then points ``NUMBA_CACHE_DIR`` at a
+per-user folder in the temporary directory, and if even that cannot be written, every kernel
+compiles without a cache (:data:`CACHE` false): slower to start, identical results.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+__all__ = ["CACHE", "configure_cache"]
+
+
+def _writable(folder: Path) -> bool:
+    """Can files be created in ``folder`` (made if missing)? Tried for real: ``os.access``
+    answers yes to root on read-only mounts."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def configure_cache(package_dir: Path | None = None) -> bool:
+    """Set ``NUMBA_CACHE_DIR`` where numba's own locations are not writable; True if kernels
+    can be cached. A ``NUMBA_CACHE_DIR`` the user set is respected."""
+    package_dir = Path(__file__).resolve().parent if package_dir is None else package_dir
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return _writable(Path(os.environ["NUMBA_CACHE_DIR"]))
+    if _writable(package_dir / "__pycache__"):
+        return True  # numba's in-tree locator works
+    candidates = []
+    if os.environ.get("XDG_CACHE_HOME"):
+        candidates.append(Path(os.environ["XDG_CACHE_HOME"]) / "shockenv" / "numba")
+    home = Path(os.path.expanduser("~"))
+    if home.is_absolute() and home != Path("/"):
+        candidates.append(home / ".cache" / "shockenv" / "numba")
+    uid = os.getuid() if hasattr(os, "getuid") else os.getpid()
+    candidates.append(Path(tempfile.gettempdir()) / f"shockenv-numba-{uid}")
+    for folder in candidates:
+        if _writable(folder):
+            os.environ["NUMBA_CACHE_DIR"] = str(folder)
+            return True
+    return False
+
+
+#: whether the kernels are compiled with ``cache=True``
+CACHE: bool = configure_cache()
