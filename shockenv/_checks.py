@@ -5,7 +5,13 @@ where it is written or passed, not several calls (or a NaN several reductions) l
 
 Scalar checks: :func:`finite`, :func:`positive`, :func:`non_negative`, :func:`one_of`.
 Series checks: :func:`series`, :func:`flags`, :func:`same_length`, :func:`skip_samples`.
-Fields of parameter dataclasses: :func:`require`, :func:`fields_positive`, :func:`fields_non_negative`.
+Fields of parameter dataclasses: :func:`plain_fields`, :func:`require`, :func:`fields_positive`,
+:func:`fields_non_negative`, :func:`fields_in_range`.
+
+NumPy scalars (``np.float32``, ``np.int64``, ``np.bool_``, ``np.str_``) are accepted wherever the
+Python scalar is: the scalar checks take them as numbers, and :func:`plain_fields` turns the
+fields of a parameter dataclass into the Python scalars (so equality, hashing, ``to_mapping`` and
+YAML dumps see one type).
 """
 
 from __future__ import annotations
@@ -18,12 +24,15 @@ from numpy.typing import ArrayLike, NDArray
 
 # Superset of the road and metrics copies: identical scalar checks plus the metrics series checks.
 __all__ = [
+    "fields_in_range",
     "fields_non_negative",
     "fields_positive",
     "finite",
     "flags",
     "non_negative",
     "one_of",
+    "plain",
+    "plain_fields",
     "positive",
     "require",
     "same_length",
@@ -279,23 +288,57 @@ def skip_samples(skip_s: float, fs_hz: float, n: int, *, name: str = "skip_s") -
 # --- fields of frozen parameter dataclasses ---------------------------------------------------
 # Their errors read "Class.field = value: must be ...", so a bad YAML value is found by its key.
 
+def plain(value: object) -> object:
+    """``value`` with NumPy scalars (also inside tuples and lists) turned into Python scalars."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, list)) and any(isinstance(v, (np.generic, tuple, list)) for v in value):
+        return type(value)(plain(v) for v in value)
+    return value
+
+
+def plain_fields(owner: object) -> None:
+    """Replace NumPy scalar fields of the frozen dataclass ``owner`` by Python scalars, in place.
+
+    Called first in ``__post_init__``, so ``np.float32(0.1)`` or ``np.int64(4)`` is accepted as a
+    field value and stored as ``float``/``int`` (``np.bool_`` as ``bool``).
+    """
+    for name, value in vars(owner).items():
+        converted = plain(value)
+        if converted is not value:
+            object.__setattr__(owner, name, converted)
+
+
 def require(owner: object, name: str, ok: bool, what: str) -> None:
     """Raise ``ValueError`` naming ``owner``'s field ``name`` and its value unless ``ok``."""
     if not ok:
         raise ValueError(f"{type(owner).__name__}.{name} = {getattr(owner, name)!r}: must be {what}")
 
 
+def _real(v: object) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_)) \
+        and math.isfinite(v)
+
+
 def fields_positive(owner: object, *names: str) -> None:
     """Each named field is a finite real number > 0."""
     for n in names:
         v = getattr(owner, n)
-        require(owner, n, isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0,
-                "finite and > 0")
+        require(owner, n, _real(v) and v > 0, "finite and > 0")
 
 
 def fields_non_negative(owner: object, *names: str) -> None:
     """Each named field is a finite real number >= 0."""
     for n in names:
         v = getattr(owner, n)
-        require(owner, n, isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0,
-                "finite and >= 0")
+        require(owner, n, _real(v) and v >= 0, "finite and >= 0")
+
+
+def fields_in_range(owner: object, low: float, high: float, *names: str, unit: str = "",
+                    low_open: bool = False) -> None:
+    """Each named field is a finite real number in ``[low, high]`` (``(low, high]`` if ``low_open``)."""
+    lo_ok = (lambda v: v > low) if low_open else (lambda v: v >= low)
+    what = f"{'(' if low_open else '['}{low:g}, {high:g}]{' ' + unit if unit else ''}"
+    for n in names:
+        v = getattr(owner, n)
+        require(owner, n, _real(v) and lo_ok(v) and v <= high, f"finite and in {what}")

@@ -3,7 +3,8 @@
 A configuration is a frozen dataclass whose fields carry type hints. :func:`from_mapping`
 checks every value against its hint (no silent coercion, no unknown keys), :func:`to_mapping`
 is its inverse, and :func:`apply_overrides` rebuilds a configuration with ``dotted.key=value``
-changes so that every check runs again. Every :class:`ConfigError` names the full dotted key,
+changes so that every check runs again (:func:`parse_overrides` and :func:`set_override` are
+the one override engine behind it, also used for the training configuration). Every :class:`ConfigError` names the full dotted key,
 the offending value and what was expected.
 
 The YAML loader is PyYAML's safe loader with two fixes of YAML 1.1 traps: exponent floats
@@ -26,6 +27,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 __all__ = [
@@ -35,6 +37,9 @@ __all__ = [
     "from_mapping",
     "load_config",
     "load_yaml_file",
+    "override_schema",
+    "parse_overrides",
+    "set_override",
     "to_mapping",
 ]
 
@@ -131,6 +136,9 @@ def _load_chain(path: Path, chain: tuple[Path, ...]) -> dict[str, Any]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read config file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.object[exc.start:exc.start + 1]!r} "
+                          f"at offset {exc.start})") from None
     data = _parse_yaml(text, str(path))
     if data is None:
         data = {}
@@ -226,6 +234,8 @@ def _type_name(tp: Any) -> str:
 
 def _convert(tp: Any, value: Any, key: str) -> Any:
     """Check ``value`` against the type hint ``tp`` and return it in that type."""
+    if isinstance(value, np.generic):  # np.float32, np.int64, np.bool_, np.str_: as the Python scalar
+        value = value.item()
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin is typing.Union or origin is types.UnionType:
         if value is None and type(None) in args:
@@ -323,12 +333,95 @@ def dump_yaml(obj: Any, path: StrPath) -> None:
 
 
 # --------------------------------------------------------------------------- overrides
+# The one override engine of the project: ``--set``/``overrides=[...]`` of the env, the CLI and
+# the training configuration all go through parse_overrides + set_override.
+OverrideSchema = Mapping[str, Any]
+"""Keys an override may set: name -> the sub-section's schema, or ``None`` (a leaf or a
+free-form mapping, whose contents are checked when the configuration is built)."""
+
+
 def _parse_override(item: str) -> tuple[str, Any]:
+    if not isinstance(item, str):
+        raise ConfigError(f"override {item!r}: expected a 'dotted.key=value' string, got {type(item).__name__}")
     key, sep, text = item.partition("=")
     key = key.strip()
     if not sep or not key:
         raise ConfigError(f"override {item!r}: expected 'dotted.key=value'")
     return key, _parse_yaml(text, f"override {key}")
+
+
+def parse_overrides(overrides: Mapping[str, Any] | Sequence[str] | str | None) -> list[tuple[str, Any]]:
+    """``(dotted_key, value)`` pairs of overrides given as a mapping, ``key=value`` strings or one string.
+
+    String values are read as YAML scalars (``1e-6`` is a float, ``full`` a str, ``true`` a
+    bool, ``[1, 2]`` a list); mapping values are used as given.
+
+    Raises
+    ------
+    ConfigError
+        On a malformed string, a non-string key, or overrides of another type.
+    """
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    if isinstance(overrides, Mapping):
+        bad = [k for k in overrides if not isinstance(k, str) or not k.strip()]
+        if bad:
+            raise ConfigError(f"override key {bad[0]!r}: expected a non-empty dotted key (str)")
+        return [(k.strip(), v) for k, v in overrides.items()]
+    if not isinstance(overrides, Sequence):
+        raise ConfigError(f"overrides = {overrides!r}: expected a mapping or a list of 'dotted.key=value' strings")
+    return [_parse_override(item) for item in overrides]
+
+
+def override_schema(cls: type) -> dict[str, Any]:
+    """The :data:`OverrideSchema` of a dataclass: its fields, dataclass fields (also ``X | None``)
+    as sub-sections, every other field a leaf."""
+    hints = typing.get_type_hints(cls)
+    schema: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        if not f.init:
+            continue
+        tp = hints[f.name]
+        if typing.get_origin(tp) in (typing.Union, types.UnionType):
+            options = [a for a in typing.get_args(tp) if a is not type(None)]
+            tp = options[0] if len(options) == 1 else tp
+        schema[f.name] = override_schema(tp) if isinstance(tp, type) and dataclasses.is_dataclass(tp) else None
+    return schema
+
+
+def set_override(data: dict[str, Any], key: str, value: Any, schema: OverrideSchema | None = None) -> None:
+    """Set the dotted ``key`` of the nested mapping ``data`` to ``value``, in place.
+
+    Each part of the key must name a section (a mapping) on the way and be a key of ``schema``
+    where the schema has one (``None``: any key). A missing or unset (``None``) section on the
+    way starts empty, to be filled with its defaults when the configuration is built. A mapping
+    set on a mapping merges into it key by key; any other value replaces.
+
+    Raises
+    ------
+    ConfigError
+        ``override <key>: ...`` naming an unknown part (with the valid keys) or a part that is a
+        value, not a section.
+    """
+    node, parts = data, key.split(".")
+    for depth, part in enumerate(parts):
+        here = ".".join(parts[:depth])
+        if not isinstance(node, dict):
+            raise ConfigError(f"override {key}: {_where(here)} is {node!r}, not a section")
+        if isinstance(schema, Mapping):
+            if part not in schema:
+                raise ConfigError(f"override {key}: {_unknown_keys(here, [part], list(schema))}")
+            schema = schema[part]
+        if depth == len(parts) - 1:
+            old = node.get(part)
+            node[part] = (_deep_merge(old, value)
+                          if isinstance(old, dict) and isinstance(value, Mapping) else value)
+        else:
+            if node.get(part) is None:
+                node[part] = {}
+            node = node[part]
 
 
 def apply_overrides(obj: T, overrides: Mapping[str, Any] | Sequence[str] | str) -> T:
@@ -354,28 +447,11 @@ def apply_overrides(obj: T, overrides: Mapping[str, Any] | Sequence[str] | str) 
     ConfigError
         On a malformed string, an unknown dotted key, or a value the field rejects.
     """
-    if isinstance(overrides, str):
-        overrides = [overrides]
-    items = (list(overrides.items()) if isinstance(overrides, Mapping)
-             else [_parse_override(item) for item in overrides])
+    items = parse_overrides(overrides)
     data = to_mapping(obj)
+    schema = override_schema(type(obj))
     for key, value in items:
-        node, parts = data, key.split(".")
-        unset = False  # inside an unset optional section: from_mapping checks the keys
-        for depth, part in enumerate(parts):
-            here = ".".join(parts[:depth])
-            if not isinstance(node, dict):
-                raise ConfigError(f"override {key}: {_where(here)} is {node!r}, not a section")
-            if part not in node and not unset:
-                raise ConfigError(f"override {key}: {_unknown_keys(here, [part], list(node))}")
-            if depth == len(parts) - 1:
-                old = node.get(part)
-                node[part] = (_deep_merge(old, value)
-                              if isinstance(old, dict) and isinstance(value, Mapping) else value)
-            else:
-                if node.get(part) is None:  # start an unset section from its defaults
-                    node[part], unset = {}, True
-                node = node[part]
+        set_override(data, key, value, schema)
     return from_mapping(type(obj), data)
 
 
