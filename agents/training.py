@@ -38,7 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from shockenv.config import ConfigError, from_mapping, load_yaml_file, to_mapping
+from shockenv.config import (ConfigError, from_mapping, load_yaml_file, override_schema, parse_overrides,
+                             set_override, to_mapping)
 from shockenv.resources import config_dir
 
 __all__ = [
@@ -467,43 +468,17 @@ def train_config_from_mapping(raw: Mapping[str, Any]) -> TrainConfig:
 
 
 # --------------------------------------------------------------------------- overrides
-def _parse_value(text: str, key: str) -> Any:
-    from shockenv.config import _parse_override  # the project's YAML-scalar reading of --set values
-
-    return _parse_override(f"{key}={text}")[1]
-
-
-def _set_override(raw: dict[str, Any], key: str, value: Any, algo: str) -> None:
+def _override_key(key: str, algo: str) -> str:
+    """RL Zoo's spellings of a dotted key: ``n_timesteps`` and a bare hyperparameter name."""
     parts = key.split(".")
     top = [f.name for f in dataclasses.fields(TrainConfig)]
-    head = parts[0]
-    if head == "n_timesteps":  # RL Zoo's name
-        head = parts[0] = "total_timesteps"
-    if head not in top:
-        if len(parts) == 1 and head in hyperparameter_names(algo):
-            parts = ["hyperparams", head]  # a bare hyperparameter name, as RL Zoo's --hyperparams takes it
-        else:
-            names = top + [n for n in hyperparameter_names(algo)]
-            raise _unknown(f"override {key}", head, names)
-    head = parts[0]
-    if head in ("normalize", "run"):
-        cls = NormalizeConfig if head == "normalize" else RunSettings
-        names = [f.name for f in dataclasses.fields(cls)]
-        if len(parts) != 2 or parts[1] not in names:
-            raise _unknown(f"override {key}", ".".join(parts[1:]) or "(none)", [f"{head}.{n}" for n in names])
-    if head == "hyperparams" and len(parts) == 2:
-        valid = hyperparameter_names(algo)
-        if parts[1] not in valid:
-            raise _unknown(f"override {key} ({algo.upper()} hyperparameters)", parts[1], valid)
-    node = raw
-    for part in parts[:-1]:
-        child = node.get(part)
-        if child is None:
-            child = node[part] = {}
-        if not isinstance(child, dict):
-            raise ConfigError(f"override {key}: {part!r} is {child!r}, not a section")
-        node = child
-    node[parts[-1]] = value
+    if parts[0] == "n_timesteps":  # RL Zoo's name
+        parts[0] = "total_timesteps"
+    if parts[0] not in top:
+        if len(parts) == 1 and parts[0] in hyperparameter_names(algo):
+            return f"hyperparams.{parts[0]}"  # as RL Zoo's --hyperparams takes it
+        raise _unknown(f"override {key}", parts[0], top + list(hyperparameter_names(algo)))
+    return ".".join(parts)
 
 
 def apply_train_overrides(raw: dict[str, Any], overrides: Sequence[str] | Mapping[str, Any], algo: str) -> None:
@@ -511,20 +486,13 @@ def apply_train_overrides(raw: dict[str, Any], overrides: Sequence[str] | Mappin
 
     Keys are the TrainConfig fields (``total_timesteps``, ``n_envs``, ``seed``, ``normalize.*``,
     ``env_kwargs.*``, ``hyperparams.*``, ``run.*``); a bare hyperparameter name (``gamma=0.98``)
-    and RL Zoo's ``n_timesteps`` are accepted too. An unknown key raises ``ConfigError``.
+    and RL Zoo's ``n_timesteps`` are accepted too. An unknown key raises ``ConfigError``. The
+    engine is shockenv's (``shockenv.config.set_override``); ``env_kwargs`` are checked when the
+    env config is built.
     """
-    items = (list(overrides.items()) if isinstance(overrides, Mapping)
-             else [_split_override(item) for item in overrides])
-    for key, value in items:
-        _set_override(raw, key, value, algo)
-
-
-def _split_override(item: str) -> tuple[str, Any]:
-    key, sep, text = item.partition("=")
-    key = key.strip()
-    if not sep or not key:
-        raise ConfigError(f"override {item!r}: expected 'dotted.key=value'")
-    return key, _parse_value(text, key)
+    schema = {**override_schema(TrainConfig), "hyperparams": dict.fromkeys(hyperparameter_names(algo))}
+    for key, value in parse_overrides(overrides):
+        set_override(raw, _override_key(key, algo), value, schema)
 
 
 def load_train_config(path: str | Path | None = None, *, algo: str | None = None,
