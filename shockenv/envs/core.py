@@ -7,14 +7,13 @@ its environment), from which its roads, speeds and sensor noise are drawn at res
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from .. import road as roads
 from ..damper import model as dm
 from ..metrics.iso2631 import wk_sos
 from ..road.iso8608 import ISO8608_GD_N0, gd_n0
+from ..scenario import Scenario  # the one scenario type, shared with the benchmark and training
 from ..solvers import SolverError
 from ..vehicle import quarter_car as qc
 from . import kernel as kn
@@ -33,17 +32,6 @@ ROAD_SCALE_M = 0.05
 _REFERENCE_ROAD_INTENSITY = ISO8608_GD_N0["C"] * 20.0
 _PASSIVE_FLOOR_ACC2 = 1e-6  # (m/s^2)^2
 _PASSIVE_FLOOR_TYRE2 = 1e-6
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A fixed road for one episode: ISO 8608 class or a given profile, at a speed."""
-
-    speed_mps: float
-    road_class: str | None = None
-    road_seed: int | None = None
-    profile: roads.RoadProfile | None = None
-    name: str = ""
 
 
 def _obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
