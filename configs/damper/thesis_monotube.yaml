@@ -1,10 +1,10 @@
 # The thesis monotube damper: the default parameter set of shockenv.
 # Source: "Nonlinear Dynamic Model and Simulation of a High Pressure Monotube Shock Absorber
-# Using the Bond Graph Method" (thesis), with the corrections and assumptions of MODEL.md.
+# Using the Bond Graph Method" (thesis), with the corrections and assumptions of docs/model.md.
 # Each value carries its provenance; "assumed" values were chosen to reproduce the
 # behaviour the thesis reports (chapter 3). SI units throughout.
 name: thesis_monotube
-source: thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (MODEL.md)
+source: thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (docs/model.md)
 
 tube:
   inner_diameter_m: 0.036        # Table 3.2

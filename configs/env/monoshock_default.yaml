@@ -3,7 +3,7 @@
 fidelity: full                  # full (8 damper states) | reduced (4, quasi-static valves)
 vehicle: thesis_corner          # a name in configs/vehicle/ or a YAML path
 damper: thesis_monotube         # a name in configs/damper/ or a YAML path
-control_rate_hz: 200.0          # production controllers update every 1-25 ms (STANDARDS.md)
+control_rate_hz: 200.0          # production controllers update every 1-25 ms (docs/references.md)
 physics_step_s: 2.5e-4          # 20 ROS2 substeps per control step
 episode_duration_s: 10.0        # 2000 steps; episodes only truncate
 
@@ -20,7 +20,7 @@ action:                         # Box(-1, 1): -1 soft, +1 firm
   channels: shared              # shared (one valve command) | separate (rebound, compression)
   blow_off_range_pa: [2.0e4, 4.0e5]          # soft, firm; nominal 2e5 inside
   bleed_area_range_m2: [3.0e-5, 3.0e-6]      # soft, firm: ~5x and ~0.5x the nominal 5.78e-6
-  time_constant_firming_s: 0.010             # valve response ~5-10 ms (STANDARDS.md)
+  time_constant_firming_s: 0.010             # valve response ~5-10 ms (docs/references.md)
   time_constant_softening_s: 0.010
   rate_limit_per_s: 200.0                    # normalised units per second
 

@@ -1,7 +1,7 @@
-# The common quarter-car benchmark of the semi-active literature (STANDARDS.md):
+# The common quarter-car benchmark of the semi-active literature (docs/references.md):
 # sprung 300 kg, unsprung 60 kg, spring 16 kN/m, tyre 190 kN/m (body ~1.1 Hz, wheel hop ~9 Hz).
 name: literature_300kg
-source: "quarter-car benchmark used in the literature (STANDARDS.md)"
+source: "quarter-car benchmark used in the literature (docs/references.md)"
 sprung_mass_kg: 300.0
 unsprung_mass_kg: 60.0
 spring_rate_npm: 16000.0

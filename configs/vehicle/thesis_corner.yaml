@@ -1,8 +1,8 @@
 # Default quarter car: a light passenger-car corner matched to the thesis damper, whose
-# ~±300 N at 0.1 m/s and ~80 mm/s blow-off suit a ~300 kg corner (STANDARDS.md).
+# ~±300 N at 0.1 m/s and ~80 mm/s blow-off suit a ~300 kg corner (docs/references.md).
 # Assumed values (no vehicle in the thesis): body ~1.3 Hz, wheel hop ~11 Hz.
 name: thesis_corner
-source: "assumed: a light passenger-car corner matched to the thesis damper (STANDARDS.md)"
+source: "assumed: a light passenger-car corner matched to the thesis damper (docs/references.md)"
 sprung_mass_kg: 300.0          # assumed
 unsprung_mass_kg: 45.0         # assumed: wheel, hub, brake and half the links
 spring_rate_npm: 22000.0       # assumed: 1.3 Hz body frequency with the tyre in series

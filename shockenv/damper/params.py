@@ -175,7 +175,7 @@ class DamperParams:
     """The complete parameter set of the monotube damper model."""
 
     name: str = "thesis_monotube"
-    source: str = "thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (MODEL.md)"
+    source: str = "thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (docs/model.md)"
     tube: TubeParams = field(default_factory=TubeParams)
     fluid: FluidParams = field(default_factory=FluidParams)
     chambers: ChamberParams = field(default_factory=ChamberParams)

@@ -32,7 +32,7 @@ class VehicleParams:
     """
 
     name: str = "thesis_corner"
-    source: str = "assumed: a light passenger-car corner matched to the thesis damper (STANDARDS.md)"
+    source: str = "assumed: a light passenger-car corner matched to the thesis damper (docs/references.md)"
     sprung_mass_kg: float = 300.0
     unsprung_mass_kg: float = 45.0
     spring_rate_npm: float = 22_000.0

@@ -66,7 +66,7 @@ env:
   fidelity: reduced
   vehicle:
     name: thesis_corner
-    source: 'assumed: a light passenger-car corner matched to the thesis damper (STANDARDS.md)'
+    source: 'assumed: a light passenger-car corner matched to the thesis damper (docs/references.md)'
     sprung_mass_kg: 300.0
     unsprung_mass_kg: 45.0
     spring_rate_npm: 22000.0
@@ -80,7 +80,7 @@ env:
     gravity_mps2: 9.81
   damper:
     name: thesis_monotube
-    source: thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (MODEL.md)
+    source: thesis Table 3.2, Sect. 2.9 and App. B; remaining values assumed (docs/model.md)
     tube:
       inner_diameter_m: 0.036
       outer_diameter_m: 0.04
