@@ -31,7 +31,7 @@ class Controller(Protocol):
 
 
 def sensors(info: dict) -> dict[str, float]:
-    """What a production car measures (STANDARDS.md): body and wheel acceleration, ride height."""
+    """What a production car measures (docs/references.md): body and wheel acceleration, ride height."""
     return {"acc_sprung_mps2": info["acc_sprung_mps2"], "acc_unsprung_mps2": info["acc_unsprung_mps2"],
             "ride_height_m": info["travel_m"]}
 

@@ -1,6 +1,6 @@
 """Estimators of the velocities semi-active laws need, from what a car measures.
 
-Production cars carry body and wheel accelerometers and ride-height sensors (STANDARDS.md).
+Production cars carry body and wheel accelerometers and ride-height sensors (docs/references.md).
 Body and wheel velocity come from integrating the body and wheel accelerations through a
 first-order high-pass (a leaky integrator: no drift from sensor offset), the damper's relative
 velocity from differentiating the ride height through a first-order low-pass.

@@ -6,7 +6,7 @@ spring and, beside it, a cut-away monotube damper whose chambers are coloured by
 panel of numbers. :func:`render_frame` draws one frame; :class:`Renderer` keeps one Agg figure
 and redraws only the moving artists over a cached background, for the env's ``render()``.
 
-Sign conventions follow ``/work/shared/MODEL.md`` and :mod:`shockenv.damper`: the stroke ``x`` is
+Sign conventions follow ``docs/model.md`` and :mod:`shockenv.damper`: the stroke ``x`` is
 the piston (rod) displacement relative to the tube, positive in extension (rebound); the tube is
 on the unsprung mass and the rod on the sprung mass; pressures are absolute in Pa; the damper
 force is the force on the sprung mass, positive upward; vertical positions are relative to static

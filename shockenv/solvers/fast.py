@@ -2,7 +2,7 @@
 
 ROS2 (Verwer, Spee, Blom and Hundsdorfer, SIAM J. Sci. Comput. 20, 1999) is L-stable and
 second order for any Jacobian approximation (a W-method), so the stiff valve and chamber
-modes (eigenvalues down to about -1e8 1/s, MODEL.md) are damped at steps of 1e-4 s and the
+modes (eigenvalues down to about -6e6 1/s, docs/model.md) are damped at steps of 1e-4 s and the
 order survives the non-smooth switches (check valves, blow-off, stiction, cavitation).
 With ``gamma = 1 + 1/sqrt(2)`` and ``W = I - gamma h J``::
 

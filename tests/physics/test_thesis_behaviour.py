@@ -1,4 +1,4 @@
-"""The ten behaviours of thesis chapter 3 that the default parameter set must reproduce (MODEL.md).
+"""The ten behaviours of thesis chapter 3 that the default parameter set must reproduce (docs/model.md).
 
 Runs use the fast solver at 1e-4 s (its force error against the reference is below 0.1 %
 there, tests/physics/test_solvers.py). Hysteresis is measured on the settled second cycle:
@@ -103,7 +103,7 @@ class TestExampleCase5Hz:
 def test_3_blow_off_onset_near_80_mm_per_s():
     r = run(BASE, 0.1, 5.0, 1.0)
     v_open = abs(r.column("v")[np.argmax(r.column("blowoff_open_c") > 0)])
-    assert 0.075 <= v_open <= 0.095  # MODEL.md: ~83 mm/s quasi-statically; thesis ~80 mm/s
+    assert 0.075 <= v_open <= 0.095  # docs/model.md: ~85 mm/s in this run; thesis ~80 mm/s
 
 
 def test_3_hysteresis_collapses_once_the_blow_off_opens():
@@ -154,7 +154,7 @@ def test_7_low_gas_pressure_cavitates_the_rod_side():
     at_20 = run(BASE, 0.5, 10.0, 1.0)
     at_5 = run(variant("gas_5bar"), 0.5, 10.0, 1.0)
     vapour = BASE.fluid.vapour_pressure_pa
-    assert at_20.column("p_r").min() > 0.3e6  # MODEL.md: stays near 0.5 MPa
+    assert at_20.column("p_r").min() > 0.3e6  # docs/model.md: stays near 0.6 MPa
     assert at_20.column("cavity_r").max() == 0.0
     assert at_5.column("p_r").min() == vapour
     assert at_5.column("cavity_r").max() > 0.0
