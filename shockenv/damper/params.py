@@ -4,7 +4,12 @@ Every field name ends with its unit (``_m``, ``_pa``, ``_m2`` ...) or is
 dimensionless by nature (counts, ratios). The default values are the
 ``thesis_monotube`` set (see ``configs/damper/thesis_monotube.yaml`` for the
 provenance of each value). Validation happens at construction: a non-physical
-value raises ``ValueError`` naming the field and the value.
+value raises ``ValueError`` naming the field and the value, and so does geometry
+that cannot be built (checked across the parts by ``DamperParams``: a port wider
+than the piston's annulus, ports or a valve disk larger than the piston, a disk
+smaller than the rod, a piston gap wider than a tenth of the bore, a bleed slot's
+hydraulic diameter above that of a circle of its area). NumPy scalars are
+accepted and stored as Python scalars.
 
 Sign conventions used throughout shockenv.damper
 ------------------------------------------------
@@ -22,6 +27,7 @@ from dataclasses import dataclass, field
 
 from .._checks import fields_non_negative as _non_negative
 from .._checks import fields_positive as _positive
+from .._checks import plain_fields as _plain
 from .._checks import require as _check
 from typing import Literal
 
@@ -37,6 +43,7 @@ class TubeParams:
     rod_diameter_m: float = 0.0115
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "inner_diameter_m", "outer_diameter_m", "youngs_modulus_pa", "rod_diameter_m")
         _check(self, "outer_diameter_m", self.outer_diameter_m > self.inner_diameter_m,
                "greater than inner_diameter_m")
@@ -57,6 +64,7 @@ class FluidParams:
     air_polytropic_index: float = 1.4
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "density_kgpm3", "bulk_modulus_pa", "viscosity_pas")
         _non_negative(self, "vapour_pressure_pa")
         _check(self, "entrained_air_fraction", 0.0 <= self.entrained_air_fraction < 0.5, "in [0, 0.5)")
@@ -71,6 +79,7 @@ class ChamberParams:
     head_side_volume_m3: float = 3.88e-4
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "rod_side_volume_m3", "head_side_volume_m3")
 
 
@@ -82,6 +91,7 @@ class PistonParams:
     radial_gap_m: float = 20e-6
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "length_m")
         _non_negative(self, "radial_gap_m")
 
@@ -97,7 +107,9 @@ class PortParams:
     inlet: Literal["sharp", "rounded"] = "sharp"  # Eq. 2.79 (sharp) or 2.78 (rounded)
 
     def __post_init__(self) -> None:
-        _check(self, "count", isinstance(self.count, int) and self.count >= 1, "an integer >= 1")
+        _plain(self)
+        _check(self, "count", isinstance(self.count, int) and not isinstance(self.count, bool) and self.count >= 1,
+               "an integer >= 1")
         _positive(self, "diameter_m", "length_to_diameter")
         _non_negative(self, "check_valve_preload_pa")
         _check(self, "inlet", self.inlet in ("sharp", "rounded"), "'sharp' or 'rounded'")
@@ -122,14 +134,20 @@ class ValveParams:
     laminar_coefficient_slit: float = 0.157  # delta, Eq. 2.93
 
     def __post_init__(self) -> None:
-        _check(self, "bleed_slot_count", isinstance(self.bleed_slot_count, int) and self.bleed_slot_count >= 0,
-               "an integer >= 0")
+        _plain(self)
+        _check(self, "bleed_slot_count", isinstance(self.bleed_slot_count, int)
+               and not isinstance(self.bleed_slot_count, bool) and self.bleed_slot_count >= 0, "an integer >= 0")
         _non_negative(self, "bleed_slot_area_m2", "blow_off_pressure_pa")
         _positive(self, "bleed_hydraulic_diameter_m", "effective_area_m2", "disk_radius_m",
                   "compliance_open_mpn", "compliance_closed_mpn", "edge_to_load_compliance_ratio",
                   "laminar_coefficient_round", "laminar_coefficient_slit")
         _check(self, "discharge_coefficient", 0.0 < self.discharge_coefficient <= 1.0, "in (0, 1]")
         _check(self, "bleed_shape", self.bleed_shape in ("slit", "round"), "'slit' or 'round'")
+        if self.bleed_slot_area_m2 > 0:  # of all shapes of one area, the circle has the largest D_h = 4 A / P
+            _check(self, "bleed_hydraulic_diameter_m",
+                   self.bleed_hydraulic_diameter_m <= math.sqrt(4.0 * self.bleed_slot_area_m2 / math.pi) * (1 + 1e-9),
+                   f"at most the diameter of a circle of bleed_slot_area_m2 = {self.bleed_slot_area_m2!r} "
+                   f"({math.sqrt(4.0 * self.bleed_slot_area_m2 / math.pi):.4g} m)")
 
     @property
     def bleed_area_m2(self) -> float:
@@ -146,6 +164,7 @@ class GasParams:
     ratio_of_specific_heats: float = 1.4
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "pressure_pa", "volume_m3")
         _check(self, "ratio_of_specific_heats", 1.0 <= self.ratio_of_specific_heats <= 1.67, "in [1, 1.67]")
 
@@ -164,6 +183,7 @@ class FloatingPistonParams:
     viscous_friction_nspm: float = 300.0
 
     def __post_init__(self) -> None:
+        _plain(self)
         _positive(self, "mass_kg", "friction_decay_speed_mps")
         _non_negative(self, "static_friction_n", "dynamic_friction_n", "viscous_friction_nspm")
         _check(self, "static_friction_n", self.static_friction_n >= self.dynamic_friction_n,
@@ -190,10 +210,52 @@ class DamperParams:
     gravity_mps2: float = 9.81
 
     def __post_init__(self) -> None:
+        _plain(self)
+        for name, cls in (("tube", TubeParams), ("fluid", FluidParams), ("chambers", ChamberParams),
+                          ("piston", PistonParams), ("rebound_port", PortParams), ("compression_port", PortParams),
+                          ("rebound_valve", ValveParams), ("compression_valve", ValveParams), ("gas", GasParams),
+                          ("floating_piston", FloatingPistonParams)):
+            _check(self, name, isinstance(getattr(self, name), cls), f"a {cls.__name__}")
         _positive(self, "atmospheric_pressure_pa")
         _non_negative(self, "gravity_mps2")
         _check(self, "gas", self.gas.pressure_pa > self.atmospheric_pressure_pa,
                "charged above atmospheric_pressure_pa")
+        self._check_geometry()
+
+    def _check_geometry(self) -> None:
+        """Cross-checks of the parts' sizes: the damper must be buildable."""
+        bore_r, rod_r = self.tube.inner_diameter_m / 2.0, self.tube.rod_diameter_m / 2.0
+        annulus = self.rod_side_area_m2
+        fail = self._fail
+        if self.piston.radial_gap_m >= 0.1 * bore_r:
+            fail("piston.radial_gap_m", self.piston.radial_gap_m,
+                 f"smaller than a tenth of the bore radius ({0.1 * bore_r:.4g} m)")
+        port_area = 0.0
+        for name in ("rebound_port", "compression_port"):
+            port = getattr(self, name)
+            if port.diameter_m >= bore_r - rod_r:
+                fail(f"{name}.diameter_m", port.diameter_m,
+                     f"smaller than the piston's annulus between rod and bore ({bore_r - rod_r:.4g} m wide)")
+            port_area += port.count * math.pi / 4.0 * port.diameter_m ** 2
+        if port_area >= annulus:
+            fail("rebound_port.count, compression_port.count", (self.rebound_port.count, self.compression_port.count),
+                 f"few enough that the ports' total area (count x pi diameter_m^2 / 4, both directions: "
+                 f"{port_area:.4g} m^2) is below the piston's annulus {annulus:.4g} m^2")
+        for name in ("rebound_valve", "compression_valve"):
+            valve = getattr(self, name)
+            if not rod_r < valve.disk_radius_m < bore_r:
+                fail(f"{name}.disk_radius_m", valve.disk_radius_m,
+                     f"between the rod radius {rod_r:.4g} m and the bore radius {bore_r:.4g} m")
+            if valve.effective_area_m2 >= annulus:
+                fail(f"{name}.effective_area_m2", valve.effective_area_m2,
+                     f"smaller than the piston's annulus {annulus:.4g} m^2")
+            if valve.bleed_area_m2 >= annulus:
+                fail(f"{name}.bleed_slot_count, bleed_slot_area_m2", (valve.bleed_slot_count, valve.bleed_slot_area_m2),
+                     f"a total bleed area (count x area: {valve.bleed_area_m2:.4g} m^2) below the piston's annulus "
+                     f"{annulus:.4g} m^2")
+
+    def _fail(self, key: str, value: object, what: str) -> None:
+        raise ValueError(f"DamperParams.{key} = {value!r}: must be {what}")
 
     @property
     def rod_area_m2(self) -> float:

@@ -1,12 +1,23 @@
-"""Configuration of MonoShock-v0: typed, frozen dataclasses mapped strictly from YAML."""
+"""Configuration of MonoShock-v0: typed, frozen dataclasses mapped strictly from YAML.
+
+Every value is checked when the configuration is built, before any physics runs: a bad value
+raises ``ValueError`` reading ``Class.field = value: must be ...``. Besides signs and types,
+the bounds below keep every accepted configuration a finite, tractable run (values are
+rejected, never clipped). NumPy scalars are accepted wherever a Python scalar is and stored as
+the Python scalar. :func:`check_reset_options` checks ``env.reset(options=...)`` the same way.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Literal
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
 
-from .._checks import fields_non_negative, fields_positive, require
+import numpy as np
+
+from .. import _checks
+from .._checks import fields_in_range, fields_non_negative, fields_positive, plain_fields, require
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..vehicle.params import VehicleParams
@@ -14,6 +25,42 @@ from ..vehicle.params import VehicleParams
 
 def _fail(owner: object, name: str, what: str) -> None:
     require(owner, name, False, what)
+
+
+# --- bounds (documented physical or numerical limits; a value outside raises, none is clipped)
+#: vehicle speed, m/s (360 km/h): above any road car
+MAX_SPEED_MPS = 100.0
+#: mean density of random road events, 1/km: one per 10 m, more than twice the longest event
+#: (a 4.5 m speed hump) and ten times a dense street of speed humps
+MAX_EVENTS_PER_KM = 100.0
+#: expected random events per episode (events_per_km x top speed x duration); placing them
+#: costs (events x road samples), so this bounds the work of one reset
+MAX_EVENTS_PER_EPISODE = 2000.0
+#: ISO 8608 band: the generated road grid is 0.05 m, Nyquist 10 cycles/m; a lower band edge below
+#: 1e-3 cycles/m (1 km waves) would need an FFT grid of more than 2e5 lines per 10 s
+MIN_N_CYCLES_PER_M = 1e-3
+MAX_N_CYCLES_PER_M = 10.0
+#: control rate, Hz, and physics step, s
+CONTROL_RATE_RANGE_HZ = (1.0, 10_000.0)
+PHYSICS_STEP_RANGE_S = (1e-5, 1e-3)
+#: episode length, s (the road and sensor-noise arrays are held for the whole episode)
+MAX_EPISODE_DURATION_S = 600.0
+#: physics substeps per episode (two road samples of 8 bytes each: 160 MB per car)
+MAX_PHYSICS_STEPS_PER_EPISODE = 10_000_000
+#: reward weights and scales: rewards stay finite for any finite physics
+MAX_REWARD_WEIGHT = 1e6
+COMFORT_SCALE_RANGE_MPS2 = (1e-3, 1e3)
+TRAVEL_SCALE_RANGE_M = (1e-4, 1.0)
+#: sensor noise standard deviations
+MAX_ACCEL_NOISE_MPS2 = 1e3
+MAX_HEIGHT_NOISE_M = 1.0
+MAX_PRESSURE_NOISE_PA = 1e8
+#: valve command ranges and actuator
+MAX_BLOW_OFF_PRESSURE_PA = 1e8
+MAX_TIME_CONSTANT_S = 10.0
+MAX_RATE_LIMIT_PER_S = 1e6
+#: weight of one road class in the draw
+MAX_CLASS_WEIGHT = 1e6
 
 
 @dataclass(frozen=True)
@@ -30,18 +77,22 @@ class RoadConfig:
     events_per_km: float = 0.0  # Poisson mean; 0: ISO 8608 roads only
 
     def __post_init__(self) -> None:
-        if not self.classes or any(c not in ISO8608_GD_N0 for c in self.classes):
+        plain_fields(self)
+        if not _is_tuple(self.classes, str) or not self.classes or any(c not in ISO8608_GD_N0 for c in self.classes):
             _fail(self, "classes", f"a non-empty tuple of ISO 8608 classes {tuple(ISO8608_GD_N0)}")
-        if len(self.class_weights) != len(self.classes) or any(
-                not (math.isfinite(w) and w >= 0) for w in self.class_weights) or sum(self.class_weights) <= 0:
-            _fail(self, "class_weights", "one finite weight >= 0 per class, not all zero")
-        lo, hi = self.speed_range_mps
-        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
-            _fail(self, "speed_range_mps", "(low, high) with 0 < low <= high")
-        fields_positive(self, "n_min_cycles_per_m", "n_max_cycles_per_m")
+        if not _is_tuple(self.class_weights, _REAL) or len(self.class_weights) != len(self.classes) or any(
+                not (math.isfinite(w) and 0 <= w <= MAX_CLASS_WEIGHT) for w in self.class_weights) \
+                or sum(self.class_weights) <= 0:
+            _fail(self, "class_weights", f"one weight in [0, {MAX_CLASS_WEIGHT:g}] per class, not all zero")
+        if not (_is_tuple(self.speed_range_mps, _REAL) and len(self.speed_range_mps) == 2
+                and all(math.isfinite(v) for v in self.speed_range_mps)
+                and 0 < self.speed_range_mps[0] <= self.speed_range_mps[1] <= MAX_SPEED_MPS):
+            _fail(self, "speed_range_mps", f"(low, high) with 0 < low <= high <= {MAX_SPEED_MPS:g} m/s")
+        fields_in_range(self, MIN_N_CYCLES_PER_M, MAX_N_CYCLES_PER_M, "n_min_cycles_per_m", "n_max_cycles_per_m",
+                        unit="cycles/m")
         if self.n_max_cycles_per_m <= self.n_min_cycles_per_m:
             _fail(self, "n_max_cycles_per_m", "greater than n_min_cycles_per_m")
-        fields_non_negative(self, "events_per_km")
+        fields_in_range(self, 0.0, MAX_EVENTS_PER_KM, "events_per_km", unit="per km")
 
 
 @dataclass(frozen=True)
@@ -63,17 +114,20 @@ class ActionConfig:
     rate_limit_per_s: float = 200.0  # normalised command units (0..1) per second
 
     def __post_init__(self) -> None:
+        plain_fields(self)
         if self.mode not in ("preload", "bleed", "both"):
             _fail(self, "mode", "'preload', 'bleed' or 'both'")
         if self.channels not in ("shared", "separate"):
             _fail(self, "channels", "'shared' or 'separate'")
-        soft, firm = self.blow_off_range_pa
-        if not (math.isfinite(soft) and math.isfinite(firm) and 0 <= soft < firm):
-            _fail(self, "blow_off_range_pa", "(soft, firm) with 0 <= soft < firm")
-        soft, firm = self.bleed_area_range_m2
-        if not (math.isfinite(soft) and math.isfinite(firm) and soft > firm > 0):
-            _fail(self, "bleed_area_range_m2", "(soft, firm) with soft > firm > 0")
-        fields_positive(self, "time_constant_firming_s", "time_constant_softening_s", "rate_limit_per_s")
+        if not (_is_pair(self.blow_off_range_pa)
+                and 0 <= self.blow_off_range_pa[0] < self.blow_off_range_pa[1] <= MAX_BLOW_OFF_PRESSURE_PA):
+            _fail(self, "blow_off_range_pa", f"(soft, firm) with 0 <= soft < firm <= {MAX_BLOW_OFF_PRESSURE_PA:g} Pa")
+        if not (_is_pair(self.bleed_area_range_m2) and self.bleed_area_range_m2[0] > self.bleed_area_range_m2[1] > 0):
+            _fail(self, "bleed_area_range_m2", "(soft, firm) with soft > firm > 0 (the damper's piston area "
+                  "bounds soft, see EnvConfig)")
+        fields_in_range(self, 0.0, MAX_TIME_CONSTANT_S, "time_constant_firming_s", "time_constant_softening_s",
+                        unit="s", low_open=True)
+        fields_in_range(self, 0.0, MAX_RATE_LIMIT_PER_S, "rate_limit_per_s", unit="per s", low_open=True)
 
     @property
     def dims_per_channel(self) -> int:
@@ -109,12 +163,19 @@ class ObservationConfig:
     preview_distances_m: tuple[float, ...] = ()  # road heights ahead of the tyre
 
     def __post_init__(self) -> None:
+        plain_fields(self)
         if self.mode not in ("full", "sensors"):
             _fail(self, "mode", "'full' or 'sensors'")
-        fields_non_negative(self, "accel_noise_std_mps2", "height_noise_std_m", "pressure_noise_std_pa")
-        if not (isinstance(self.delay_steps, int) and 0 <= self.delay_steps <= 100):
+        if not isinstance(self.sensor_pressures, bool):
+            _fail(self, "sensor_pressures", "true or false")
+        fields_in_range(self, 0.0, MAX_ACCEL_NOISE_MPS2, "accel_noise_std_mps2", unit="m/s^2")
+        fields_in_range(self, 0.0, MAX_HEIGHT_NOISE_M, "height_noise_std_m", unit="m")
+        fields_in_range(self, 0.0, MAX_PRESSURE_NOISE_PA, "pressure_noise_std_pa", unit="Pa")
+        if not (isinstance(self.delay_steps, int) and not isinstance(self.delay_steps, bool)
+                and 0 <= self.delay_steps <= 100):
             _fail(self, "delay_steps", "an integer in [0, 100]")
-        if any(not (math.isfinite(d) and 0 <= d <= 50) for d in self.preview_distances_m):
+        if not _is_tuple(self.preview_distances_m, _REAL) or any(
+                not (math.isfinite(d) and 0 <= d <= 50) for d in self.preview_distances_m):
             _fail(self, "preview_distances_m", "distances in [0, 50] m")
 
 
@@ -158,14 +219,16 @@ class RewardConfig:
     relative_to_passive: bool = False
 
     def __post_init__(self) -> None:
-        fields_non_negative(self, "comfort", "road_holding", "travel", "action_rate")
+        plain_fields(self)
+        fields_in_range(self, 0.0, MAX_REWARD_WEIGHT, "comfort", "road_holding", "travel", "action_rate")
         if not isinstance(self.relative_to_passive, bool):
             _fail(self, "relative_to_passive", "true or false")
         if self.normalise_by not in ("none", "road_intensity", "passive"):
             _fail(self, "normalise_by", "'none', 'road_intensity' or 'passive'")
         if self.comfort_weighting not in ("wk", "none"):
             _fail(self, "comfort_weighting", "'wk' or 'none'")
-        fields_positive(self, "comfort_scale_mps2", "travel_scale_m")
+        fields_in_range(self, *COMFORT_SCALE_RANGE_MPS2, "comfort_scale_mps2", unit="m/s^2")
+        fields_in_range(self, *TRAVEL_SCALE_RANGE_M, "travel_scale_m", unit="m")
 
     @property
     def weights(self) -> dict[str, float]:
@@ -189,15 +252,62 @@ class EnvConfig:
     episode_duration_s: float = 10.0
 
     def __post_init__(self) -> None:
+        plain_fields(self)
         if self.fidelity not in ("full", "reduced"):
             _fail(self, "fidelity", "'full' or 'reduced'")
-        fields_positive(self, "control_rate_hz", "physics_step_s", "episode_duration_s")
+        for name, cls in (("vehicle", VehicleParams), ("damper", DamperParams), ("road", RoadConfig),
+                          ("action", ActionConfig), ("observation", ObservationConfig), ("reward", RewardConfig)):
+            if not isinstance(getattr(self, name), cls):
+                _fail(self, name, f"a {cls.__name__}")
+        fields_in_range(self, *CONTROL_RATE_RANGE_HZ, "control_rate_hz", unit="Hz")
+        fields_positive(self, "physics_step_s", "episode_duration_s")
+        if self.physics_step_s > PHYSICS_STEP_RANGE_S[1]:
+            _fail(self, "physics_step_s", "at most 1e-3 s (the damper's accuracy is validated up to 4e-4 s)")
+        if self.physics_step_s < PHYSICS_STEP_RANGE_S[0]:
+            _fail(self, "physics_step_s", f"at least {PHYSICS_STEP_RANGE_S[0]:g} s")
         ratio = 1.0 / (self.control_rate_hz * self.physics_step_s)
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r} must divide the control period "
                              f"1/control_rate_hz = {1.0 / self.control_rate_hz!r} s into whole substeps")
-        if self.physics_step_s > 1e-3:
-            _fail(self, "physics_step_s", "at most 1e-3 s (the damper's accuracy is validated up to 4e-4 s)")
+        # an episode is a whole number of control steps: the duration is rounded to the nearest
+        # step (max_episode_steps), and must hold at least one
+        if self.episode_duration_s * self.control_rate_hz < 1.0 - 1e-9:
+            _fail(self, "episode_duration_s", f"at least one control period 1/control_rate_hz = "
+                  f"{1.0 / self.control_rate_hz:g} s")
+        if self.episode_duration_s > MAX_EPISODE_DURATION_S:
+            _fail(self, "episode_duration_s", f"at most {MAX_EPISODE_DURATION_S:g} s")
+        if self.max_episode_steps * self.substeps > MAX_PHYSICS_STEPS_PER_EPISODE:
+            _fail(self, "episode_duration_s", f"at most {MAX_PHYSICS_STEPS_PER_EPISODE:.0e} physics steps "
+                  f"(episode_duration_s / physics_step_s = {self.max_episode_steps * self.substeps})")
+        events = expected_events(self, self.road.speed_range_mps[1])
+        if events > MAX_EVENTS_PER_EPISODE:
+            raise ValueError(f"EnvConfig.road.events_per_km = {self.road.events_per_km!r}: expects {events:.0f} "
+                             f"events per episode at {self.road.speed_range_mps[1]:g} m/s over "
+                             f"{self.episode_duration_s:g} s; must be at most {MAX_EVENTS_PER_EPISODE:g}")
+        self._check_vehicle_and_damper()
+
+    def _check_vehicle_and_damper(self) -> None:
+        """Cross-checks of the car, the damper and the valve ranges."""
+        v, d = self.vehicle, self.damper
+        x_min, x_max = d.stroke_limits_m
+        bs = v.bump_stops
+        if bs.compression_clearance_m >= -x_min:
+            raise ValueError(f"EnvConfig.vehicle.bump_stops.compression_clearance_m = {bs.compression_clearance_m!r}: "
+                             f"must be shorter than the damper's compression stroke {-x_min:.4g} m")
+        if bs.rebound_clearance_m >= x_max:
+            raise ValueError(f"EnvConfig.vehicle.bump_stops.rebound_clearance_m = {bs.rebound_clearance_m!r}: "
+                             f"must be shorter than the damper's rebound stroke {x_max:.4g} m")
+        if not math.isclose(v.gravity_mps2, d.gravity_mps2, rel_tol=1e-9, abs_tol=1e-12):
+            raise ValueError(f"EnvConfig.vehicle.gravity_mps2 = {v.gravity_mps2!r}: must equal "
+                             f"damper.gravity_mps2 = {d.gravity_mps2!r}")
+        soft = self.action.bleed_area_range_m2[0]
+        if soft >= d.rod_side_area_m2:
+            raise ValueError(f"EnvConfig.action.bleed_area_range_m2 = {self.action.bleed_area_range_m2!r}: the soft "
+                             f"bleed area must be smaller than the piston's annulus {d.rod_side_area_m2:.4g} m^2")
+        hop_per_step = v.wheel_hop_frequency_hz * self.physics_step_s
+        if hop_per_step > 0.1:
+            raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r}: must resolve the wheel-hop mode "
+                             f"({v.wheel_hop_frequency_hz:.4g} Hz) with at least 10 steps per period")
 
     @property
     def substeps(self) -> int:
@@ -205,4 +315,118 @@ class EnvConfig:
 
     @property
     def max_episode_steps(self) -> int:
+        """Control steps per episode: ``episode_duration_s * control_rate_hz`` rounded to the nearest."""
         return int(round(self.episode_duration_s * self.control_rate_hz))
+
+
+_REAL = (int, float)
+
+
+def _is_tuple(value: Any, kind: type | tuple[type, ...]) -> bool:
+    """``value`` is a tuple of ``kind`` (bools excluded from numbers)."""
+    return isinstance(value, tuple) and all(
+        isinstance(v, kind) and not (isinstance(v, bool) and kind is _REAL) for v in value)
+
+
+def _is_pair(value: Any) -> bool:
+    """``value`` is a pair of finite real numbers."""
+    return _is_tuple(value, _REAL) and len(value) == 2 and all(math.isfinite(v) for v in value)
+
+
+def expected_events(config: EnvConfig, speed_mps: float) -> float:
+    """Mean number of random road events of one episode at ``speed_mps``."""
+    return config.road.events_per_km * speed_mps * config.episode_duration_s / 1000.0
+
+
+# --------------------------------------------------------------------------- reset options
+#: keys of ``env.reset(options=...)``; ``scenario`` excludes the others
+RESET_OPTION_KEYS = ("road_class", "road_profile", "road_seed", "speed_mps", "scenario")
+
+
+def _option_speed(config: EnvConfig, key: str, value: Any) -> float:
+    speed = _checks.positive(key, value)
+    if speed > MAX_SPEED_MPS:
+        raise ValueError(f"{key} = {value!r}: must be at most {MAX_SPEED_MPS:g} m/s")
+    events = expected_events(config, speed)
+    if events > MAX_EVENTS_PER_EPISODE:
+        raise ValueError(f"{key} = {value!r}: with road.events_per_km = {config.road.events_per_km:g} an episode "
+                         f"expects {events:.0f} road events, more than {MAX_EVENTS_PER_EPISODE:g}")
+    return speed
+
+
+def _option_class(key: str, value: Any) -> str | None:
+    if value is None:
+        return None
+    if not isinstance(value, str) or value not in ISO8608_GD_N0:
+        raise ValueError(f"{key} = {value!r}: must be one of the ISO 8608 classes {tuple(ISO8608_GD_N0)} or None")
+    return str(value)
+
+
+def _option_seed(key: str, value: Any) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{key} = {value!r}: must be an integer >= 0 or None")
+    return int(value)
+
+
+def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) -> dict[str, Any]:
+    """``env.reset(options=...)`` checked before any work, as a new dict with Python scalars.
+
+    Keys: ``road_class`` (an ISO 8608 class), ``speed_mps`` (in (0, 100] m/s), ``road_seed``
+    (an integer >= 0), ``road_profile`` (a ``RoadProfile``), each optional (``None``: drawn), or
+    ``scenario`` alone, whose speed, class and seed are checked the same way. NumPy scalars are
+    accepted. A speed is also checked against ``road.events_per_km`` (the events one episode
+    expects, see :data:`MAX_EVENTS_PER_EPISODE`).
+
+    Raises
+    ------
+    TypeError
+        If ``options`` is not a mapping, a key is not a string, or ``road_profile`` is not a
+        ``RoadProfile``.
+    ValueError
+        On an unknown key or a bad value, naming ``options['key']`` and the value.
+    """
+    from ..road import RoadProfile
+
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise TypeError(f"reset options = {options!r}: must be a dict or None")
+    opts = dict(options)
+    unknown = [k for k in opts if k not in RESET_OPTION_KEYS]
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(map(repr, unknown))}; allowed: {sorted(RESET_OPTION_KEYS)}")
+    if "scenario" in opts:
+        if len(opts) > 1:
+            raise ValueError(f"reset options {sorted(k for k in opts if k != 'scenario')}: not allowed besides "
+                             "'scenario' (it fixes the whole road)")
+        sc = opts["scenario"]
+        changes: dict[str, Any] = {"speed_mps": _option_speed(config, "options['scenario'].speed_mps",
+                                                              getattr(sc, "speed_mps", None))}
+        if hasattr(sc, "road_class") and not isinstance(getattr(sc, "road_class"), (int, float)):
+            changes["road_class"] = _option_class("options['scenario'].road_class", sc.road_class)
+        if hasattr(sc, "road_seed"):
+            changes["road_seed"] = _option_seed("options['scenario'].road_seed", sc.road_seed)
+        profile = getattr(sc, "profile", None)
+        if profile is not None and not isinstance(profile, RoadProfile):
+            raise TypeError(f"options['scenario'].profile must be a RoadProfile, got {type(profile).__name__}")
+        if profile is None and getattr(sc, "road_class", None) is None and getattr(sc, "kind", "iso8608") in (
+                "iso8608", "profile"):
+            raise ValueError(f"options['scenario'] = {sc!r}: needs a road_class or a profile")
+        try:
+            opts["scenario"] = replace(sc, **{k: v for k, v in changes.items() if getattr(sc, k) != v
+                                              or type(getattr(sc, k)) is not type(v)})
+        except TypeError:  # not a dataclass: the caller's type check names it
+            pass
+        return opts
+    if "speed_mps" in opts and opts["speed_mps"] is not None:
+        opts["speed_mps"] = _option_speed(config, "options['speed_mps']", opts["speed_mps"])
+    if "road_class" in opts:
+        opts["road_class"] = _option_class("options['road_class']", opts["road_class"])
+    if "road_seed" in opts:
+        opts["road_seed"] = _option_seed("options['road_seed']", opts["road_seed"])
+    profile = opts.get("road_profile")
+    if profile is not None and not isinstance(profile, RoadProfile):
+        raise TypeError(f"options['road_profile'] must be a RoadProfile, got {type(profile).__name__}")
+    return opts

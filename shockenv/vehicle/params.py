@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .._checks import fields_non_negative, fields_positive
+from .._checks import fields_in_range, fields_non_negative, fields_positive, plain_fields, require
 
 
 @dataclass(frozen=True)
@@ -18,7 +18,9 @@ class BumpStopParams:
     cubic_rate_npm3: float = 3.0e8
 
     def __post_init__(self) -> None:
-        fields_positive(self, "compression_clearance_m", "rebound_clearance_m", "linear_rate_npm")
+        plain_fields(self)
+        fields_in_range(self, 0.0, 1.0, "compression_clearance_m", "rebound_clearance_m", unit="m", low_open=True)
+        fields_positive(self, "linear_rate_npm")
         fields_non_negative(self, "cubic_rate_npm3")
 
 
@@ -29,6 +31,10 @@ class VehicleParams:
     The damper acts between the masses with a motion ratio of one, tube on the wheel and rod
     on the body, and sits at mid-stroke (x = 0) at ride height. The coil spring's preload is
     set so that the car rests at ride height with the damper's gas force included.
+
+    Masses are those of one corner of a road vehicle (sprung 1 kg to 100 t, unsprung 0.1 kg to
+    10 t); the bump-stop clearances are checked against the damper's stroke, and the wheel-hop
+    mode against the physics step, by ``EnvConfig``.
     """
 
     name: str = "thesis_corner"
@@ -42,8 +48,14 @@ class VehicleParams:
     gravity_mps2: float = 9.81
 
     def __post_init__(self) -> None:
-        fields_positive(self, "sprung_mass_kg", "unsprung_mass_kg", "spring_rate_npm", "tyre_stiffness_npm")
-        fields_non_negative(self, "tyre_damping_nspm", "gravity_mps2")
+        plain_fields(self)
+        require(self, "bump_stops", isinstance(self.bump_stops, BumpStopParams), "a BumpStopParams")
+        # one corner of a road vehicle, from a light car to a heavy truck
+        fields_in_range(self, 1.0, 1e5, "sprung_mass_kg", unit="kg")
+        fields_in_range(self, 0.1, 1e4, "unsprung_mass_kg", unit="kg")
+        fields_positive(self, "spring_rate_npm", "tyre_stiffness_npm")
+        fields_non_negative(self, "tyre_damping_nspm")
+        fields_in_range(self, 0.0, 100.0, "gravity_mps2", unit="m/s^2")
 
     @property
     def body_frequency_hz(self) -> float:
