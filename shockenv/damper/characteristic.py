@@ -51,7 +51,7 @@ def steady_force(params: DamperParams, velocity_mps: np.ndarray | float, command
     if not np.all(np.isfinite(v)):
         raise ValueError("velocity_mps must be finite")
     a_r = params.rod_side_area_m2
-    gas = -(params.gas.pressure_pa - params.atmospheric_pressure_pa) * params.rod_area_m2 if include_gas else 0.0
+    gas = -model.static_rod_force(params) if include_gas else 0.0  # the gas on the rod, Eq. 2.173 at rest
     out = np.empty_like(v)
     for i, vi in enumerate(v):
         if vi >= 0.0:

@@ -2,7 +2,7 @@
 
 Each function is pure and returns a value together with its derivative, so the
 model can assemble an exact Jacobian for the implicit solvers. Equation numbers
-are those of the thesis (shared/thesis); corrections follow shared/MODEL.md.
+are those of the thesis; corrections follow docs/model.md.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def blow_off_flow(p_o: float, p_bo: float, k_open: float, circumference: float, 
 
     The opening grows linearly above the blow-off pressure,
     ``y_b = k_open (p_o - p_bo)`` with ``k_open = (C_ao/C_oo) C_bo A_d``
-    (Eqs. 2.121-2.123 with MODEL.md corrections 3 and 4), so the gap is a slit of area
+    (Eqs. 2.121-2.123 with docs/model.md, corrections 3 and 4), so the gap is a slit of area
     ``2 pi a y_b`` and hydraulic diameter ``2 y_b``. Returns ``(q, dq/dp_o)``; zero when closed.
     """
     if p_o <= p_bo:
@@ -116,18 +116,28 @@ def chamber_compliance(p: float, volume: float, air_volume_atm: float, beta_liqu
 
 
 @njit(cache=CACHE)
+def seal_friction(v: float, direction: float, f_static: float, f_dynamic: float, decay: float,
+                  viscous: float) -> tuple[float, float]:
+    """Friction of the floating-piston seal sliding in ``direction`` (+1/-1), Eqs. 2.149-2.150.
+
+    ``F = direction [(F_s - F_d) exp(-c direction v) + F_d] + b v``: the thesis's decay from
+    static to dynamic friction plus a viscous drag ``b v`` of the seal's oil film. With
+    ``direction = sign(v)`` this is the sliding law; a fixed ``direction`` continues it smoothly
+    through ``v = 0`` (for event location). The stick branch of Eq. 2.152 is the caller's.
+    Returns ``(F [N], dF/dv [N s/m])``; positive ``F`` opposes positive ``v``.
+    """
+    e = (f_static - f_dynamic) * math.exp(-decay * direction * v)
+    return direction * (e + f_dynamic) + viscous * v, viscous - decay * e
+
+
+@njit(cache=CACHE)
 def sliding_friction(v: float, f_static: float, f_dynamic: float, decay: float,
                      viscous: float) -> tuple[float, float]:
-    """Friction of the floating-piston seal while it slides (Eqs. 2.149-2.150).
+    """``seal_friction`` sliding in the direction of ``v`` (``v != 0``), Eqs. 2.149-2.150.
 
-    ``F = sign(v) [(F_s - F_d) exp(-c |v|) + F_d] + b v``: the thesis's decay from static to
-    dynamic friction plus a viscous drag ``b v`` of the seal's oil film. The stick branch
-    of Eq. 2.152 is handled by the caller. Returns ``(F [N], dF/dv)``; positive ``F``
-    opposes positive ``v``.
+    ``F = sign(v) [(F_s - F_d) exp(-c |v|) + F_d] + b v``. Returns ``(F [N], dF/dv)``.
     """
-    e = (f_static - f_dynamic) * math.exp(-decay * abs(v))
-    f = e + f_dynamic
-    return (f if v > 0.0 else -f) + viscous * v, viscous - decay * e
+    return seal_friction(v, 1.0 if v > 0.0 else -1.0, f_static, f_dynamic, decay, viscous)
 
 
 @njit(cache=CACHE)

@@ -12,6 +12,11 @@ The model is a set of pure, numba-compiled functions of
 
 ``full_rhs`` / ``reduced_rhs`` fill the time derivative and, on request, its exact Jacobian.
 ``full_outputs`` / ``reduced_outputs`` give pressures, flows, forces and power terms.
+For a system that carries the damper (the quarter car): ``rod_force`` is the force on the rod
+with its partial derivatives, ``stroke_rate_partials`` the chambers' sensitivity to the stroke
+rate; ``chamber_pressure``, ``gas_pressure_at`` and ``fp_load`` give the clamped chamber
+pressure, the gas pressure and the floating piston's load from the states. Each law lives
+here once (the element laws in ``elements``); nothing else re-derives them.
 
 Chamber pressure states carry cavitation: a value below the vapour pressure ``P_v``
 means the chamber holds a vapour cavity of volume ``(P_v - state) * C_cav`` while its
@@ -28,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from .._jit import CACHE
-from .elements import blow_off_flow, chamber_compliance, gas_pressure, orifice_flow, port_loss, sliding_friction
+from .elements import blow_off_flow, chamber_compliance, gas_pressure, orifice_flow, port_loss, seal_friction
 from .params import DamperParams, PortParams, ValveParams
 
 Fidelity = Literal["full", "reduced"]
@@ -169,14 +174,63 @@ def initial_state(params: DamperParams, fidelity: Fidelity = "full") -> np.ndarr
 
 # --- shared pieces -----------------------------------------------------------------------
 
+def static_rod_force(params: DamperParams) -> float:
+    """Force of the damper on the rod at rest at mid-stroke [N], + = extension (pushes the car's
+    body up): the charge pressure on the rod area above atmosphere, Eq. 2.170 at rest (~ +197 N)."""
+    return (params.gas.pressure_pa - params.atmospheric_pressure_pa) * params.rod_area_m2
+
+
+@njit(cache=CACHE)
+def chamber_pressure(state: float, p: np.ndarray) -> tuple[float, float]:
+    """Pressure of a chamber from its pressure state, clamped at the vapour pressure while a
+    cavity is open (Eqs. 2.60-2.61), and d(pressure)/d(state). Returns ``(P [Pa], dP/dstate)``."""
+    if state > p[I_PVAP]:
+        return state, 1.0
+    return p[I_PVAP], 0.0
+
+
+@njit(cache=CACHE)
+def gas_pressure_at(v_g: float, p: np.ndarray) -> tuple[float, float]:
+    """Gas pressure of the packed parameter set at gas volume ``v_g`` (adiabatic, Eq. 2.164).
+    Returns ``(P_g [Pa], dP_g/dV_g [Pa/m^3])``."""
+    return gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
+
+
+@njit(cache=CACHE)
+def shear_force(p_r: float, p_h: float, v: float, p: np.ndarray) -> float:
+    """Force of the piston-gap oil film on the piston, ``F_tau_p`` of Eq. 2.45 [N]
+    (pressure-driven and sheared parts; pressures after the cavitation clamp)."""
+    return -p[I_AGX] * (p_r - p_h) - p[I_RGX] * v
+
+
+@njit(cache=CACHE)
+def rod_force(s_r: float, s_h: float, v: float, p: np.ndarray) -> tuple[float, float, float, float]:
+    """Force of the damper on its rod [N], + = extension, and its partial derivatives.
+
+    ``F_d = P_h A_h - P_r A_r - P_atm A_rod + F_tau_p``: the installed force on the car's body
+    (Eq. 2.170, + up; docs/model.md), the negative of the rig force of Eq. 2.173 (tension +). About
+    +197 N at rest: the gas pushes the rod out. ``s_r``, ``s_h`` are the chamber pressure states
+    (below the vapour pressure they hold a cavity at ``P_v``), ``v`` the stroke rate [m/s]. The
+    force does not depend on the stroke itself or on the other states.
+    Returns ``(F_d, dF_d/ds_r [m^2], dF_d/ds_h [m^2], dF_d/dv [N s/m])``.
+    """
+    pr, dpr = chamber_pressure(s_r, p)
+    ph, dph = chamber_pressure(s_h, p)
+    agx = p[I_AGX]
+    f_tau_p = shear_force(pr, ph, v, p)  # Eq. 2.45
+    f = ph * p[I_AH] - pr * p[I_AR] - p[I_PATM] * p[I_AROD] + f_tau_p
+    return f, -(p[I_AR] + agx) * dpr, (p[I_AH] + agx) * dph, -p[I_RGX]
+
+
 @njit(cache=CACHE)
 def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Pressure, d(pressure)/d(state), compliance and d(compliance)/d(state) of a chamber."""
-    if state > p[I_PVAP]:
+    pres, dpres = chamber_pressure(state, p)
+    if dpres > 0.0:
         c, dc = chamber_compliance(state, volume, air, p[I_BETA_L], p[I_BETA_C], p[I_AIR_N], p[I_PATM],
                                    p[I_PFLOOR])
-        return state, 1.0, c, dc
-    return p[I_PVAP], 0.0, c_cav, 0.0
+        return pres, dpres, c, dc
+    return pres, dpres, c_cav, 0.0
 
 
 @njit(cache=CACHE)
@@ -189,33 +243,52 @@ def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tu
 
 
 @njit(cache=CACHE)
-def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
-    """Floating piston (Eqs. 2.151-2.153): acceleration relative to the tube and its partials.
+def fp_load_partials(v_g: float, p_h: float, a_tube: float, p: np.ndarray) -> tuple[float, float, float, float]:
+    """Load on the floating piston apart from friction [N], Eq. 2.151: gas minus head-side oil
+    pressure on ``A_h``, its weight and the tube's acceleration ``a_tube`` (+ = extension side).
 
-    A piston at exactly zero relative speed sticks while the applied load stays within the
-    static friction (2.152): the friction then balances the load and the piston holds.
-    Returns ``(acc, dacc/dv_fp, dacc/dp_h, dacc/dv_g, P_g, friction force)``.
+    ``p_h`` is the head-side pressure after the cavitation clamp. Returns
+    ``(load [N], dload/dp_h [m^2], dload/dV_g [N/m^3], P_g [Pa])``.
     """
-    pg, dpg = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
-    m, a = p[I_MFP], p[I_AH]
-    applied = a * (pg - ph) - m * (p[I_G] + a_tube)  # as fp_load
-    if v_fp == 0.0:
-        f_s = p[I_FS]
-        if abs(applied) <= f_s:
-            return 0.0, 0.0, 0.0, 0.0, pg, applied
-        ff = f_s if applied > 0.0 else -f_s  # breakaway
-        dff = p[I_BVISC] - p[I_DECAY] * (f_s - p[I_FD])
-    else:
-        ff, dff = sliding_friction(v_fp, p[I_FS], p[I_FD], p[I_DECAY], p[I_BVISC])
-    return (applied - ff) / m, -dff / m, -a / m, a * dpg / m, pg, ff
+    pg, dpg = gas_pressure_at(v_g, p)
+    a = p[I_AH]
+    return a * (pg - p_h) - p[I_MFP] * (p[I_G] + a_tube), -a, a * dpg, pg
 
 
 @njit(cache=CACHE)
 def fp_load(v_g: float, p_h_state: float, a_tube: float, p: np.ndarray) -> float:
-    """Load on the floating piston apart from friction [N]: gas minus oil pressure, weight, inertia."""
-    pg, _ = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
-    ph = max(p_h_state, p[I_PVAP])
-    return p[I_AH] * (pg - ph) - p[I_MFP] * (p[I_G] + a_tube)
+    """``fp_load_partials``'s load [N] from the head-side pressure *state* (clamped here)."""
+    return fp_load_partials(v_g, chamber_pressure(p_h_state, p)[0], a_tube, p)[0]
+
+
+@njit(cache=CACHE)
+def _fp_friction(v_fp: float, direction: float, p: np.ndarray) -> tuple[float, float]:
+    """The seal friction law (Eqs. 2.149-2.150) with the packed parameters."""
+    return seal_friction(v_fp, direction, p[I_FS], p[I_FD], p[I_DECAY], p[I_BVISC])
+
+
+@njit(cache=CACHE)
+def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
+    """Floating piston (Eqs. 2.151-2.153): acceleration relative to the tube and its partials.
+
+    A piston at exactly zero relative speed sticks while the applied load stays within the
+    static friction (2.152): the friction then balances the load and the piston holds. Beyond
+    it the piston breaks away against the static friction, in the load's direction.
+    ``ph`` is the head-side pressure after the cavitation clamp.
+    Returns ``(acc, dacc/dv_fp, dacc/dp_h, dacc/dv_g, P_g, friction force)``.
+    """
+    applied, dl_ph, dl_vg, pg = fp_load_partials(v_g, ph, a_tube, p)
+    if v_fp == 0.0:
+        if abs(applied) <= p[I_FS]:
+            return 0.0, 0.0, 0.0, 0.0, pg, applied
+        direction = 1.0 if applied > 0.0 else -1.0
+    else:
+        direction = 1.0 if v_fp > 0.0 else -1.0
+    ff, dff = _fp_friction(v_fp, direction, p)
+    if v_fp == 0.0:
+        ff = direction * p[I_FS]  # breakaway: the static limit of Eq. 2.152 (the law at v = 0)
+    m = p[I_MFP]
+    return (applied - ff) / m, -dff / m, dl_ph / m, dl_vg / m, pg, ff
 
 
 @njit(cache=CACHE)
@@ -226,14 +299,11 @@ def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.n
 
     Returns ``(acc, dacc/dv_fp, dacc/dp_h_state, dacc/dv_g)``.
     """
-    pg, dpg = gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
-    m, a = p[I_MFP], p[I_AH]
-    dph = 1.0 if p_h_state > p[I_PVAP] else 0.0
-    applied = a * (pg - max(p_h_state, p[I_PVAP])) - m * (p[I_G] + a_tube)
-    e = (p[I_FS] - p[I_FD]) * math.exp(-p[I_DECAY] * direction * v_fp)
-    ff = direction * (e + p[I_FD]) + p[I_BVISC] * v_fp
-    dff = p[I_BVISC] - p[I_DECAY] * e
-    return (applied - ff) / m, -dff / m, -a * dph / m, a * dpg / m
+    ph, dph = chamber_pressure(p_h_state, p)
+    applied, dl_ph, dl_vg, _ = fp_load_partials(v_g, ph, a_tube, p)
+    ff, dff = _fp_friction(v_fp, direction, p)
+    m = p[I_MFP]
+    return (applied - ff) / m, -dff / m, dl_ph * dph / m, dl_vg / m
 
 
 @njit(cache=CACHE)
@@ -276,6 +346,21 @@ def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndar
     return ok, pr, dpr, cr, dcr, ph, dph, ch, dch, q_leak
 
 
+@njit(cache=CACHE)
+def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
+    """Partial derivatives of the two chamber-pressure rates with respect to the stroke rate.
+
+    Only the chambers see ``v`` (Eqs. 2.54-2.55, with the piston-gap film's share of the
+    leakage, Eq. 2.37); no other state's rate depends on it, at either fidelity. This is the
+    stiff hydraulic coupling a system that drives the stroke (the quarter car) needs in its
+    Jacobian. Returns ``(d(ds_r/dt)/dv, d(ds_h/dt)/dv)`` [Pa/m].
+    """
+    vol_r, vol_h = _volumes(x, v_g, p)
+    _, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    _, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    return (p[I_AR] - p[I_AGX]) / cr, (p[I_AGX] - p[I_AH]) / ch
+
+
 # --- full fidelity (8 states) ------------------------------------------------------------
 
 @njit(cache=CACHE)
@@ -284,7 +369,7 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
 
     Returns the two derivatives and their partials with respect to (q, drive, po).
     A check valve is open while it carries flow or while its driving pressure is positive
-    (MODEL.md correction 2); closed, the flow holds at zero.
+    (docs/model.md, correction 2); closed, the flow holds at zero.
     """
     n, inert = p[b + D_NP], p[b + D_INERT]
     q_on = q > 0.0
@@ -323,7 +408,7 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
         y[3], y[5], ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
     a_h = p[I_AH]
     acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[6], y[7], ph, a_t, p)
-    # chamber continuity, Eqs. 2.54-2.55 (2.55 with the relative velocity, MODEL.md correction 1)
+    # chamber continuity, Eqs. 2.54-2.55 (2.55 with the relative velocity, docs/model.md, correction 1)
     flow_r = p[I_AR] * v - nr * qer + nc * qec - q_leak
     flow_h = -a_h * v + a_h * y[6] + nr * qer - nc * qec + q_leak
     f[0] = flow_r / cr
@@ -466,12 +551,12 @@ def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v
     dp = pr - ph
     q_leak = p[I_GLEAK] * dp + p[I_AGX] * v
     out[O_QLEAK] = q_leak
-    f_tau_p = -p[I_AGX] * dp - p[I_RGX] * v  # shear force on the piston, Eq. 2.45
+    f_tau_p = shear_force(pr, ph, v, p)  # shear force on the piston, Eq. 2.45
     a_rod, a_r = p[I_AROD], p[I_AR]
     out[O_FGAS] = -a_rod * (ph - p[I_PATM])
     out[O_FDAMP] = a_r * dp
     out[O_FSHEAR] = -f_tau_p
-    out[O_FRIG] = p[I_PATM] * a_rod + pr * a_r - ph * p[I_AH] - f_tau_p  # Eq. 2.173 (W_p = 0)
+    out[O_FRIG] = -rod_force(s_r, s_h, v, p)[0]  # Eq. 2.173 (W_p = 0): tension +
     out[O_FFRIC] = ff
     # power absorbed by the piston gap: pressure-driven leakage and the sheared film
     out[O_WLEAK] = dp * q_leak
@@ -503,8 +588,8 @@ def _reynolds(q: float, p: np.ndarray, b: int) -> float:
 @njit(cache=CACHE)
 def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a full-fidelity state (see ``OUTPUTS`` for names and units)."""
-    pr = max(y[0], p[I_PVAP])
-    ph = max(y[1], p[I_PVAP])
+    pr = chamber_pressure(y[0], p)[0]
+    ph = chamber_pressure(y[1], p)[0]
     _common_outputs(pr, ph, y[0], y[1], y[6], y[7], inp, p, out)
     qr, qc = max(y[2], 0.0), max(y[3], 0.0)
     nr, nc = p[REB + D_NP], p[COM + D_NP]
@@ -533,8 +618,8 @@ def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, o
 @njit(cache=CACHE)
 def reduced_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a reduced-fidelity state (same layout as ``full_outputs``)."""
-    pr = max(y[0], p[I_PVAP])
-    ph = max(y[1], p[I_PVAP])
+    pr = chamber_pressure(y[0], p)[0]
+    ph = chamber_pressure(y[1], p)[0]
     _common_outputs(pr, ph, y[0], y[1], y[2], y[3], inp, p, out)
     w_valve, w_port = 0.0, 0.0
     for b, drive, i_bo, i_ak, o_po, o_qp, o_qk, o_qb, o_chk, o_bo, o_re in (

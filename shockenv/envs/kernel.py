@@ -115,9 +115,9 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
             any_lift = 1.0
         x = y[0] - y[2]
         v_rel = y[1] - y[3]
-        fd_j, _, _, _ = qc.damper_force(y[qc.N_CAR], y[qc.N_CAR + 1], v_rel, pd)
+        fd_j, _, _, _ = dm.rod_force(y[qc.N_CAR], y[qc.N_CAR + 1], v_rel, pd)
         e_diss -= fd_j * v_rel * h  # work the car does on the damper (its gas part nets out)
-        d = max(-x - pv[qc.V_CCOMP], x - pv[qc.V_CREB], 0.0)
+        d = qc.bump_stop_penetration(x, pv)
         if d > 0.0:
             any_bump = 1.0
             bump2 += d * d
@@ -136,13 +136,13 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     kb = min(k0 + n_sub, n_last)
     x, v = y[0] - y[2], y[1] - y[3]
     s_r, s_h = y[qc.N_CAR], y[qc.N_CAR + 1]
-    fd, _, _, _ = qc.damper_force(s_r, s_h, v, pd)
+    fd, _, _, _ = dm.rod_force(s_r, s_h, v, pd)  # on the body, + up (= -Eq. 2.173)
     ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
     v_g = y[y.shape[0] - 1]
     report[R_ZS], report[R_VS], report[R_ZU], report[R_VU] = y[0], y[1], y[2], y[3]
     report[R_X], report[R_V], report[R_AS], report[R_AU] = x, v, acc_s, acc_u
-    report[R_PR], report[R_PH] = max(s_r, pvap), max(s_h, pvap)
-    report[R_PG] = pd[dm.I_PG0] * (pd[dm.I_VG0] / v_g) ** pd[dm.I_GAMMA]
+    report[R_PR], report[R_PH] = dm.chamber_pressure(s_r, pd)[0], dm.chamber_pressure(s_h, pd)[0]
+    report[R_PG] = dm.gas_pressure_at(v_g, pd)[0]  # Eq. 2.164
     report[R_FD], report[R_FT] = fd, ft
     report[R_U0], report[R_U1], report[R_U2], report[R_U3] = u[0], u[1], u[2], u[3]
     report[R_AW2], report[R_AS2], report[R_TYRE2], report[R_BUMP2] = aw2 * inv, as2 * inv, tyre2 * inv, bump2 * inv

@@ -4,7 +4,7 @@ States: ``z_s, zdot_s, z_u, zdot_u`` (sprung and unsprung vertical positions fro
 equilibrium [m] and velocities [m/s]) followed by the damper's states (full: 8, reduced: 4).
 Input: road height and rate under the tyre, ``inp = (z_r [m], zdot_r [m/s])``.
 
-Coupling (MODEL.md): tube on the unsprung mass, rod on the sprung mass, so the damper stroke
+Coupling (docs/model.md): tube on the unsprung mass, rod on the sprung mass, so the damper stroke
 is ``x = z_s - z_u``, its rate ``v = zdot_s - zdot_u``, and the tube acceleration that loads the
 floating piston (Eq. 2.151) is the wheel's acceleration. The damper pushes the body up with
 ``F_d = P_h A_h - P_r A_r - P_atm A_rod + F_tau_p`` and the wheel down with the same force. The
@@ -29,8 +29,8 @@ N_VEHICLE = 12
 
 
 def static_damper_force(damper: DamperParams) -> float:
-    """Damper force on the body at rest at mid-stroke: the charge pressure on the rod [N]."""
-    return (damper.gas.pressure_pa - damper.atmospheric_pressure_pa) * damper.rod_area_m2
+    """Damper force on the body at rest at mid-stroke [N] (``damper.model.static_rod_force``)."""
+    return dm.static_rod_force(damper)
 
 
 def pack(vehicle: VehicleParams, damper: DamperParams) -> np.ndarray:
@@ -66,14 +66,22 @@ def initial_state(damper: DamperParams, fidelity: dm.Fidelity) -> np.ndarray:
 
 
 @njit(cache=CACHE)
+def bump_stop_penetration(x: float, p: np.ndarray) -> float:
+    """How far the stroke ``x`` is past either bump-stop clearance [m]; 0 between the stops."""
+    return max(-x - p[V_CCOMP], x - p[V_CREB], 0.0)
+
+
+@njit(cache=CACHE)
 def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
-    """Bump-stop force on the body (+ up) at stroke ``x`` and its derivative d/dx."""
-    d = -x - p[V_CCOMP]
+    """Bump-stop force on the body (+ up) at stroke ``x`` and its derivative d/dx.
+
+    Progressive, ``k1 d + k3 d^3`` at the penetration ``d``; pushes the body up in bump
+    (``x < 0``) and down in droop.
+    """
+    d = bump_stop_penetration(x, p)
     if d > 0.0:
-        return p[V_KB1] * d + p[V_KB3] * d ** 3, -(p[V_KB1] + 3.0 * p[V_KB3] * d * d)
-    d = x - p[V_CREB]
-    if d > 0.0:
-        return -(p[V_KB1] * d + p[V_KB3] * d ** 3), -(p[V_KB1] + 3.0 * p[V_KB3] * d * d)
+        f, df = p[V_KB1] * d + p[V_KB3] * d ** 3, -(p[V_KB1] + 3.0 * p[V_KB3] * d * d)
+        return (f, df) if x < 0.0 else (-f, df)
     return 0.0, 0.0
 
 
@@ -87,25 +95,13 @@ def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarr
 
 
 @njit(cache=CACHE)
-def damper_force(s_r: float, s_h: float, v: float, pd: np.ndarray) -> tuple[float, float, float, float]:
-    """Force of the damper on the body (+ up, = -Eq. 2.173) and d/d(p_r state, p_h state, v)."""
-    pv = pd[dm.I_PVAP]
-    pr, dpr = (s_r, 1.0) if s_r > pv else (pv, 0.0)
-    ph, dph = (s_h, 1.0) if s_h > pv else (pv, 0.0)
-    agx = pd[dm.I_AGX]
-    f_tau_p = -agx * (pr - ph) - pd[dm.I_RGX] * v  # Eq. 2.45
-    f = ph * pd[dm.I_AH] - pr * pd[dm.I_AR] - pd[dm.I_PATM] * pd[dm.I_AROD] + f_tau_p
-    return f, -(pd[dm.I_AR] + agx) * dpr, (pd[dm.I_AH] + agx) * dph, -pd[dm.I_RGX]
-
-
-@njit(cache=CACHE)
 def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool, full: bool) -> int:
     pv = p[:N_VEHICLE]
     pd = p[N_VEHICLE:]
     zs, vs, zu, vu = y[0], y[1], y[2], y[3]
     x, v = zs - zu, vs - vu
-    fd, dfd_r, dfd_h, dfd_v = damper_force(y[4], y[5], v, pd)
+    fd, dfd_r, dfd_h, dfd_v = dm.rod_force(y[4], y[5], v, pd)  # = -Eq. 2.173, + up on the body
     fb, dfb = bump_stop_force(x, pv)
     ft, dft_z, dft_v = tyre_force(zu, vu, inp[0], inp[1], pv)
     ms, mu = pv[V_MS], pv[V_MU]
@@ -144,11 +140,7 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
         jac[3, 4] = -dfd_r / mu
         jac[3, 5] = -dfd_h / mu
         # the chambers see the stroke rate (Eqs. 2.54-2.55): the stiff hydraulic coupling
-        vol_r, vol_h = dm._volumes(x, yd[-1], pd)
-        _, _, cr, _ = dm._chamber(yd[0], vol_r, pd[dm.I_AIR_R], pd[dm.I_CCAV_R], pd)
-        _, _, ch, _ = dm._chamber(yd[1], vol_h, pd[dm.I_AIR_H], pd[dm.I_CCAV_H], pd)
-        gr = (pd[dm.I_AR] - pd[dm.I_AGX]) / cr
-        gh = (pd[dm.I_AGX] - pd[dm.I_AH]) / ch
+        gr, gh = dm.stroke_rate_partials(yd[0], yd[1], x, yd[-1], pd)
         jac[4, 1], jac[4, 3] = gr, -gr
         jac[5, 1], jac[5, 3] = gh, -gh
     return st
@@ -181,6 +173,6 @@ def vehicle_summary(vehicle: VehicleParams) -> str:
             f"body {vehicle.body_frequency_hz:.2f} Hz, wheel hop {vehicle.wheel_hop_frequency_hz:.1f} Hz")
 
 
-__all__ = ["N_CAR", "bump_stop_force", "car_project_full", "car_project_reduced", "car_rhs_full",
-           "car_rhs_reduced", "damper_force", "initial_state", "pack", "static_damper_force", "tyre_force",
+__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_project_full", "car_project_reduced",
+           "car_rhs_full", "car_rhs_reduced", "initial_state", "pack", "static_damper_force", "tyre_force",
            "vehicle_summary"]

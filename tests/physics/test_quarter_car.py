@@ -112,3 +112,67 @@ def test_valve_range_spans_soft_to_firm_around_nominal():
     assert np.all(forces["soft"] < forces["nominal"]) and np.all(forces["nominal"] < forces["firm"])
     # at 0.1 m/s: soft 59 N, nominal 289 N, firm 580 N (a production CDC-like spread)
     assert forces["firm"][0] > 1.8 * forces["nominal"][0] > 7.0 * forces["soft"][0]
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_car_uses_the_damper_force_and_its_derivatives(fidelity):
+    """The car's damper force is ``damper.model.rod_force`` (minus the rig force of Eq. 2.173),
+    its damper states follow the damper's own right-hand side, and the car's Jacobian entries
+    of the force and of the stroke-rate coupling match finite differences."""
+    from shockenv.damper import Damper, model as dm
+
+    vehicle, params = VehicleParams(), DamperParams()
+    damper = Damper(params, fidelity)
+    p = qc.pack(vehicle, params)
+    pv, pd = p[:qc.N_VEHICLE], p[qc.N_VEHICLE:]
+    rhs = qc.car_rhs_full if fidelity == "full" else qc.car_rhs_reduced
+    yd = damper.initial_state()
+    yd[0], yd[1] = 2.3e6, 2.05e6
+    y = np.concatenate([[0.012, 0.4, 0.003, -0.3], yd])
+    inp = np.array([0.001, 0.2])
+    u = damper.nominal_command()
+    n = y.size
+
+    def evaluate(yy):
+        f, jac = np.zeros(n), np.zeros((n, n))
+        assert rhs(yy, inp, p, u, f, jac, True) == dm.OK
+        return f, jac
+
+    f, jac = evaluate(y)
+    x, v = y[0] - y[2], y[1] - y[3]
+    fd, dfd_r, dfd_h, dfd_v = dm.rod_force(y[4], y[5], v, pd)
+    fb, _ = qc.bump_stop_force(x, pv)
+    ms = vehicle.sprung_mass_kg
+    f_car = (f[1] + vehicle.gravity_mps2) * ms - pv[qc.V_FS0] + pv[qc.V_KS] * x - fb
+    assert f_car == pytest.approx(fd, rel=1e-9)
+    out = damper.outputs(yd, np.array([x, v, f[3]]), u)
+    assert fd == -out["force_rig"][0]
+    assert np.array_equal(f[qc.N_CAR:], damper.derivative(yd, np.array([x, v, f[3]]), u)[0])
+    # the force's derivatives in the car's Jacobian against central differences
+    for j, step in ((1, 1e-5), (3, 1e-5), (4, 10.0), (5, 10.0)):
+        yp, ym = y.copy(), y.copy()
+        yp[j] += step
+        ym[j] -= step
+        fp_, fm_ = evaluate(yp)[0], evaluate(ym)[0]
+        assert jac[1, j] == pytest.approx((fp_[1] - fm_[1]) / (2 * step), rel=1e-6)
+        if j in (1, 3):  # the chambers' stroke-rate coupling (Eqs. 2.54-2.55)
+            assert jac[4, j] == pytest.approx((fp_[4] - fm_[4]) / (2 * step), rel=1e-6)
+            assert jac[5, j] == pytest.approx((fp_[5] - fm_[5]) / (2 * step), rel=1e-6)
+    assert jac[1, 4] == pytest.approx(dfd_r / ms) and jac[1, 5] == pytest.approx(dfd_h / ms)
+    assert jac[1, 1] == pytest.approx(dfd_v / ms)
+
+
+def test_env_reports_the_damper_rod_force():
+    """The env kernel's reported damper force is the damper's own force of the final state."""
+    from shockenv.damper import model as dm
+
+    env = MonoShockEnv(fidelity="reduced")
+    env.reset(seed=0, options={"road_class": "C", "speed_mps": 20.0, "road_seed": 1})
+    core = env.core
+    pd = core.p[qc.N_VEHICLE:]
+    for _ in range(20):
+        _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
+        y = core.ys[0]
+        fd, *_ = dm.rod_force(y[qc.N_CAR], y[qc.N_CAR + 1], y[1] - y[3], pd)
+        assert info["damper_force_n"] == fd
+        assert info["p_gas_pa"] == dm.gas_pressure_at(y[-1], pd)[0]
