@@ -1,12 +1,13 @@
 """The controller benchmark: every controller on every scenario of a fixed, seeded suite.
 
-A *suite* (``configs/benchmark/*.yaml``) lists scenarios, each a road at a speed for a fixed
-duration: an ISO 8608 random road (class and road seed) or a deterministic event (speed hump,
+A *suite* (``configs/benchmark/*.yaml``) lists scenarios (:class:`shockenv.scenario.Scenario`,
+the type the env's reset options and the training evaluation use too), each a road at a speed
+for a fixed duration: an ISO 8608 random road (class and road seed) or a deterministic event (speed hump,
 pothole, step, swept sine) behind a flat lead-in, and a ``split``: ``tuning`` (the roads gains
 may be tuned on) or ``heldout`` (only for evaluation). :func:`run_benchmark` runs each
 controller on each scenario in ``workers`` processes (one environment per process, created
 once), computes the ride, road-holding and damper metrics of every episode
-(:func:`episode_metrics`), each relative to ``passive_nominal`` on the same scenario, and
+(:func:`episode_metrics`: the metric set :data:`shockenv.metrics.METRICS`), each relative to ``passive_nominal`` on the same scenario, and
 their means per split. :func:`write_results` writes ``results.json``, ``results.csv``,
 ``summary.md``, ``traces.npz`` and the plots.
 
@@ -36,12 +37,14 @@ from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from shockenv.config import ConfigError, from_mapping, load_yaml_file, to_mapping
+from shockenv.metrics import METRIC_KEYS, METRICS, Metric, from_env_steps
 from shockenv.resources import config_dir
+from shockenv.scenario import SPLITS, Scenario
 
 from .base import Controller, Episode, rollout
 from .controllers import (AGENT_DIR, DEFAULT_CONTROLLERS, PASSIVE_SETTINGS, available_controllers,  # noqa: F401
@@ -49,7 +52,7 @@ from .controllers import (AGENT_DIR, DEFAULT_CONTROLLERS, PASSIVE_SETTINGS, avai
 
 __all__ = [
     "AGENT_DIR", "DEFAULT_CONTROLLERS", "KEY_METRICS", "METRIC_KEYS", "METRICS", "PASSIVE_SETTINGS",
-    "REFERENCE", "SPLITS", "SUITE_DIR", "BenchmarkResult", "BenchmarkScenario", "Metric", "Suite",
+    "REFERENCE", "SPLITS", "SUITE_DIR", "BenchmarkResult", "Metric", "Scenario", "Suite",
     "aggregate", "available_controllers", "controller_gains", "episode_metrics", "load_suite",
     "make_controller", "plot_bars", "plot_hump", "plot_transmissibility", "relative_metrics", "relative_pct",
     "resolve_controllers", "run_benchmark", "transmissibility", "write_results",
@@ -59,172 +62,11 @@ SUITE_DIR = config_dir("benchmark")
 
 #: the controller every metric is compared with
 REFERENCE = "passive_nominal"
-SPLITS = ("tuning", "heldout")
-KINDS = ("iso8608", "speed_hump", "pothole", "step", "swept_sine")
 
 # --------------------------------------------------------------------------- scenarios
-#: per event kind: (required fields, optional fields); every other event field must be unset
-_KIND_FIELDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "iso8608": (("road_class", "road_seed"), ()),
-    "speed_hump": ((), ("lead_in_m", "height_m", "length_m", "shape")),
-    "pothole": (("depth_m", "length_m"), ("lead_in_m", "edge", "edge_length_m")),
-    "step": (("height_m",), ("lead_in_m", "ramp_length_m", "edge")),
-    "swept_sine": (("amplitude_m", "f_start_hz", "f_end_hz", "sweep_duration_s"),
-                   ("lead_in_m", "sweep", "amplitude_mode")),
-}
-_EVENT_FIELDS = ("road_class", "road_seed", "lead_in_m", "height_m", "length_m", "shape", "depth_m", "edge",
-                 "edge_length_m", "ramp_length_m", "amplitude_m", "f_start_hz", "f_end_hz", "sweep_duration_s",
-                 "sweep", "amplitude_mode")
 _NAME = re.compile(r"^[A-Za-z0-9_.\-]+$")
-#: ISO 8608 road grid, as the env builds its own roads (shockenv.envs.core)
-_ISO_DX_M = 0.05
-#: default flat lead-in before an event [s at the scenario speed]
-_DEFAULT_LEAD_IN_S = 1.0
-
-
-@dataclass(frozen=True)
-class BenchmarkScenario:
-    """One fixed, seeded benchmark scenario (SI units; the unit ends every field name).
-
-    ``kind`` is ``iso8608`` (needs ``road_class`` and ``road_seed``) or an event:
-    ``speed_hump`` (``height_m``, ``length_m``, ``shape``; defaults of
-    :func:`shockenv.road.speed_hump`), ``pothole`` (``depth_m``, ``length_m``, ``edge``,
-    ``edge_length_m``), ``step`` (``height_m``, ``ramp_length_m``, ``edge``) or ``swept_sine``
-    (``amplitude_m``, ``f_start_hz``, ``f_end_hz``, ``sweep_duration_s``, ``sweep``,
-    ``amplitude_mode``; the sweep is laid out for ``speed_mps``). Events sit behind a flat
-    ``lead_in_m`` (default 1 s of driving), so the car starts at rest on a level road. A field
-    that does not belong to the kind is an error, and so is a ``duration_s`` too short for the
-    event. ``seed`` seeds the env's reset (sensor noise, if configured).
-    """
-
-    name: str
-    split: Literal["tuning", "heldout"]
-    kind: Literal["iso8608", "speed_hump", "pothole", "step", "swept_sine"]
-    speed_mps: float
-    duration_s: float = 10.0
-    seed: int = 0
-    description: str = ""
-    road_class: str | None = None
-    road_seed: int | None = None
-    lead_in_m: float | None = None
-    height_m: float | None = None
-    length_m: float | None = None
-    shape: Literal["circular", "cosine"] | None = None
-    depth_m: float | None = None
-    edge: Literal["smooth", "sharp"] | None = None
-    edge_length_m: float | None = None
-    ramp_length_m: float | None = None
-    amplitude_m: float | None = None
-    f_start_hz: float | None = None
-    f_end_hz: float | None = None
-    sweep_duration_s: float | None = None
-    sweep: Literal["log", "linear"] | None = None
-    amplitude_mode: Literal["displacement", "velocity"] | None = None
-
-    def __post_init__(self) -> None:
-        from shockenv.road import ISO8608_GD_N0
-
-        def bad(name: str, what: str) -> None:
-            raise ValueError(f"scenario {self.name!r}: {name} = {getattr(self, name)!r}: {what}")
-
-        if not (isinstance(self.name, str) and _NAME.match(self.name)):
-            bad("name", "must be a non-empty string of letters, digits, '_', '-' or '.'")
-        if self.split not in SPLITS:
-            bad("split", f"must be one of {SPLITS}")
-        if self.kind not in _KIND_FIELDS:
-            bad("kind", f"must be one of {KINDS}")
-        for name in ("speed_mps", "duration_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                bad(name, "must be finite and > 0")
-        if not (isinstance(self.seed, int) and self.seed >= 0):
-            bad("seed", "must be an integer >= 0")
-        required, optional = _KIND_FIELDS[self.kind]
-        for name in _EVENT_FIELDS:
-            value = getattr(self, name)
-            if name in required and value is None:
-                bad(name, f"is required for kind {self.kind!r}")
-            if name not in required and name not in optional and value is not None:
-                bad(name, f"does not apply to kind {self.kind!r} (its parameters: "
-                          f"{', '.join(required + optional) or 'none'})")
-        if self.road_class is not None and self.road_class not in ISO8608_GD_N0:
-            bad("road_class", f"must be one of {tuple(ISO8608_GD_N0)}")
-        if self.road_seed is not None and not (isinstance(self.road_seed, int) and self.road_seed >= 0):
-            bad("road_seed", "must be an integer >= 0")
-        if self.lead_in_m is not None and not (math.isfinite(self.lead_in_m) and self.lead_in_m >= 0):
-            bad("lead_in_m", "must be finite and >= 0")
-        if self.kind != "iso8608":
-            self.road_profile()  # the event functions check their own parameters
-            end = self.event_end_s
-            if end > self.duration_s + 1e-9:
-                bad("duration_s", f"is too short: the event ends at {end:.3g} s (lead-in included)")
-
-    # ---- geometry
-    @property
-    def lead_in(self) -> float:
-        """Flat road before the event [m] (0 for an ISO road)."""
-        if self.kind == "iso8608":
-            return 0.0
-        return self.speed_mps * _DEFAULT_LEAD_IN_S if self.lead_in_m is None else float(self.lead_in_m)
-
-    @property
-    def event_start_s(self) -> float:
-        """Time the tyre reaches the event [s] (0 for an ISO road)."""
-        return self.lead_in / self.speed_mps
-
-    @property
-    def event_end_s(self) -> float:
-        """Time the tyre leaves the event [s] (the duration for an ISO road)."""
-        if self.kind == "iso8608":
-            return self.duration_s
-        return self.event_start_s + self._event().length_m / self.speed_mps
-
-    def n_steps(self, control_rate_hz: float) -> int:
-        """Control steps of the episode."""
-        return int(round(self.duration_s * control_rate_hz))
-
-    def _event(self):
-        from shockenv import road
-
-        k = self.kind
-        opt = {n: getattr(self, n) for n in _KIND_FIELDS[k][1] if n != "lead_in_m" and getattr(self, n) is not None}
-        if k == "speed_hump":
-            return road.speed_hump(**{n: opt[n] for n in ("height_m", "length_m") if n in opt},
-                                   **({"shape": opt["shape"]} if "shape" in opt else {}))
-        if k == "pothole":
-            return road.pothole(self.depth_m, self.length_m, **opt)
-        if k == "step":
-            return road.step(self.height_m, **opt)
-        if k == "swept_sine":
-            return road.swept_sine(self.amplitude_m, self.f_start_hz, self.f_end_hz, self.sweep_duration_s,
-                                   self.speed_mps, **opt)
-        raise ValueError(f"scenario {self.name!r}: kind {k!r} is not an event")
-
-    def road_profile(self, *, n_min_cycles_per_m: float = 0.011, n_max_cycles_per_m: float = 10.0):
-        """The scenario's road, a :class:`shockenv.road.RoadProfile` covering the episode.
-
-        An ISO 8608 road is drawn from ``numpy.random.default_rng(road_seed)`` on a 5 cm grid,
-        the way the env draws its own roads (the same seed gives the same road as
-        ``reset(options={"road_class": ..., "road_seed": ...})`` for roads up to ~900 m).
-        """
-        from shockenv import road
-
-        if self.kind == "iso8608":
-            length = self.speed_mps * self.duration_s + 1.0
-            n_max = min(n_max_cycles_per_m, 0.5 / _ISO_DX_M)
-            return road.generate_iso8608(np.random.default_rng(self.road_seed), self.road_class, length, _ISO_DX_M,
-                                         n_min=n_min_cycles_per_m, n_max=n_max)
-        lead = self.lead_in
-        return road.sequence([self._event()], lead_in_m=lead) if lead > 0 else self._event()
-
-    def describe(self) -> str:
-        """One line, e.g. ``ISO C, 20 m/s, road seed 1, 10 s``."""
-        if self.description:
-            return self.description
-        v = f"{self.speed_mps:g} m/s ({self.speed_mps * 3.6:.0f} km/h)"
-        if self.kind == "iso8608":
-            return f"ISO 8608 class {self.road_class}, {v}, road seed {self.road_seed}, {self.duration_s:g} s"
-        return f"{self.kind.replace('_', ' ')}, {v}, {self.duration_s:g} s"
+#: duration of a suite scenario that does not give its own [s]
+DEFAULT_DURATION_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -232,12 +74,20 @@ class Suite:
     """A named list of benchmark scenarios with unique names."""
 
     name: str
-    scenarios: tuple[BenchmarkScenario, ...]
+    scenarios: tuple[Scenario, ...]
     description: str = ""
 
     def __post_init__(self) -> None:
         if not self.scenarios:
             raise ValueError(f"suite {self.name!r}: scenarios must not be empty")
+        fixed = []
+        for sc in self.scenarios:
+            if not isinstance(sc, Scenario):
+                raise TypeError(f"suite {self.name!r}: expected Scenario items, got {type(sc).__name__}")
+            if sc.duration_s is None:
+                sc = dataclasses.replace(sc, duration_s=DEFAULT_DURATION_S)
+            fixed.append(sc.require(fixed=True, split=True, named=True, duration=True))
+        object.__setattr__(self, "scenarios", tuple(fixed))
         names = [s.name for s in self.scenarios]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
@@ -258,7 +108,7 @@ class Suite:
     def max_duration_s(self) -> float:
         return max(s.duration_s for s in self.scenarios)
 
-    def __getitem__(self, name: str) -> BenchmarkScenario:
+    def __getitem__(self, name: str) -> Scenario:
         for s in self.scenarios:
             if s.name == name:
                 return s
@@ -274,6 +124,7 @@ def load_suite(spec: str | Path | Suite | Mapping) -> Suite:
     if isinstance(spec, Suite):
         return spec
     if isinstance(spec, Mapping):
+        _no_profiles(spec)
         return from_mapping(Suite, spec)
     path = Path(spec)
     if not path.suffix and not path.exists():
@@ -285,9 +136,19 @@ def load_suite(spec: str | Path | Suite | Mapping) -> Suite:
         raise ConfigError(f"{path}: no such suite file")
     data = load_yaml_file(path)
     try:
+        _no_profiles(data)
         return from_mapping(Suite, data)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+
+
+def _no_profiles(data: Any) -> None:
+    """A suite file describes its roads; a ``profile`` (a RoadProfile object) cannot be written in one."""
+    items = data.get("scenarios") if isinstance(data, Mapping) else None
+    for i, item in enumerate(items if isinstance(items, (list, tuple)) else ()):
+        if isinstance(item, Mapping) and item.get("profile") is not None:
+            raise ConfigError(f"scenarios[{i}].profile: a road profile cannot be given in a suite file "
+                              f"(describe the road with kind and its parameters)")
 
 
 def resolve_controllers(controllers: Sequence[str] | Mapping[str, Any] | None,
@@ -331,79 +192,18 @@ def _controller_params(controller: Any) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------- metrics
-@dataclass(frozen=True)
-class Metric:
-    """A per-episode metric: JSON key, CSV column stem, unit, short label, meaning."""
-
-    key: str
-    column: str
-    unit: str
-    label: str
-    description: str
-
-
-METRICS: tuple[Metric, ...] = (
-    Metric("wk_rms_mps2", "a_w_rms", "m/s^2", "a_w r.m.s.",
-           "ISO 2631-1 Wk-weighted r.m.s. body acceleration, sqrt(mean of the per-step mean a_w^2)"),
-    Metric("vdv_mps175", "vdv", "m/s^1.75", "VDV", "vibration dose value of a_w, (sum of mean a_w^4 * dt)^(1/4)"),
-    Metric("crest_factor", "crest_factor", "1", "crest factor", "peak |a_w| / a_w r.m.s."),
-    Metric("acc_rms_mps2", "acc_rms", "m/s^2", "acc r.m.s.", "unweighted r.m.s. body acceleration"),
-    Metric("tyre_load_rms_rel", "tyre_load_rms", "1", "tyre load r.m.s.",
-           "r.m.s. dynamic tyre load over the static load (exact over the substeps)"),
-    Metric("tyre_load_peak_rel", "tyre_load_peak", "1", "tyre load peak",
-           "peak |F_tyre - F_static| / F_static, from the per-step tyre force"),
-    Metric("lift_off_fraction", "lift_off_fraction", "1", "lift-off", "fraction of steps with the tyre off the road"),
-    Metric("travel_rms_m", "travel_rms", "m", "travel r.m.s.", "r.m.s. suspension travel about ride height"),
-    Metric("travel_peak_m", "travel_peak", "m", "travel peak", "peak |suspension travel| about ride height"),
-    Metric("bump_stop_contacts", "bump_stop_contacts", "count", "bump-stop contacts",
-           "separate episodes of bump- or rebound-stop contact"),
-    Metric("damper_energy_j", "damper_energy", "J", "damper energy", "work done on the damper over the episode"),
-    Metric("peak_pressure_pa", "peak_pressure", "Pa", "peak pressure", "highest chamber pressure (absolute)"),
-    Metric("cavitation_fraction", "cavitation_fraction", "1", "cavitation",
-           "fraction of steps with a chamber at vapour pressure"),
-    Metric("valve_activity_per_s", "valve_activity", "1/s", "valve activity",
-           "mean |d valve position / dt|, valve position 0 soft .. 1 firm, averaged over the valve entries"),
-)
-METRIC_KEYS = tuple(m.key for m in METRICS)
 #: metrics of the bar chart and the summary's % columns
 KEY_METRICS = ("wk_rms_mps2", "vdv_mps175", "tyre_load_rms_rel", "tyre_load_peak_rel", "travel_rms_m",
                "travel_peak_m", "damper_energy_j")
 
 
 def episode_metrics(episode: Episode, static_tyre_force_n: float) -> dict[str, float]:
-    """Every metric of :data:`METRICS` for one recorded episode.
-
-    Comfort and the tyre-load r.m.s. use the env's exact per-step sums over the physics
-    substeps; peaks and travel use the per-step samples. ``dt`` is the control period.
-    """
-    from shockenv.metrics import ride
-
-    s = episode.series
-    dt = float(episode.dt_s)
-    wk2 = np.asarray(s["wk_acc_sq_mean_m2ps4"], dtype=float)
-    if wk2.size == 0:
+    """Every metric of :data:`shockenv.metrics.METRICS` for one recorded episode
+    (:func:`shockenv.metrics.from_env_steps`), keyed by :data:`METRIC_KEYS`."""
+    if np.size(episode.series.get("wk_acc_sq_mean_m2ps4", ())) == 0:
         raise ValueError(f"episode {episode.controller!r} on {episode.scenario!r} has no steps")
-    wk_rms = math.sqrt(float(np.mean(wk2)))
-    peak = float(np.max(s["wk_acc_peak_mps2"]))
-    valves = np.asarray(episode.valve_position, dtype=float).reshape(wk2.size, -1)
-    activity = (float(np.mean([ride.valve_activity(valves[:, j], 1.0 / dt) for j in range(valves.shape[1])]))
-                if wk2.size >= 2 and valves.shape[1] else 0.0)
-    return {
-        "wk_rms_mps2": wk_rms,
-        "vdv_mps175": float(np.sum(s["wk_acc_4th_mean_m4ps8"]) * dt) ** 0.25,
-        "crest_factor": peak / wk_rms if wk_rms > 0 else math.nan,
-        "acc_rms_mps2": math.sqrt(float(np.mean(s["acc_sq_mean_m2ps4"]))),
-        "tyre_load_rms_rel": math.sqrt(float(np.mean(s["tyre_load_rel_sq_mean"]))),
-        "tyre_load_peak_rel": ride.tyre_load_peak(s["tyre_force_n"], static_tyre_force_n),
-        "lift_off_fraction": float(np.mean(np.asarray(s["lift_off"], dtype=bool))),
-        "travel_rms_m": ride.travel_rms(s["travel_m"], 0.0),
-        "travel_peak_m": ride.travel_peak(s["travel_m"], 0.0),
-        "bump_stop_contacts": float(ride.count_episodes(np.asarray(s["bump_stop"], dtype=bool))),
-        "damper_energy_j": float(np.sum(s["damper_work_j"])),
-        "peak_pressure_pa": float(np.max(s["peak_pressure_pa"])),
-        "cavitation_fraction": ride.cavitation_fraction(np.asarray(s["cavitation"], dtype=bool)),
-        "valve_activity_per_s": activity,
-    }
+    m = from_env_steps(episode.series, episode.dt_s, static_tyre_force_n, episode.valve_position).as_dict()
+    return {k: float(m[k]) for k in METRIC_KEYS}
 
 
 def relative_pct(value: float, reference: float) -> float:
@@ -427,7 +227,7 @@ def _nanmean(values: Sequence[float]) -> float:
 
 def aggregate(metrics: Mapping[str, Mapping[str, Mapping[str, float]]],
               relative: Mapping[str, Mapping[str, Mapping[str, float]]],
-              scenarios: Sequence[BenchmarkScenario]) -> dict[str, dict[str, dict[str, Any]]]:
+              scenarios: Sequence[Scenario]) -> dict[str, dict[str, dict[str, Any]]]:
     """Per split (and ``all``) and controller: means over the split's scenarios.
 
     ``mean``: mean of the absolute values; ``mean_relative_pct``: mean of the per-scenario
@@ -497,7 +297,7 @@ class _Job:
     index: int
     controller_name: str
     controller: Any
-    scenario: BenchmarkScenario
+    scenario: Scenario
 
 
 @dataclass
@@ -516,7 +316,7 @@ class _Worker:
         from shockenv.envs import MonoShockEnv
 
         self.env = MonoShockEnv(**dict(env_kwargs))
-        self._roads: dict[BenchmarkScenario, Any] = {}
+        self._roads: dict[Scenario, Any] = {}
 
     def run(self, job: _Job) -> _Outcome:
         from shockenv.solvers import SolverError
@@ -533,7 +333,7 @@ class _Worker:
         controller = copy.deepcopy(job.controller)  # a fresh controller per episode
         try:
             episode = rollout(env, controller, seed=sc.seed, scenario_name=sc.name, max_steps=steps,
-                              options={"speed_mps": sc.speed_mps, "road_profile": self._roads[sc]})
+                              options=sc.with_profile(self._roads[sc]).options)
         except SolverError as exc:
             return _Outcome(job.index, None, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - started)
         metrics = episode_metrics(episode, cfg.vehicle.static_tyre_force_n)
@@ -633,7 +433,7 @@ class BenchmarkResult:
     elapsed_s: float
 
     @property
-    def scenarios(self) -> tuple[BenchmarkScenario, ...]:
+    def scenarios(self) -> tuple[Scenario, ...]:
         return self.suite.scenarios
 
     @property
@@ -648,9 +448,9 @@ class BenchmarkResult:
                 row: dict[str, Any] = {"controller": c, "scenario": sc.name, "split": sc.split, "kind": sc.kind,
                                        "speed [m/s]": sc.speed_mps, "duration [s]": sc.duration_s}
                 for m in METRICS:
-                    row[f"{m.column} [{m.unit}]"] = self.metrics[c][sc.name][m.key]
+                    row[m.key] = self.metrics[c][sc.name][m.key]
                 for m in METRICS:
-                    row[f"{m.column} vs {REFERENCE} [%]"] = self.relative_pct[c][sc.name][m.key]
+                    row[f"{m.key} vs {REFERENCE} [%]"] = self.relative_pct[c][sc.name][m.key]
                 row["failure"] = self.failures.get(c, {}).get(sc.name, "")
                 rows.append(row)
         return rows
@@ -681,8 +481,8 @@ class BenchmarkResult:
                 ("tyre_load_peak_rel", "tyre load peak [-]", 1.0, "{:.3f}", True),
                 ("travel_peak_m", "travel peak [mm]", 1e3, "{:.1f}", True),
                 ("damper_energy_j", "damper energy [J]", 1.0, "{:.0f}", True),
-                ("bump_stop_contacts", "bump-stop contacts", 1.0, "{:.2f}", False),
-                ("lift_off_fraction", "lift-off [% time]", 100.0, "{:.2f}", False),
+                ("bump_stop_contacts_count", "bump-stop contacts", 1.0, "{:.2f}", False),
+                ("lift_off_time_frac", "lift-off [% time]", 100.0, "{:.2f}", False),
                 ("valve_activity_per_s", "valve activity [1/s]", 1.0, "{:.2f}", False)]
         lines = [f"# Controller benchmark: suite `{self.suite.name}`", "",
                  f"{len(self.controllers)} controllers x {len(self.scenarios)} scenarios, "

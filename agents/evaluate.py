@@ -36,10 +36,11 @@ def _is_shipped(run_dir: Path) -> bool:
 
 
 def _suite(suite: Any, split: str, scenarios: Sequence[Any] | None):
-    from shockenv.agents.benchmark import BenchmarkScenario, Suite, load_suite
+    from shockenv.agents.benchmark import Suite, load_suite
+    from shockenv.scenario import Scenario
 
     if scenarios is not None:
-        items = tuple(s if isinstance(s, BenchmarkScenario) else BenchmarkScenario(**dict(s)) for s in scenarios)
+        items = tuple(s if isinstance(s, Scenario) else Scenario(**dict(s)) for s in scenarios)
         return Suite(name="custom", scenarios=items, description="scenarios given to scripts/evaluate.py")
     return load_suite(suite).select(split)
 
@@ -66,7 +67,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     mean and standard deviation over the runs (:func:`seed_summary_markdown`).
     ``suite``: a suite name in ``configs/benchmark/``, a YAML path or a ``Suite``, restricted to
     ``split`` (``heldout``, ``tuning`` or ``all``); or ``scenarios``: a list of
-    ``BenchmarkScenario`` or their mappings (then ``suite`` and ``split`` are ignored).
+    ``shockenv.scenario.Scenario`` or their mappings (then ``suite`` and ``split`` are ignored).
     ``checkpoint``: ``model.zip`` (final) or ``best/best_model.zip``. ``workers > 1`` runs in
     processes, each loading the policy from the run directory. The environment is the first
     run's; the runs must share it.

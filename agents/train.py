@@ -42,17 +42,20 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from shockenv.agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
-from shockenv.agents.training import ALGOS, EvalScenario, TrainConfig, algo_class, episode_summary, load_train_config
+from shockenv.agents.training import (ALGOS, EVAL_METRIC_KEYS, TrainConfig, algo_class, episode_summary,
+                                      load_train_config)
 from shockenv.config import ConfigError, to_mapping
 from shockenv.envs import MonoShockEnv
 from shockenv.envs.sb3 import MonoShockSB3VecEnv
+from shockenv.metrics import METRICS
+from shockenv.scenario import Scenario
 
 
 class FixedScenarioVecEnv(MonoShockSB3VecEnv):
     """One car per fixed scenario: car ``i`` always drives ``scenarios[i]`` (every reset, including
     SB3's automatic reset at the end of an episode), reseeded, so evaluations are repeatable."""
 
-    def __init__(self, scenarios: Sequence[EvalScenario], **env_kwargs: Any) -> None:
+    def __init__(self, scenarios: Sequence[Scenario], **env_kwargs: Any) -> None:
         self.scenarios = tuple(scenarios)
         super().__init__(len(self.scenarios), **env_kwargs)
 
@@ -137,6 +140,7 @@ def baseline_summaries(config: TrainConfig, env: Any) -> dict[str, dict[str, dic
     from shockenv.agents import rollout
 
     out = {}
+    static = env.unwrapped.config.vehicle.static_tyre_force_n
     for name in config.run.baselines:
         try:
             ctrl = _baseline(name)
@@ -144,15 +148,14 @@ def baseline_summaries(config: TrainConfig, env: Any) -> dict[str, dict[str, dic
             print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
             continue
         out[name] = {sc.name: episode_summary(rollout(env, ctrl, seed=sc.seed, options=sc.options,
-                                                      scenario_name=sc.name))
+                                                      scenario_name=sc.name), static)
                      for sc in config.run.eval_scenarios}
     return out
 
 
 def _per_road(summaries: dict[str, dict[str, float]], config: TrainConfig) -> dict[str, np.ndarray]:
     """Wk r.m.s. and tyre r.m.s. of one controller's summaries as arrays over the evaluation roads."""
-    return {k: np.array([summaries[sc.name][k] for sc in config.run.eval_scenarios])
-            for k in ("wk_rms_mps2", "tyre_load_rms_rel")}
+    return {k: np.array([summaries[sc.name][k] for sc in config.run.eval_scenarios]) for k in EVAL_METRIC_KEYS}
 
 
 def _set_threads(config: TrainConfig) -> None:
@@ -199,24 +202,23 @@ def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_F
     policy = load_run(run_dir, checkpoint=checkpoint)
     env = policy.make_env()
     per = dict(baselines) if baselines is not None else baseline_summaries(config, env)
+    static = env.unwrapped.config.vehicle.static_tyre_force_n
     per[policy.name] = {sc.name: episode_summary(rollout(env, policy, seed=sc.seed, options=sc.options,
-                                                         scenario_name=sc.name))
+                                                         scenario_name=sc.name), static)
                         for sc in config.run.eval_scenarios}
     ref = per["passive_nominal"]
-    keys = ("wk_rms_mps2", "tyre_load_rms_rel", "return")
+    keys = (*EVAL_METRIC_KEYS, "return")
     out: dict[str, Any] = {}
     for cname, rows in per.items():
-        ratios = {k: float(np.mean([rows[s][k] / ref[s][k] for s in rows])) for k in ("wk_rms_mps2",
-                                                                                     "tyre_load_rms_rel")}
+        ratios = {k: float(np.mean([rows[s][k] / ref[s][k] for s in rows])) for k in EVAL_METRIC_KEYS}
         out[cname] = {"per_scenario": rows, "mean": {k: float(np.mean([r[k] for r in rows.values()])) for k in keys},
                       "ratio_vs_passive_nominal": ratios}
     env.close()
     return {"policy": policy.name, "checkpoint": checkpoint,
-            "scenarios": [to_mapping(s) for s in config.run.eval_scenarios],
+            "scenarios": [s.to_mapping() for s in config.run.eval_scenarios],
             "env": {"fidelity": policy.env_config.fidelity, "episode_duration_s": policy.env_config.episode_duration_s,
                     "obs_mode": policy.env_config.observation.mode, "action_mode": policy.env_config.action.mode},
-            "metrics": {"wk_rms_mps2": "ISO 2631-1 Wk-weighted r.m.s. body acceleration [m/s^2]",
-                        "tyre_load_rms_rel": "r.m.s. dynamic tyre load over the static load [-]",
+            "metrics": {**{m.key: f"{m.description} [{m.unit}]" for m in METRICS if m.key in EVAL_METRIC_KEYS},
                         "return": "episode return (env reward, unnormalised)",
                         "ratio_vs_passive_nominal": "mean over the scenarios of value / passive nominal's"},
             "controllers": out}

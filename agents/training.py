@@ -41,10 +41,11 @@ import numpy as np
 from shockenv.config import (ConfigError, from_mapping, load_yaml_file, override_schema, parse_overrides,
                              set_override, to_mapping)
 from shockenv.resources import config_dir
+from shockenv.scenario import Scenario
 
 __all__ = [
-    "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EvalScenario", "LinearSchedule", "NormalizeConfig",
-    "RunSettings", "TrainConfig", "algo_class", "default_config_path", "episode_summary", "hyperparameter_names",
+    "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EVAL_METRIC_KEYS", "LinearSchedule", "NormalizeConfig",
+    "RunSettings", "Scenario", "TrainConfig", "algo_class", "default_config_path", "episode_summary", "hyperparameter_names",
     "load_train_config", "parse_python_literal", "train_config_from_mapping",
 ]
 
@@ -171,39 +172,12 @@ def _schedule(value: Any, key: str) -> Any:
 
 
 # --------------------------------------------------------------------------- the config
-@dataclass(frozen=True)
-class EvalScenario:
-    """An evaluation road during training: ISO 8608 ``road_class`` at ``speed_mps``, drawn from
-    ``road_seed``; ``seed`` seeds the reset. ``options`` are the env's ``reset(options=...)``.
-    Keep these off the benchmark's held-out split (its ISO roads use road seeds 2 to 5)."""
-
-    name: str
-    road_class: str
-    speed_mps: float
-    road_seed: int
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        from shockenv.road import ISO8608_GD_N0
-
-        if not self.name:
-            raise ValueError("EvalScenario.name must not be empty")
-        if self.road_class not in ISO8608_GD_N0:
-            raise ValueError(f"EvalScenario.road_class = {self.road_class!r}: must be one of {tuple(ISO8608_GD_N0)}")
-        if not (math.isfinite(self.speed_mps) and self.speed_mps > 0):
-            raise ValueError(f"EvalScenario.speed_mps = {self.speed_mps!r}: must be finite and > 0")
-        if self.road_seed < 0 or self.seed < 0:
-            raise ValueError("EvalScenario.road_seed and seed must be >= 0")
-
-    @property
-    def options(self) -> dict[str, Any]:
-        return {"road_class": self.road_class, "speed_mps": self.speed_mps, "road_seed": self.road_seed}
-
-
 #: roads the training never draws on purpose (the env draws its training roads from its own generator)
 # roads of the benchmark's tuning split (road seed 1), none of its held-out ones
-DEFAULT_EVAL_SCENARIOS = (EvalScenario("iso_B_30mps_s1", "B", 30.0, 1), EvalScenario("iso_C_20mps_s1", "C", 20.0, 1),
-                          EvalScenario("iso_D_10mps_s1", "D", 10.0, 1))
+DEFAULT_EVAL_SCENARIOS = tuple(Scenario(name=f"iso_{c}_{v:g}mps_s1", road_class=c, speed_mps=v, road_seed=1)
+                               for c, v in (("B", 30.0), ("C", 20.0), ("D", 10.0)))
+#: the metrics (shockenv.metrics.METRICS) of eval.json and of the evaluations during training
+EVAL_METRIC_KEYS = ("wk_rms_mps2", "tyre_load_rms_rel")
 
 
 @dataclass(frozen=True)
@@ -228,6 +202,9 @@ class RunSettings:
     """How a run is carried out and checked (the ``training:`` block; not RL Zoo's).
 
     Frequencies count timesteps summed over the environments; 0 switches the callback off.
+    ``eval_scenarios``: the evaluation roads (:class:`shockenv.scenario.Scenario`, named, with a
+    fixed road and no ``duration_s``: each runs the env's whole episode); keep them off the
+    benchmark's held-out split (its ISO roads use road seeds 2 to 5).
     ``baselines`` are compared with the final policy in ``eval.json`` (those that exist).
     ``numba_threads`` / ``torch_threads``: threads of the batched physics and of torch (on a
     small shared machine one each is fastest: numba's parallel step oversubscribes otherwise).
@@ -238,7 +215,7 @@ class RunSettings:
 
     eval_freq: int = 50_000
     checkpoint_freq: int = 250_000
-    eval_scenarios: tuple[EvalScenario, ...] = DEFAULT_EVAL_SCENARIOS
+    eval_scenarios: tuple[Scenario, ...] = DEFAULT_EVAL_SCENARIOS
     baselines: tuple[str, ...] = ("passive_nominal", "skyhook")
     numba_threads: int = 1
     torch_threads: int = 1
@@ -258,6 +235,8 @@ class RunSettings:
                 raise ValueError(f"RunSettings.{name} = {getattr(self, name)!r}: must be >= 1")
         if not self.eval_scenarios:
             raise ValueError("RunSettings.eval_scenarios must not be empty")
+        for i, sc in enumerate(self.eval_scenarios):  # fixed roads, each the env's whole episode
+            sc.require(fixed=True, named=True, duration=False, where=f"RunSettings.eval_scenarios[{i}]")
         names = [s.name for s in self.eval_scenarios]
         if len(set(names)) != len(names):
             raise ValueError(f"RunSettings.eval_scenarios: duplicate names in {names}")
@@ -374,7 +353,9 @@ class TrainConfig:
 
     def to_mapping(self) -> dict[str, Any]:
         """Plain nested values (YAML-safe), the inverse of :func:`train_config_from_mapping`."""
-        return _plain(to_mapping(self))
+        out = _plain(to_mapping(self))
+        out["run"]["eval_scenarios"] = [sc.to_mapping() for sc in self.run.eval_scenarios]  # the fields set
+        return out
 
     def to_zoo(self) -> dict[str, Any]:
         """This config in RL Zoo's format (``{ENV_ID: {...}}``)."""
@@ -455,6 +436,12 @@ def train_config_from_mapping(raw: Mapping[str, Any]) -> TrainConfig:
         if k not in valid:
             raise _unknown("train config", str(k), valid)
     kwargs = dict(raw)
+    run = kwargs.get("run")
+    if isinstance(run, Mapping) and isinstance(run.get("eval_scenarios"), (list, tuple)):
+        for i, item in enumerate(run["eval_scenarios"]):
+            if isinstance(item, Mapping) and item.get("profile") is not None:
+                raise ConfigError(f"run.eval_scenarios[{i}].profile: a road profile cannot be given in a config "
+                                  f"(describe the road with road_class and road_seed, or an event kind)")
     for name, cls in (("normalize", NormalizeConfig), ("run", RunSettings)):
         if name in kwargs and not isinstance(kwargs[name], cls):
             kwargs[name] = from_mapping(cls, kwargs[name] or {}, path=name)
@@ -530,13 +517,15 @@ def load_train_config(path: str | Path | None = None, *, algo: str | None = None
 
 
 # --------------------------------------------------------------------------- episode summary
-def episode_summary(episode) -> dict[str, float]:
-    """Wk r.m.s. body acceleration, r.m.s. dynamic tyre load (over static) and return of an
-    ``shockenv.agents.Episode``, from the env's exact per-step sums over the physics substeps."""
-    s = episode.series
-    wk2 = np.asarray(s["wk_acc_sq_mean_m2ps4"], dtype=float)
-    if wk2.size == 0:
+def episode_summary(episode, static_tyre_force_n: float) -> dict[str, float]:
+    """The metrics :data:`EVAL_METRIC_KEYS` (Wk r.m.s. body acceleration, r.m.s. dynamic tyre
+    load over static; :func:`shockenv.metrics.from_env_steps`, from the env's exact per-step
+    sums over the physics substeps), the return and the number of steps of an
+    ``shockenv.agents.Episode``."""
+    from shockenv.metrics import from_env_steps
+
+    if np.size(episode.series.get("wk_acc_sq_mean_m2ps4", ())) == 0:
         raise ValueError(f"episode {episode.controller!r} on {episode.scenario!r} has no steps")
-    return {"wk_rms_mps2": float(np.sqrt(wk2.mean())),
-            "tyre_load_rms_rel": float(np.sqrt(np.mean(s["tyre_load_rel_sq_mean"]))),
-            "return": float(episode.return_), "steps": int(wk2.size)}
+    m = from_env_steps(episode.series, episode.dt_s, static_tyre_force_n, episode.valve_position).as_dict()
+    return {**{k: float(m[k]) for k in EVAL_METRIC_KEYS}, "return": float(episode.return_),
+            "steps": int(np.size(episode.rewards))}

@@ -284,11 +284,13 @@ class Scenario:
 
     @property
     def options(self) -> dict[str, Any]:
-        """The env's ``reset(options=...)`` for this scenario: ``{"scenario": ...}``; an event's
-        road is built here (the env itself builds ISO 8608 roads)."""
-        if self.kind in EVENT_KINDS and self.profile is None:
-            return {"scenario": self.with_profile(self.road_profile())}
-        return {"scenario": self}
+        """The env's ``reset(options=...)`` for this scenario's road and speed: ``road_profile``
+        and ``speed_mps`` when the road is given or an event (built here), else ``road_class``,
+        ``road_seed`` and ``speed_mps`` (the env builds the ISO 8608 road, with its own road
+        events if configured). ``reset(options={"scenario": sc})`` takes the scenario itself."""
+        if self.profile is not None or self.kind in EVENT_KINDS:
+            return {"road_profile": self.road_profile(), "speed_mps": self.speed_mps}
+        return {"road_class": self.road_class, "road_seed": self.road_seed, "speed_mps": self.speed_mps}
 
     def describe(self) -> str:
         """One line, e.g. ``ISO 8608 class C, 20 m/s (72 km/h), road seed 1, 10 s``."""

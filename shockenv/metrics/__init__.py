@@ -2,7 +2,9 @@
 
 Pure numpy/scipy, SI units. See :mod:`shockenv.metrics.iso2631` (Wk weighting, weighted r.m.s.,
 VDV, crest factor, comfort categories) and :mod:`shockenv.metrics.ride` (time-series metrics and
-the :class:`RideMetrics` summary).
+the :class:`RideMetrics` summary). The metric set is :data:`METRICS`: one key per metric
+(the :class:`RideMetrics` field), computed from time series (:func:`summarize`) or from an
+environment episode's per-step series (:func:`from_env_steps`).
 """
 
 from __future__ import annotations
@@ -22,12 +24,17 @@ from shockenv.metrics.iso2631 import (
     wk_sos,
 )
 from shockenv.metrics.ride import (
+    ENV_STEP_SERIES,
+    METRIC_KEYS,
+    METRICS,
+    Metric,
     RideMetrics,
     bump_stop_contacts,
     cavitation_fraction,
     count_episodes,
     damper_energy,
     dynamic_tyre_load,
+    from_env_steps,
     lift_off_fraction,
     peak_abs,
     pressure_peak,
@@ -42,8 +49,12 @@ from shockenv.metrics.ride import (
 
 __all__ = [
     "COMFORT_CATEGORIES",
+    "ENV_STEP_SERIES",
     "FS_MAX_HZ",
     "FS_MIN_HZ",
+    "METRICS",
+    "METRIC_KEYS",
+    "Metric",
     "RideMetrics",
     "WkFilter",
     "bump_stop_contacts",
@@ -53,6 +64,7 @@ __all__ = [
     "crest_factor",
     "damper_energy",
     "dynamic_tyre_load",
+    "from_env_steps",
     "lift_off_fraction",
     "peak_abs",
     "pressure_peak",

@@ -1,6 +1,6 @@
 """Ride and road-holding metrics over uniformly sampled time series (SI units).
 
-Conventions (as in the rest of shockenv, see MODEL.md):
+Conventions (as in the rest of shockenv, see docs/model.md):
 
 * every series is 1-D, finite, uniformly sampled, and all series of one record share one time
   base; the sample rate ``fs_hz`` is passed explicitly where time enters;
@@ -16,6 +16,8 @@ Conventions (as in the rest of shockenv, see MODEL.md):
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -26,13 +28,18 @@ from shockenv import _checks
 from shockenv.metrics.iso2631 import WkMethod, _rms, crest_factor, vdv, wk_filter
 
 __all__ = [
+    "ENV_STEP_SERIES",
+    "METRICS",
+    "METRIC_KEYS",
     "DamperForceSign",
+    "Metric",
     "RideMetrics",
     "bump_stop_contacts",
     "cavitation_fraction",
     "count_episodes",
     "damper_energy",
     "dynamic_tyre_load",
+    "from_env_steps",
     "lift_off_fraction",
     "peak_abs",
     "pressure_peak",
@@ -245,7 +252,7 @@ def damper_energy(
         Damper force, N. With ``force_sign="tension"`` (default) positive in tension, the rig
         convention of the thesis (Eq. 2.173): a damper resisting extension (``v > 0``) pulls,
         so ``F v > 0`` is power absorbed. With ``"upward_on_sprung"``, ``force_n`` is the force
-        of the damper on the sprung mass, positive upward (the car convention of MODEL.md,
+        of the damper on the sprung mass, positive upward (the car convention of docs/model.md,
         ``F_d = -F_tension``), and the sign is flipped internally.
     velocity_mps : array_like
         Damper (rod relative to tube) velocity, m/s, positive in extension.
@@ -533,3 +540,123 @@ def summarize(
     if command is not None:
         out["valve_activity_per_s"] = valve_activity(command, fs)
     return RideMetrics(**out)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------------------------
+# The metric set: one name per metric, shared by the benchmark, the training evaluation and
+# RideMetrics
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One metric of :class:`RideMetrics`: its key (the field name, unit included), unit,
+    short label for tables and plots, and meaning."""
+
+    key: str
+    unit: str
+    label: str
+    description: str
+
+
+#: every metric of :class:`RideMetrics` (all fields but ``duration_s``), in field order
+METRICS: tuple[Metric, ...] = (
+    Metric("wk_rms_mps2", "m/s^2", "a_w r.m.s.", "ISO 2631-1 Wk-weighted r.m.s. body acceleration a_w"),
+    Metric("vdv_mps175", "m/s^1.75", "VDV", "vibration dose value of a_w, (integral of a_w^4 dt)^(1/4)"),
+    Metric("wk_crest_factor_ratio", "1", "crest factor", "peak |a_w| / a_w r.m.s."),
+    Metric("acc_rms_mps2", "m/s^2", "acc r.m.s.", "unweighted r.m.s. body acceleration"),
+    Metric("acc_peak_mps2", "m/s^2", "acc peak", "peak |body acceleration| (unweighted)"),
+    Metric("tyre_load_rms_rel", "1", "tyre load r.m.s.", "r.m.s. dynamic tyre load over the static load"),
+    Metric("tyre_load_peak_rel", "1", "tyre load peak", "peak |F_tyre - F_static| / F_static"),
+    Metric("lift_off_time_frac", "1", "lift-off", "fraction of time with the tyre off the road"),
+    Metric("travel_rms_m", "m", "travel r.m.s.", "r.m.s. suspension travel about its static value"),
+    Metric("travel_peak_m", "m", "travel peak", "peak |suspension travel| about its static value"),
+    Metric("bump_stop_contacts_count", "count", "bump-stop contacts",
+           "separate episodes of bump- or rebound-stop contact"),
+    Metric("damper_energy_j", "J", "damper energy", "work done on the damper (positive: absorbed)"),
+    Metric("damper_power_mean_w", "W", "damper power", "damper energy over the record length"),
+    Metric("pressure_peak_pa", "Pa", "peak pressure", "highest chamber pressure (absolute)"),
+    Metric("cavitation_time_frac", "1", "cavitation", "fraction of time with a chamber at vapour pressure"),
+    Metric("valve_activity_per_s", "1/s", "valve activity",
+           "mean |d valve position / dt| (0 soft .. 1 firm), averaged over the valve entries"),
+)
+METRIC_KEYS: tuple[str, ...] = tuple(m.key for m in METRICS)
+
+#: per-step series of the environment (its ``info``) that :func:`from_env_steps` reads
+ENV_STEP_SERIES = (
+    "wk_acc_sq_mean_m2ps4", "wk_acc_4th_mean_m4ps8", "wk_acc_peak_mps2", "acc_sq_mean_m2ps4", "acc_sprung_mps2",
+    "tyre_load_rel_sq_mean", "tyre_force_n", "lift_off", "travel_m", "bump_stop", "damper_work_j",
+    "peak_pressure_pa", "cavitation",
+)
+
+
+def from_env_steps(
+    series: Mapping[str, ArrayLike],
+    dt_s: float,
+    static_tyre_force_n: float,
+    valve_position: ArrayLike | None = None,
+) -> RideMetrics:
+    """:class:`RideMetrics` of an environment episode, from its per-step ``info`` series.
+
+    The comfort metrics and the tyre-load r.m.s. come from the env's exact per-step sums over
+    the physics substeps (``wk_acc_sq_mean_m2ps4``, ...); peaks, travel, lift-off, bump stops,
+    pressure and cavitation from the per-step samples and flags. Travel is about the static
+    ride height (the env's travel is 0 there).
+
+    Parameters
+    ----------
+    series : mapping of str to array_like
+        One entry per name of :data:`ENV_STEP_SERIES`, one value per control step.
+    dt_s : float
+        Control period, s.
+    static_tyre_force_n : float
+        Static wheel load, N (> 0).
+    valve_position : array_like, optional
+        Valve positions per step (0 soft .. 1 firm), shape ``(steps,)`` or ``(steps, entries)``;
+        without it (or with fewer than 2 steps) the valve activity is 0.
+
+    Returns
+    -------
+    RideMetrics
+        Every metric set (none is ``None``); ``wk_crest_factor_ratio`` is NaN for a zero a_w.
+
+    Raises
+    ------
+    ValueError
+        Naming the series: a missing one, an empty episode, or series of different lengths.
+    """
+    dt = _checks.positive("dt_s", dt_s)
+    missing = [k for k in ENV_STEP_SERIES if k not in series]
+    if missing:
+        raise ValueError(f"series: missing per-step series {missing}")
+    num = {k: _checks.series(k, series[k]) for k in ENV_STEP_SERIES
+           if k not in ("lift_off", "bump_stop", "cavitation")}
+    flags = {k: _checks.flags(k, series[k]) for k in ("lift_off", "bump_stop", "cavitation")}
+    n = _checks.same_length(**num, **flags)
+    energy = float(np.sum(num["damper_work_j"]))
+    wk_rms = math.sqrt(float(np.mean(num["wk_acc_sq_mean_m2ps4"])))
+    activity = 0.0
+    if valve_position is not None:
+        valves = np.asarray(valve_position, dtype=float).reshape(n, -1)
+        if n >= 2 and valves.shape[1]:
+            activity = float(np.mean([valve_activity(valves[:, j], 1.0 / dt) for j in range(valves.shape[1])]))
+    peak_wk = float(np.max(num["wk_acc_peak_mps2"]))
+    return RideMetrics(
+        duration_s=n * dt,
+        wk_rms_mps2=wk_rms,
+        vdv_mps175=float(np.sum(num["wk_acc_4th_mean_m4ps8"]) * dt) ** 0.25,
+        wk_crest_factor_ratio=peak_wk / wk_rms if wk_rms > 0 else math.nan,
+        acc_rms_mps2=math.sqrt(float(np.mean(num["acc_sq_mean_m2ps4"]))),
+        acc_peak_mps2=peak_abs(num["acc_sprung_mps2"]),
+        tyre_load_rms_rel=math.sqrt(float(np.mean(num["tyre_load_rel_sq_mean"]))),
+        tyre_load_peak_rel=tyre_load_peak(num["tyre_force_n"], static_tyre_force_n),
+        lift_off_time_frac=float(np.mean(flags["lift_off"])),
+        travel_rms_m=travel_rms(num["travel_m"], 0.0),
+        travel_peak_m=travel_peak(num["travel_m"], 0.0),
+        bump_stop_contacts_count=count_episodes(flags["bump_stop"]),
+        damper_energy_j=energy,
+        damper_power_mean_w=energy / (n * dt),
+        pressure_peak_pa=pressure_peak(num["peak_pressure_pa"]),
+        cavitation_time_frac=cavitation_fraction(flags["cavitation"]),
+        valve_activity_per_s=activity,
+    )

@@ -20,7 +20,6 @@ from shockenv.agents.benchmark import (
     METRIC_KEYS,
     METRICS,
     REFERENCE,
-    BenchmarkScenario,
     episode_metrics,
     load_suite,
     make_controller,
@@ -32,6 +31,8 @@ from shockenv.agents.benchmark import (
 )
 from shockenv.cli import main
 from shockenv.config import ConfigError
+from shockenv.metrics import RideMetrics
+from shockenv.scenario import Scenario
 
 CONTROLLERS = [REFERENCE, "skyhook_on_off"]
 ENV = {"fidelity": "reduced"}
@@ -123,6 +124,7 @@ def _synthetic_episode() -> Episode:
         "wk_acc_4th_mean_m4ps8": np.full(n, 16.0),
         "wk_acc_peak_mps2": np.array([1.0, 3.0, 2.0, 2.0]),
         "acc_sq_mean_m2ps4": np.full(n, 9.0),
+        "acc_sprung_mps2": np.array([1.0, -4.0, 2.0, 0.5]),
         "tyre_load_rel_sq_mean": np.full(n, 0.01),
         "tyre_force_n": STATIC_N * np.array([1.0, 1.2, 0.5, 1.0]),
         "lift_off": np.array([False, False, True, False]),
@@ -138,20 +140,24 @@ def _synthetic_episode() -> Episode:
 
 def test_metrics_match_hand_computation() -> None:
     m = episode_metrics(_synthetic_episode(), STATIC_N)
-    assert set(m) == set(METRIC_KEYS)
+    assert list(m) == list(METRIC_KEYS)
+    # one metric set: the benchmark's keys are RideMetrics' fields (all but the record length)
+    assert list(METRIC_KEYS) == [f for f in RideMetrics.__dataclass_fields__ if f != "duration_s"]
     assert m["wk_rms_mps2"] == pytest.approx(2.0)
     assert m["vdv_mps175"] == pytest.approx((4 * 16.0 * 0.005) ** 0.25)
-    assert m["crest_factor"] == pytest.approx(1.5)
+    assert m["wk_crest_factor_ratio"] == pytest.approx(1.5)
     assert m["acc_rms_mps2"] == pytest.approx(3.0)
+    assert m["acc_peak_mps2"] == pytest.approx(4.0)
     assert m["tyre_load_rms_rel"] == pytest.approx(0.1)
     assert m["tyre_load_peak_rel"] == pytest.approx(0.5)
-    assert m["lift_off_fraction"] == pytest.approx(0.25)
+    assert m["lift_off_time_frac"] == pytest.approx(0.25)
     assert m["travel_rms_m"] == pytest.approx(0.01)
     assert m["travel_peak_m"] == pytest.approx(0.01)
-    assert m["bump_stop_contacts"] == 2
+    assert m["bump_stop_contacts_count"] == 2
     assert m["damper_energy_j"] == pytest.approx(10.0)
-    assert m["peak_pressure_pa"] == pytest.approx(3e6)
-    assert m["cavitation_fraction"] == pytest.approx(0.25)
+    assert m["damper_power_mean_w"] == pytest.approx(10.0 / 0.02)
+    assert m["pressure_peak_pa"] == pytest.approx(3e6)
+    assert m["cavitation_time_frac"] == pytest.approx(0.25)
     # entry 0 moves 0.5 + 0 + 0.5, entry 1 moves 0.1 + 0 + 0 over 3 intervals of 5 ms
     assert m["valve_activity_per_s"] == pytest.approx(0.5 * (1.0 / 3 + 0.1 / 3) / 0.005)
 
@@ -252,8 +258,8 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
     assert len(rows) == len(CONTROLLERS) * len(result.scenarios)
     header = list(rows[0])
     for m in METRICS:
-        assert f"{m.column} [{m.unit}]" in header and f"{m.column} vs {REFERENCE} [%]" in header
-    assert float(rows[0]["a_w_rms [m/s^2]"]) > 0
+        assert m.key in header and f"{m.key} vs {REFERENCE} [%]" in header
+    assert float(rows[0]["wk_rms_mps2"]) > 0
     summary = (out / "summary.md").read_text()
     assert "## tuning" in summary and "## heldout" in summary and f"| {REFERENCE} |" in summary
     pngs = sorted(p.name for p in out.glob("*.png"))
@@ -266,7 +272,7 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
 
 
 def test_scenario_helpers() -> None:
-    sc = BenchmarkScenario(name="s", split="heldout", kind="step", speed_mps=10.0, height_m=0.05, duration_s=2.0)
+    sc = Scenario(name="s", split="heldout", kind="step", speed_mps=10.0, height_m=0.05, duration_s=2.0)
     assert sc.lead_in == pytest.approx(10.0) and sc.n_steps(200.0) == 400  # default lead-in: 1 s
     assert sc.road_profile().height(100.0) == pytest.approx(0.05)
 
@@ -289,3 +295,50 @@ def test_cli_runs_the_ci_suite(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "## heldout" in printed and "## tuning" not in printed and "elapsed" in printed
     assert "| passive_firm |" in printed and f"| {REFERENCE} |" in printed
     assert (out / "results.json").is_file() and (out / "bars_heldout.png").is_file()
+
+
+# --------------------------------------------------------------------------- one scenario type
+def test_one_scenario_type_for_suites_training_and_env() -> None:
+    """Suites, the training evaluation roads and the env's reset share shockenv.scenario.Scenario."""
+    from shockenv.agents.training import DEFAULT_EVAL_SCENARIOS, RunSettings, load_train_config
+    from shockenv.envs import MonoShockEnv
+
+    assert all(type(s) is Scenario for s in load_suite("ci").scenarios)
+    assert all(type(s) is Scenario for s in DEFAULT_EVAL_SCENARIOS)
+    assert all(type(s) is Scenario for s in load_train_config(algo="ppo").run.eval_scenarios)
+    # a training road needs a fixed road and runs the env's whole episode
+    with pytest.raises(ValueError, match=r"eval_scenarios\[0\].*road_seed = None"):
+        RunSettings(eval_scenarios=(Scenario(name="r", road_class="C", speed_mps=20.0),))
+    with pytest.raises(ValueError, match=r"eval_scenarios\[0\].*duration_s = 2.0"):
+        RunSettings(eval_scenarios=(Scenario(name="r", road_class="C", road_seed=1, speed_mps=20.0, duration_s=2.0),))
+    # a suite needs a split; a suite file cannot hold a road profile object
+    with pytest.raises(ValueError, match="split = None"):
+        load_suite({"name": "t", "scenarios": [{"name": "r", "kind": "iso8608", "road_class": "C", "road_seed": 1,
+                                                "speed_mps": 20.0}]})
+    with pytest.raises(ConfigError, match=r"scenarios\[0\]\.profile"):
+        load_suite({"name": "t", "scenarios": [{"name": "r", "split": "tuning", "speed_mps": 20.0, "profile": "x"}]})
+    # the env drives a scenario of any kind through its reset options: the same road as the benchmark's
+    hump = load_suite("ci")["hump_30kmh"]
+    env = MonoShockEnv(fidelity="reduced", episode_duration_s=hump.duration_s)
+    env.reset(seed=hump.seed, options=hump.options)
+    x = np.linspace(0.0, 15.0, 31)
+    np.testing.assert_array_equal(env.unwrapped.core.profiles[0].height(x), hump.road_profile().height(x))
+    iso = DEFAULT_EVAL_SCENARIOS[1]
+    assert iso.options == {"road_class": "C", "road_seed": 1, "speed_mps": 20.0}
+    env.close()
+
+
+def test_scenario_errors_name_the_field() -> None:
+    with pytest.raises(ValueError, match=r"scenario 'p': length_m = None: is required for kind 'pothole'"):
+        Scenario(name="p", kind="pothole", speed_mps=10.0, depth_m=0.05)
+    with pytest.raises(ValueError, match=r"road_class = 'Z'"):
+        Scenario(speed_mps=10.0, road_class="Z")
+    with pytest.raises(ValueError, match=r"speed_mps = 0.0"):
+        Scenario(speed_mps=0.0, road_class="C")
+    with pytest.raises(ValueError, match=r"road_seed = 1.5"):
+        Scenario(speed_mps=10.0, road_class="C", road_seed=1.5)
+    with pytest.raises(ValueError, match="profile = None: is required"):
+        Scenario(speed_mps=10.0, kind="profile")
+    # numpy scalars are numbers
+    sc = Scenario(speed_mps=np.float32(20.0), road_class="C", road_seed=np.int64(2), seed=np.int64(1))
+    assert (type(sc.speed_mps), type(sc.road_seed), type(sc.seed)) == (float, int, int)

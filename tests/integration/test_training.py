@@ -117,7 +117,8 @@ def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained)
 
     # not bitwise: the vector env and the controller normalise float32 observations apart
     for j, sc in enumerate(scenarios):
-        got = episode_summary(rollout(env, best, seed=sc.seed, options=sc.options))
+        got = episode_summary(rollout(env, best, seed=sc.seed, options=sc.options),
+                              env.config.vehicle.static_tyre_force_n)
         assert metrics["wk_rms_mps2"][best_row, j] == pytest.approx(got["wk_rms_mps2"], rel=1e-6)
         assert metrics["tyre_load_rms_rel"][best_row, j] == pytest.approx(got["tyre_load_rms_rel"], rel=1e-6)
         ref = ev["controllers"]["passive_nominal"]["per_scenario"][sc.name]["wk_rms_mps2"]

@@ -417,3 +417,72 @@ def test_bad_inputs_name_the_argument() -> None:
     for call, pattern in cases:
         with pytest.raises(ValueError, match=pattern):
             call()
+
+
+# --------------------------------------------------------------------------------------------
+# One metric set: METRICS are RideMetrics' fields; env episodes and time series give the same
+# --------------------------------------------------------------------------------------------
+
+
+def test_the_metric_set_is_ride_metrics() -> None:
+    from shockenv.metrics import METRIC_KEYS, METRICS
+
+    fields = [f.name for f in dataclasses.fields(RideMetrics)]
+    assert list(METRIC_KEYS) == [f for f in fields if f != "duration_s"]
+    assert len(set(METRIC_KEYS)) == len(METRIC_KEYS) and len({m.label for m in METRICS}) == len(METRICS)
+    units = ("_mps2", "_mps175", "_ratio", "_rel", "_frac", "_m", "_count", "_j", "_w", "_pa", "_per_s")
+    assert all(k.endswith(units) for k in METRIC_KEYS)
+    # the names the shipped policy's results and eval.json are read by
+    assert {"wk_rms_mps2", "tyre_load_rms_rel"} <= set(METRIC_KEYS)
+
+
+def _env_steps(n: int, fs: float, rng: np.random.Generator) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Per-step series of an env whose steps are single physics samples (one substep each)."""
+    acc = rng.standard_normal(n)
+    a_w = wk_filter(acc, fs)
+    tyre = np.maximum(0.0, 3000.0 * (1.0 + 0.6 * rng.standard_normal(n)))
+    travel = 0.02 * rng.standard_normal(n)
+    force, v = 800.0 * rng.standard_normal(n), rng.standard_normal(n)
+    series = {
+        "wk_acc_sq_mean_m2ps4": a_w**2, "wk_acc_4th_mean_m4ps8": a_w**4, "wk_acc_peak_mps2": np.abs(a_w),
+        "acc_sq_mean_m2ps4": acc**2, "acc_sprung_mps2": acc, "tyre_load_rel_sq_mean": (tyre / 3000.0 - 1.0) ** 2,
+        "tyre_force_n": tyre, "lift_off": tyre <= 0.0, "travel_m": travel, "bump_stop": np.abs(travel) > 0.03,
+        "damper_work_j": force * v / fs, "peak_pressure_pa": 2e6 + 1e5 * rng.standard_normal(n),
+        "cavitation": rng.random(n) < 0.1,
+    }
+    return series, np.column_stack([rng.random(n), rng.random(n)])
+
+
+def test_env_steps_and_time_series_give_the_same_metrics() -> None:
+    """from_env_steps (the benchmark's and training's path) and summarize (time series) are one
+    metric set: on a record whose steps are single samples they agree metric by metric."""
+    from shockenv.metrics import METRIC_KEYS, from_env_steps
+
+    fs, n = 500.0, 3000
+    series, valves = _env_steps(n, fs, np.random.default_rng(3))
+    env = from_env_steps(series, 1.0 / fs, 3000.0, valves[:, :1])
+    ts = summarize(fs, body_acc_mps2=series["acc_sprung_mps2"], tyre_force_n=series["tyre_force_n"],
+                   tyre_static_force_n=3000.0, travel_m=series["travel_m"], travel_static_m=0.0,
+                   bump_stop_contact=series["bump_stop"], damper_force_n=series["damper_work_j"] * fs,
+                   damper_velocity_mps=np.ones(n), pressure_pa=series["peak_pressure_pa"],
+                   cavitating=series["cavitation"], valve_command=valves[:, 0])
+    for key in METRIC_KEYS:
+        assert getattr(env, key) == pytest.approx(getattr(ts, key), rel=1e-9, abs=1e-12), key
+    assert env.duration_s == pytest.approx(ts.duration_s)
+    # several valve entries: the mean of each entry's activity
+    both = from_env_steps(series, 1.0 / fs, 3000.0, valves)
+    assert both.valve_activity_per_s == pytest.approx(np.mean([valve_activity(valves[:, j], fs) for j in (0, 1)]))
+
+
+def test_from_env_steps_names_bad_series() -> None:
+    from shockenv.metrics import from_env_steps
+
+    series, _ = _env_steps(10, 500.0, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=r"missing per-step series \['lift_off'\]"):
+        from_env_steps({k: v for k, v in series.items() if k != "lift_off"}, 0.002, 3000.0)
+    with pytest.raises(ValueError, match=r"^travel_m has 9 samples"):
+        from_env_steps({**series, "travel_m": series["travel_m"][:9]}, 0.002, 3000.0)
+    with pytest.raises(ValueError, match=r"^wk_acc_sq_mean_m2ps4 is empty"):
+        from_env_steps({k: v[:0] for k, v in series.items()}, 0.002, 3000.0)
+    with pytest.raises(ValueError, match=r"^dt_s"):
+        from_env_steps(series, 0.0, 3000.0)
