@@ -4,7 +4,7 @@
   ``at_speed`` (a :class:`TimeProfile` giving ``z_r(t)`` and ``dz_r/dt``).
 - ISO 8608 random roads: :data:`ISO8608_GD_N0`, :func:`psd_displacement`,
   :func:`displacement_rms`, :func:`generate_iso8608` (randomness only from a caller's
-  ``numpy.random.Generator``).
+  ``numpy.random.Generator``) and :func:`iso8608_road`, the simulation's roads on a 5 cm grid.
 - Deterministic events: :func:`flat`, :func:`bump`, :func:`speed_hump`, :func:`pothole`,
   :func:`step`, :func:`sine`, :func:`swept_sine`; random ones scattered over a road:
   :func:`scatter_events`.
@@ -39,10 +39,12 @@ from shockenv.road.iso8608 import (
     DEFAULT_N_MAX,
     ISO8608_GD_N0,
     N0,
+    ROAD_DX_M,
     WAVINESS,
     displacement_rms,
     gd_n0,
     generate_iso8608,
+    iso8608_road,
     psd_displacement,
 )
 from shockenv.road.profile import RoadProfile, TimeProfile, concatenate, from_csv
@@ -53,6 +55,7 @@ __all__ = [
     "ISO8608_GD_N0",
     "N0",
     "RANDOM_EVENT_RANGES",
+    "ROAD_DX_M",
     "WAVINESS",
     "RoadProfile",
     "TimeProfile",
@@ -63,6 +66,7 @@ __all__ = [
     "from_csv",
     "gd_n0",
     "generate_iso8608",
+    "iso8608_road",
     "pothole",
     "psd_displacement",
     "random_event",

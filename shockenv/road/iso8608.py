@@ -47,6 +47,9 @@ WAVINESS: float = 2.0
 #: Default upper spatial frequency in cycles/m (~tyre enveloping limit, ISO 8608).
 DEFAULT_N_MAX: float = 10.0
 
+#: Grid spacing in m of the roads the env and the benchmark draw (:func:`iso8608_road`).
+ROAD_DX_M: float = 0.05
+
 # The harmonic grid is at least this many lines per n_min, so the long waves that carry most of
 # the variance for w = 2 are represented by many harmonics even for short profiles.
 _LINES_PER_N_MIN = 10
@@ -240,3 +243,23 @@ def generate_iso8608(
     # harmonic sum sampled exactly at x_j = j dx.
     z = scipy.fft.ifft(spectrum, norm="forward").real[:n_points]
     return RoadProfile(np.arange(n_points) * dx, z)
+
+
+def iso8608_road(
+    rng: np.random.Generator,
+    road_class: str | float,
+    length_m: float,
+    *,
+    n_min: float = 0.011,
+    n_max: float = DEFAULT_N_MAX,
+    dx_m: float = ROAD_DX_M,
+) -> RoadProfile:
+    """The ISO 8608 road of a simulation: :func:`generate_iso8608` on the ``dx_m`` grid with the
+    band's upper edge clipped at the grid's Nyquist frequency ``1 / (2 dx_m)``.
+
+    The env's reset and the benchmark's scenarios both draw their random roads here, so one
+    ``(road_class, seed, band)`` gives one road wherever it is drawn. Arguments as for
+    :func:`generate_iso8608` (``n_max`` in cycles/m, clipped rather than rejected).
+    """
+    dx = _checks.positive("dx_m", dx_m)
+    return generate_iso8608(rng, road_class, length_m, dx, n_min=n_min, n_max=min(n_max, 0.5 / dx))

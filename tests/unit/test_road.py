@@ -141,6 +141,19 @@ def test_seeding_uses_only_the_given_generator() -> None:
             road.generate_iso8608(bad_rng, "C", 300.0, DX_M)  # type: ignore[arg-type]
 
 
+def test_simulation_road_is_the_clipped_iso8608_road() -> None:
+    """``iso8608_road`` is the one builder of the env's and the benchmark's roads."""
+    a = road.iso8608_road(np.random.default_rng(4), "C", 300.0, n_min=0.02, n_max=50.0)
+    b = road.generate_iso8608(np.random.default_rng(4), "C", 300.0, road.ROAD_DX_M, n_min=0.02,
+                              n_max=0.5 / road.ROAD_DX_M)
+    assert np.array_equal(a.x_m, b.x_m) and np.array_equal(a.z_m, b.z_m)
+    c = road.iso8608_road(np.random.default_rng(4), "C", 300.0, n_max=5.0)
+    d = road.generate_iso8608(np.random.default_rng(4), "C", 300.0, 0.05, n_max=5.0)
+    assert np.array_equal(c.z_m, d.z_m)
+    with pytest.raises(ValueError, match="dx_m"):
+        road.iso8608_road(np.random.default_rng(4), "C", 300.0, dx_m=0.0)
+
+
 def test_generation_is_fast() -> None:
     rng = np.random.default_rng(0)
     start = time.perf_counter()
