@@ -72,3 +72,15 @@ def test_numba_cache_is_off_when_nothing_is_writable(clean_env, tmp_path: Path) 
     clean_env.setattr(tempfile, "tempdir", str(_unwritable(tmp_path, "tmp")))
     assert not _jit.configure_cache(_unwritable(tmp_path, "pkg"))
     assert "NUMBA_CACHE_DIR" not in os.environ
+
+
+def test_every_subpackage_is_listed_for_the_wheel() -> None:
+    """pyproject.toml lists the packages explicitly (agents/ and configs/ are mapped into
+    shockenv): a new subpackage that is not listed would be missing from the wheel."""
+    tomllib = pytest.importorskip("tomllib")
+    root = Path(__file__).resolve().parents[2]
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(root).parts) for p in (root / "shockenv").rglob("__init__.py")}
+    found |= {"shockenv." + ".".join(p.parent.relative_to(root).parts) for folder in ("agents", "configs")
+              for p in (root / folder).rglob("__init__.py")}
+    assert found == listed
