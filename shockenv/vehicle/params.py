@@ -23,6 +23,11 @@ class BumpStopParams:
         fields_positive(self, "linear_rate_npm")
         fields_non_negative(self, "cubic_rate_npm3")
 
+    @property
+    def contact_strokes_m(self) -> tuple[float, float]:
+        """Damper strokes ``(x_bump, x_droop)`` at which the stops are touched [m] (x + = extension)."""
+        return (-self.compression_clearance_m, self.rebound_clearance_m)
+
 
 @dataclass(frozen=True)
 class VehicleParams:

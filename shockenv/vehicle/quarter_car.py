@@ -44,7 +44,7 @@ def pack(vehicle: VehicleParams, damper: DamperParams) -> np.ndarray:
     pv[V_KT] = vehicle.tyre_stiffness_npm
     pv[V_CT] = vehicle.tyre_damping_nspm
     pv[V_FT0] = vehicle.static_tyre_force_n
-    pv[V_CCOMP] = vehicle.bump_stops.compression_clearance_m
+    pv[V_CCOMP] = vehicle.bump_stops.compression_clearance_m  # bump_stop_penetration's geometry
     pv[V_CREB] = vehicle.bump_stops.rebound_clearance_m
     pv[V_KB1] = vehicle.bump_stops.linear_rate_npm
     pv[V_KB3] = vehicle.bump_stops.cubic_rate_npm3
@@ -53,9 +53,9 @@ def pack(vehicle: VehicleParams, damper: DamperParams) -> np.ndarray:
         raise ValueError(f"vehicle.gravity_mps2 = {vehicle.gravity_mps2!r} differs from damper.gravity_mps2 = "
                          f"{damper.gravity_mps2!r}")
     x_lo, x_hi = damper.stroke_limits_m
-    if not (x_lo < -vehicle.bump_stops.compression_clearance_m and vehicle.bump_stops.rebound_clearance_m < x_hi):
-        raise ValueError(f"bump stops at (-{vehicle.bump_stops.compression_clearance_m}, "
-                         f"{vehicle.bump_stops.rebound_clearance_m}) m lie outside the damper's stroke "
+    x_bump, x_droop = vehicle.bump_stops.contact_strokes_m
+    if not (x_lo < x_bump and x_droop < x_hi):
+        raise ValueError(f"bump stops at ({x_bump}, {x_droop}) m lie outside the damper's stroke "
                          f"({x_lo:.3f}, {x_hi:.3f}) m")
     return np.concatenate([pv, dm.pack(damper)])
 
