@@ -361,6 +361,40 @@ def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.nda
     return (p[I_AR] - p[I_AGX]) / cr, (p[I_AGX] - p[I_AH]) / ch
 
 
+@njit(cache=CACHE)
+def _shared_rates(y: np.ndarray, i_fp: int, v: float, a_t: float, q_out: float, q_in: float, cond: float,
+                  dpr: float, cr: float, dcr: float, ph: float, dph: float, ch: float, dch: float, q_leak: float,
+                  p: np.ndarray, f: np.ndarray, jac: np.ndarray, want_jac: bool) -> None:
+    """The rates both fidelities share, written once: chamber continuity (Eqs. 2.54-2.55, 2.55
+    with the relative velocity, docs/model.md correction 1) with the port flows ``q_out`` leaving
+    and ``q_in`` entering the rod side, the floating piston (2.151-2.153) at state ``i_fp`` and
+    the gas volume (2.154) after it. With ``want_jac`` the Jacobian is zeroed and these rows
+    filled (``cond`` = d(flow rod -> head side)/d(p_r - p_h)); the caller adds its port terms.
+    """
+    a_h = p[I_AH]
+    i_g = i_fp + 1
+    acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[i_fp], y[i_g], ph, a_t, p)
+    flow_r = p[I_AR] * v - q_out + q_in - q_leak
+    flow_h = -a_h * v + a_h * y[i_fp] + q_out - q_in + q_leak
+    f[0] = flow_r / cr
+    f[1] = flow_h / ch
+    f[i_fp] = acc
+    f[i_g] = a_h * y[i_fp]  # Eq. 2.154
+    if want_jac:
+        jac[:, :] = 0.0
+        jac[0, 0] = -cond * dpr / cr - flow_r * dcr / (cr * cr)
+        jac[0, 1] = cond * dph / cr
+        jac[1, 0] = cond * dpr / ch
+        jac[1, 1] = -cond * dph / ch - flow_h * dch / (ch * ch)
+        jac[1, i_fp] = a_h / ch
+        if dph > 0.0:  # the head volume shrinks as the gas grows
+            jac[1, i_g] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
+        jac[i_fp, 1] = dacc_ph * dph
+        jac[i_fp, i_fp] = dacc_v
+        jac[i_fp, i_g] = dacc_vg
+        jac[i_g, i_fp] = a_h
+
+
 # --- full fidelity (8 states) ------------------------------------------------------------
 
 @njit(cache=CACHE)
@@ -406,34 +440,19 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
         y[2], y[4], pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
     dqc, dqc_q, dqc_d, dqc_po, dpoc, dpoc_q, dpoc_po, qec = _port_full(
         y[3], y[5], ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
-    a_h = p[I_AH]
-    acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[6], y[7], ph, a_t, p)
-    # chamber continuity, Eqs. 2.54-2.55 (2.55 with the relative velocity, docs/model.md, correction 1)
-    flow_r = p[I_AR] * v - nr * qer + nc * qec - q_leak
-    flow_h = -a_h * v + a_h * y[6] + nr * qer - nc * qec + q_leak
-    f[0] = flow_r / cr
-    f[1] = flow_h / ch
+    _shared_rates(y, 6, v, a_t, nr * qer, nc * qec, g, dpr, cr, dcr, ph, dph, ch, dch, q_leak, p, f, jac,
+                  want_jac)
     f[2] = dqr
     f[3] = dqc
     f[4] = dpor
     f[5] = dpoc
-    f[6] = acc
-    f[7] = a_h * y[6]  # Eq. 2.154
     if want_jac:
-        jac[:, :] = 0.0
         on_r = 1.0 if y[2] > 0.0 else 0.0
         on_c = 1.0 if y[3] > 0.0 else 0.0
-        jac[0, 0] = -g * dpr / cr - flow_r * dcr / (cr * cr)
-        jac[0, 1] = g * dph / cr
         jac[0, 2] = -nr * on_r / cr
         jac[0, 3] = nc * on_c / cr
-        jac[1, 0] = g * dpr / ch
-        jac[1, 1] = -g * dph / ch - flow_h * dch / (ch * ch)
         jac[1, 2] = nr * on_r / ch
         jac[1, 3] = -nc * on_c / ch
-        jac[1, 6] = a_h / ch
-        if dph > 0.0:  # the head volume shrinks as the gas grows
-            jac[1, 7] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
         jac[2, 0] = dqr_d * dpr
         jac[2, 1] = -dqr_d * dph
         jac[2, 2] = dqr_q
@@ -446,10 +465,6 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
         jac[4, 4] = dpor_po
         jac[5, 3] = dpoc_q
         jac[5, 5] = dpoc_po
-        jac[6, 1] = dacc_ph * dph
-        jac[6, 6] = dacc_v
-        jac[6, 7] = dacc_vg
-        jac[7, 6] = a_h
     return OK
 
 
@@ -506,28 +521,8 @@ def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray
     g = p[I_GLEAK]
     q_reb, dq_reb, _ = chain_flow(pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
     q_com, dq_com, _ = chain_flow(ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
-    a_h = p[I_AH]
-    acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[2], y[3], ph, a_t, p)
-    flow_r = p[I_AR] * v - q_reb + q_com - q_leak
-    flow_h = -a_h * v + a_h * y[2] + q_reb - q_com + q_leak
-    f[0] = flow_r / cr
-    f[1] = flow_h / ch
-    f[2] = acc
-    f[3] = a_h * y[2]
-    if want_jac:
-        jac[:, :] = 0.0
-        cond = dq_reb + dq_com + g  # d(internal flow r->h)/d(p_r - p_h)
-        jac[0, 0] = -cond * dpr / cr - flow_r * dcr / (cr * cr)
-        jac[0, 1] = cond * dph / cr
-        jac[1, 0] = cond * dpr / ch
-        jac[1, 1] = -cond * dph / ch - flow_h * dch / (ch * ch)
-        jac[1, 2] = a_h / ch
-        if dph > 0.0:
-            jac[1, 3] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
-        jac[2, 1] = dacc_ph * dph
-        jac[2, 2] = dacc_v
-        jac[2, 3] = dacc_vg
-        jac[3, 2] = a_h
+    cond = dq_reb + dq_com + g  # d(internal flow r->h)/d(p_r - p_h)
+    _shared_rates(y, 2, v, a_t, q_reb, q_com, cond, dpr, cr, dcr, ph, dph, ch, dch, q_leak, p, f, jac, want_jac)
     return OK
 
 
