@@ -33,7 +33,7 @@ observation:
   delay_steps: 0
   preview_distances_m: []
 
-reward:                         # r = -(sum of weight * term), terms in info["reward_terms"]
+reward:                         # r = -(sum of weight * term), terms in info["reward_<term>"]
   comfort: 1.0
   road_holding: 0.5
   travel: 1.0

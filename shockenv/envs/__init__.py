@@ -1,7 +1,7 @@
 """Gymnasium environments: MonoShock-v0 (single car) and its batched vector form."""
 
 from .config import ActionConfig, EnvConfig, ObservationConfig, RewardConfig, RoadConfig
-from .core import Scenario
+from .scenario import Scenario
 from .monoshock import MonoShockEnv, make_config
 
 __all__ = ["ActionConfig", "EnvConfig", "MonoShockEnv", "ObservationConfig", "RewardConfig", "RoadConfig",

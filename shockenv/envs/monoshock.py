@@ -9,7 +9,6 @@ from typing import Any, Mapping, Sequence
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import EzPickle
 
 from ..config import apply_overrides, from_mapping, load_config, load_yaml_file
 from ..damper.params import DamperParams
@@ -119,7 +118,7 @@ def _config_file(path: Path) -> EnvConfig:
     return replace(cfg, **params) if params else cfg
 
 
-class MonoShockEnv(gym.Env, EzPickle):
+class MonoShockEnv(gym.Env):
     """A quarter car whose semi-active damper is the thesis's physical monotube model.
 
     ## Description
@@ -170,11 +169,13 @@ class MonoShockEnv(gym.Env, EzPickle):
     + w_travel * (bump-stop compression / 0.01 m)^2 + w_action_rate * |a - a_prev|^2)``, the
     first three averaged over the physics substeps of the step, ``a_w`` the ISO 2631-1
     Wk-weighted body acceleration. Defaults (1, 0.5, 1, 0.01) favour comfort; every term is
-    returned in ``info["reward_terms"]``. ``reward.normalise_by`` divides the comfort and
-    road-holding terms per road: by the ISO 8608 road intensity (``road_intensity``), or by the
-    passive damper's episode means on the same road (``passive``; the terms are then ratios to
-    passive, 1 for the damper's own setting); ``reward.relative_to_passive`` subtracts the
-    passive damper's terms step by step (same optimum, less variance), see ``RewardConfig``.
+    returned in ``info`` as ``reward_<term>`` (e.g. ``info["reward_comfort"]``; the info is
+    flat, with the same keys after ``reset`` and ``step``, see ``shockenv.envs.info``).
+    ``reward.normalise_by`` divides the comfort and road-holding terms per road: by the ISO 8608
+    road intensity (``road_intensity``), or by the passive damper's episode means on the same
+    road (``passive``; the terms are then ratios to passive, 1 for the damper's own setting);
+    ``reward.relative_to_passive`` subtracts the passive damper's terms step by step (same
+    optimum, less variance), see ``RewardConfig``.
 
     ## Starting State
     Static equilibrium at ride height (damper at mid-stroke, chambers at the gas charge
@@ -224,7 +225,6 @@ class MonoShockEnv(gym.Env, EzPickle):
 
     def __init__(self, config: EnvConfig | str | Path | Mapping | None = None, render_mode: str | None = None,
                  **kwargs: Any) -> None:
-        EzPickle.__init__(self, config, render_mode, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
         self.config = make_config(config, **kwargs)
@@ -260,14 +260,18 @@ class MonoShockEnv(gym.Env, EzPickle):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         a = check_action(action, self.action_space.shape, "action")
-        core = self._core
-        core.set_actions(a[None, :])
-        core.advance(self._active)
-        terms = core.reward_terms(0, a)
-        core.last_action[0] = a
-        reward = core.reward(terms)
-        truncated = bool(core.steps[0] >= core.max_steps)
-        return core.observation(0), reward, False, truncated, core.info(0, terms)
+        rewards, truncated = self._core.step(a[None, :], self._active)
+        return self._core.observation(0), float(rewards[0]), False, bool(truncated[0]), self._core.info(0)
+
+    def __getstate__(self) -> dict:
+        """The whole state (pickle, ``copy.deepcopy``): a copy continues the episode exactly as the
+        original would; only the renderer is left out (rebuilt on the next ``render()``)."""
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
     def render(self):
         if self.render_mode != "rgb_array":

@@ -41,31 +41,23 @@ class MonoShockSB3VecEnv(VecEnv):
             self.reset_infos[i] = self.core.info(i)
         self._reset_seeds()
         self._reset_options()
-        return self.core.history[:, 0].astype(np.float32)
+        return self.core.observations()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = check_action(actions, (self.num_envs, self.core.n_act), "actions")
 
     def step_wait(self):
-        core, a = self.core, self._actions
-        core.set_actions(a, self._all)
-        core.advance(self._all)
-        obs = core.history[:, 0].astype(np.float32)
-        rewards = np.zeros(self.num_envs, dtype=np.float32)
-        infos: list[dict] = []
-        for i in range(self.num_envs):
-            terms = core.reward_terms(i, a[i])
-            core.last_action[i] = a[i]
-            rewards[i] = core.reward(terms)
-            infos.append(core.info(i, terms))
-        dones = core.steps >= core.max_steps
+        core = self.core
+        rewards, dones = core.step(self._actions, self._all)
+        obs = core.observations()
+        infos = [core.info(i) for i in range(self.num_envs)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = True
             core.reset_car(int(i), self.venv._rng(int(i), None), None)
             self.reset_infos[i] = core.info(int(i))
-            obs[i] = core.history[i, 0]
-        return obs, rewards, dones.copy(), infos
+            obs[i] = core.observation(int(i))
+        return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
         self.venv.close()

@@ -2,8 +2,11 @@
 
 ``gymnasium.make_vec("MonoShock-v0", num_envs=N, vectorization_mode="vector_entry_point")``
 creates it. An episode lasts ``episode_duration_s`` or ``max_episode_steps`` steps, whichever is
-shorter, exactly as a single env under its TimeLimit. Autoreset is ``NEXT_STEP`` (the step after an episode's end returns the first
-observation of the next one, with zero reward, and ignores its action). Sub-environment ``i``
+shorter, exactly as a single env under its TimeLimit. Autoreset is ``NEXT_STEP``
+(``metadata["autoreset_mode"]`` and ``autoreset_mode``, as Gymnasium's own vector envs): the step
+after an episode's end returns the first observation of the next one, with zero reward, and
+ignores its action. The info has the single env's flat keys (``shockenv.envs.info``) as arrays
+over the cars, each with its ``_key`` mask, after ``reset`` and ``step`` alike. Sub-environment ``i``
 is seeded with ``seed + i`` (or the i-th of a list of seeds), so it follows exactly the
 trajectory of a single ``MonoShock-v0`` reset with that seed and given the same actions.
 """
@@ -23,10 +26,6 @@ from gymnasium.vector.utils import batch_space
 from .config import EnvConfig
 from .core import SimCore
 from .monoshock import check_action, frame_data, make_config
-
-INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "tyre_force_n", "travel_m", "acc_sprung_mps2",
-             "road_height_m", "speed_mps", "time_s")
-FLAG_KEYS = ("cavitation", "bump_stop", "lift_off")
 
 
 def seeds_for(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
@@ -65,6 +64,7 @@ class MonoShockVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self.autoreset_mode = self.metadata["autoreset_mode"]
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
         self._renderer = None
@@ -90,7 +90,7 @@ class MonoShockVectorEnv(VectorEnv):
             self._core.reset_car(int(i), self._rng(int(i), seeds[i]), options)
         self._autoreset[mask] = False
         self._started = True
-        return self._observations(), self._infos(mask, None)
+        return self._core.observations(), self._core.infos(mask)
 
     def step(self, actions):
         if not self._started:
@@ -100,55 +100,11 @@ class MonoShockVectorEnv(VectorEnv):
         active = ~self._autoreset
         for i in np.flatnonzero(self._autoreset):
             core.reset_car(int(i), self._rng(int(i), None), None)
-        core.set_actions(a, active)
-        core.advance(active)
-        rewards = np.zeros(self.num_envs)
-        terms_all = {k: np.zeros(self.num_envs) for k in core.config.reward.weights}
-        idx = np.flatnonzero(active)
-        weights = core.config.reward.weights
-        for k, v in core.reward_terms_batch(idx, a).items():
-            terms_all[k][idx] = v
-            rewards[idx] -= weights[k] * v
-        core.last_action[idx] = a[idx]
-        truncations = active & (core.steps >= core.max_steps)
+        rewards, truncations = core.step(a, active)
         terminations = np.zeros(self.num_envs, dtype=bool)
         self._autoreset = truncations.copy()
-        infos = self._infos(np.ones(self.num_envs, dtype=bool), terms_all, active)
-        return self._observations(), rewards, terminations, truncations, infos
-
-    def _observations(self) -> np.ndarray:
-        return self._core.history[:, 0].astype(np.float32)
-
-    def _infos(self, mask: np.ndarray, terms: dict | None, active: np.ndarray | None = None) -> dict:
-        r = self._core.reports
-        from . import kernel as kn
-        cols = {"damper_force_n": kn.R_FD, "p_rod_pa": kn.R_PR, "p_head_pa": kn.R_PH, "p_gas_pa": kn.R_PG,
-                "tyre_force_n": kn.R_FT, "travel_m": kn.R_X, "acc_sprung_mps2": kn.R_AS, "road_height_m": kn.R_ZR}
-        infos: dict[str, Any] = {}
-        for key, col in cols.items():
-            infos[key], infos["_" + key] = r[:, col].copy(), mask.copy()
-        infos["speed_mps"], infos["_speed_mps"] = self._core.speeds.copy(), mask.copy()
-        infos["time_s"], infos["_time_s"] = self._core.ks * self._core.h, mask.copy()
-        for key, col in (("cavitation", kn.R_ANY_CAV), ("bump_stop", kn.R_ANY_BUMP), ("lift_off", kn.R_ANY_LIFT)):
-            infos[key], infos["_" + key] = r[:, col] > 0, mask.copy()
-        infos["valve_position"], infos["_valve_position"] = self._core.cs.copy(), mask.copy()
-        sums = {"acc_unsprung_mps2": kn.R_AU, "wk_acc_sq_mean_m2ps4": kn.R_AW2, "wk_acc_4th_mean_m4ps8": kn.R_AW4,
-                "wk_acc_peak_mps2": kn.R_AWPEAK, "acc_sq_mean_m2ps4": kn.R_AS2, "tyre_load_rel_sq_mean": kn.R_TYRE2,
-                "damper_work_j": kn.R_EDISS, "peak_pressure_pa": kn.R_PEAK_P}
-        for key, col in sums.items():
-            infos[key], infos["_" + key] = r[:, col].copy(), mask.copy()
-        infos["valve_command"] = {
-            "blow_off_rebound_pa": r[:, kn.R_U0].copy(), "blow_off_compression_pa": r[:, kn.R_U1].copy(),
-            "bleed_area_rebound_m2": r[:, kn.R_U2].copy(), "bleed_area_compression_m2": r[:, kn.R_U3].copy(),
-            **{f"_{k}": mask.copy() for k in ("blow_off_rebound_pa", "blow_off_compression_pa",
-                                              "bleed_area_rebound_m2", "bleed_area_compression_m2")}}
-        infos["_valve_command"] = mask.copy()
-        infos["blowoff_open"], infos["_blowoff_open"] = np.stack([r[:, kn.R_BO_R] > 0, r[:, kn.R_BO_C] > 0], 1), mask.copy()
-        if terms is not None:
-            m = active if active is not None else mask
-            infos["reward_terms"] = {**terms, **{"_" + k: m.copy() for k in terms}}
-            infos["_reward_terms"] = m.copy()
-        return infos
+        infos = core.infos(np.ones(self.num_envs, dtype=bool))
+        return core.observations(), rewards, terminations, truncations, infos
 
     def render(self):
         if self.render_mode != "rgb_array":

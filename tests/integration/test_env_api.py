@@ -7,6 +7,7 @@ kernels). Tests marked ``xfail(strict=True)`` document env bugs; each reason say
 
 from __future__ import annotations
 
+import copy
 import pickle
 import subprocess
 import sys
@@ -43,8 +44,10 @@ VARIANTS = [
     pytest.param(dict(overrides=PREVIEW), 2, 13, id="preview"),
 ]
 
-DOCUMENTED_INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "valve_command", "valve_position",
-                        "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off")
+DOCUMENTED_INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "valve_command_blow_off_rebound_pa",
+                        "valve_command_blow_off_compression_pa", "valve_command_bleed_area_rebound_m2",
+                        "valve_command_bleed_area_compression_m2", "valve_position", "blowoff_open_rebound",
+                        "blowoff_open_compression", "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off")
 REWARD_TERMS = ("comfort", "road_holding", "travel", "action_rate")
 
 
@@ -268,6 +271,124 @@ def test_vector_infos_have_the_single_env_keys():
     assert set(info) <= set(vinfo), sorted(set(info) - set(vinfo))
 
 
+@pytest.mark.parametrize("overrides", [
+    pytest.param([], id="default"),
+    pytest.param(["action.channels=separate"], id="separate"),  # 4 action entries
+    pytest.param(["reward.normalise_by=road_intensity"], id="road_intensity"),
+    pytest.param(["reward.normalise_by=passive", "road.events_per_km=20.0"], id="passive"),
+    pytest.param(["reward.relative_to_passive=true"], id="relative"),
+    pytest.param(SENSORS + ["observation.mode=sensors"] + PREVIEW, id="sensors-preview"),
+])
+def test_vector_and_single_env_rewards_are_bitwise_identical(overrides):
+    """Every reward configuration: the vector env's rewards, observations and infos are bitwise
+    the single envs' (one step code for both; its per-car arithmetic does not depend on the batch)."""
+    n, steps = 3, 150
+    kwargs = dict(overrides=overrides, episode_duration_s=1.0, fidelity="reduced")
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    n_act = venv.unwrapped.single_action_space.shape[0]
+    actions = actions_for(steps, (n, n_act), seed=17)
+    v_obs, v_info = venv.reset(seed=30)
+    rows = [(v_obs, None, v_info)]
+    for a in actions:
+        obs, rew, _, _, info = venv.step(a)
+        rows.append((obs, rew, info))
+    for i in range(n):
+        s_obs, s_rew, s_infos = rollout(make(**kwargs), actions[:, i], seed=30 + i)
+        for k, (obs, rew, info) in enumerate(rows):
+            assert_bitwise_equal(s_obs[k], obs[i], f"obs car {i} step {k}")
+            if rew is not None:
+                assert_bitwise_equal(np.float64(s_rew[k - 1]), rew[i], f"reward car {i} step {k}")
+            assert_bitwise_equal(s_infos[k], {key: info[key][i] for key in s_infos[k]}, f"info car {i} step {k}")
+    venv.close()
+
+
+def test_vector_env_declares_next_step_autoreset():
+    """As Gymnasium 1.x vector envs: ``metadata["autoreset_mode"]`` and ``autoreset_mode``, both an
+    ``AutoresetMode``; ``make_vec`` and the vector wrappers take it without a warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=5)
+        wrapped = gym.wrappers.vector.RecordEpisodeStatistics(venv)
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    assert venv.unwrapped.autoreset_mode is AutoresetMode.NEXT_STEP
+    assert MonoShockVectorEnv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    wrapped.reset(seed=0)
+    for k in range(1, 6):
+        *_, trunc, info = wrapped.step(np.zeros((2, 2), np.float32))
+        assert bool(trunc.all()) is (k == 5)
+    assert info["_episode"].all() and np.all(info["episode"]["l"] == 5)
+    venv.close()
+
+
+def _layout(info: dict) -> dict[str, tuple[str, tuple[int, ...]]]:
+    """key -> (dtype, shape) of a single env's info; nested containers fail."""
+    out = {}
+    for key, value in info.items():
+        assert isinstance(value, (bool, float, np.ndarray)), (key, type(value))
+        out[key] = (np.asarray(value).dtype.str, np.shape(value))
+    return out
+
+
+@pytest.mark.parametrize("kwargs", [
+    pytest.param({}, id="default"),
+    pytest.param(dict(action_mode="both", action_channels="separate"), id="separate"),
+    pytest.param(dict(obs_mode="sensors", overrides=SENSORS), id="sensors"),
+])
+def test_info_is_flat_with_the_same_keys_dtypes_and_shapes_at_reset_and_step(kwargs):
+    from shockenv.envs.info import KEYS
+
+    env = make(**kwargs)
+    n_act = env.action_space.shape[0]
+    _, info = env.reset(seed=2)
+    layout = _layout(info)
+    assert tuple(info) == KEYS
+    assert {k: v for k, v in info.items() if k.startswith("reward_")} == {f"reward_{k}": 0.0 for k in REWARD_TERMS}
+    assert layout["valve_position"] == (np.dtype(np.float64).str, (n_act,))
+    assert layout["time_s"] == (np.dtype(float).str, ()) and layout["lift_off"] == (np.dtype(bool).str, ())
+    for a in actions_for(30, (n_act,), seed=2):
+        *_, truncated, info = env.step(a)
+        assert _layout(info) == layout
+    assert info["reward_comfort"] > 0.0
+    env.close()
+
+
+def test_vector_info_has_the_single_env_layout_and_matches_sync_vector_env():
+    """The batched env's info is what Gymnasium's own SyncVectorEnv makes of the single env's
+    (keys, ``_key`` masks, dtypes, shapes and values, bitwise), at reset, step and autoreset."""
+    n, horizon = 2, 6
+    kwargs = dict(episode_duration_s=horizon / 200.0, overrides=PREVIEW)
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    sync = gym.vector.SyncVectorEnv([lambda: make(**kwargs) for _ in range(n)])
+    assert sync.metadata["autoreset_mode"] is venv.metadata["autoreset_mode"]
+    single_keys = set(make(**kwargs).reset(seed=0)[1])
+    out_v, out_s = [venv.reset(seed=4)], [sync.reset(seed=4)]
+    for a in actions_for(2 * horizon + 2, (n, 2), seed=6):
+        out_v.append(venv.step(a))
+        out_s.append(sync.step(a))
+    for k, (v, s) in enumerate(zip(out_v, out_s)):
+        info_v, info_s = v[-1], s[-1]
+        assert set(info_v) == single_keys | {"_" + key for key in single_keys}, k
+        for key in info_v:
+            assert info_v[key].dtype == info_s[key].dtype and info_v[key].shape == info_s[key].shape, (k, key)
+        assert_bitwise_equal(v[:-1], s[:-1], f"step {k}")
+        assert_bitwise_equal(info_v, info_s, f"info at step {k}")
+    venv.close()
+    sync.close()
+
+
+def test_reset_mask_marks_the_reset_cars_in_the_info():
+    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    _, first = venv.step(np.zeros((3, 2), np.float32))[::4]
+    _, info = venv.reset(options={"reset_mask": np.array([True, False, True])})
+    assert set(info) == set(first)
+    for key in info:
+        if not key.startswith("_"):
+            assert info["_" + key].tolist() == [True, False, True], key
+            assert info[key].dtype == first[key].dtype and info[key].shape == first[key].shape, key
+    assert info["time_s"].tolist() == [0.0, 1.0 / 200.0, 0.0] and info["reward_comfort"][[0, 2]].tolist() == [0, 0]
+
+
 # --- pickling and multiprocess vectorisation -----------------------------------------------------
 def test_pickle_roundtrip_reproduces_trajectory():
     env = make()
@@ -281,6 +402,50 @@ def test_pickle_roundtrip_reproduces_trajectory():
     assert_bitwise_equal(o1, o2, "obs")
     assert_bitwise_equal(r1, r2, "rewards")
     assert_bitwise_equal(i1, i2, "infos")
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+@pytest.mark.parametrize("wrapped", [True, False], ids=["make", "raw"])
+def test_mid_episode_copy_continues_the_episode_exactly(how, wrapped):
+    """A copy taken mid-episode is that env, not a fresh one: the same future steps (bitwise),
+    the same truncation step, and the same generator for the next reset's road."""
+    kwargs = dict(episode_duration_s=0.5, overrides=SENSORS + PREVIEW, obs_mode="sensors")
+    env = make(**kwargs) if wrapped else MonoShockEnv(**kwargs)
+    env.reset(seed=11)
+    for a in actions_for(40, (2,), seed=1):
+        *_, info = env.step(a)
+    clone = copy.deepcopy(env) if how == "deepcopy" else pickle.loads(pickle.dumps(env))
+    assert clone.unwrapped is not env.unwrapped and clone.unwrapped.core is not env.unwrapped.core
+
+    def future(e):
+        rows, truncated, k = [], False, 0
+        actions = actions_for(120, (2,), seed=2)
+        while not truncated:  # the rest of this episode (60 more steps), then a fresh road
+            out = e.step(actions[k])
+            truncated = out[3]
+            rows.append(out)
+            k += 1
+        assert k == 60
+        rows.append(e.reset())
+        rows += [e.step(a) for a in actions[k:k + 20]]
+        return rows
+
+    original = future(env)
+    assert original[0][-1]["time_s"] == pytest.approx(41 / 200.0)  # the clone's first step was step 41
+    assert_bitwise_equal(future(clone), original, "future")
+
+
+def test_pickled_rendering_env_renders_the_same_frame():
+    pytest.importorskip("shockenv.envs.render")
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    for a in actions_for(5, (2,)):
+        env.step(a)
+    frame = env.render()  # the renderer now exists; it is not part of the pickled state
+    clone = pickle.loads(pickle.dumps(env))
+    assert_bitwise_equal(clone.render(), frame)
+    env.close()
+    clone.close()
 
 
 def test_async_vector_env_steps():
@@ -315,6 +480,38 @@ def test_stable_baselines3_check_env_and_subproc_vec_env():
             assert np.isfinite(obs).all() and np.isfinite(rew).all() and not done.any()
     finally:
         venv.close()
+
+
+def test_sb3_vec_env_steps_as_the_vector_env_with_the_single_env_infos():
+    """SB3's VecEnv over the same core: the vector env's observations and (float32) rewards, one
+    flat single-env info per car, SB3's same-step reset with the terminal observation."""
+    pytest.importorskip("stable_baselines3")
+    from shockenv.envs.sb3 import MonoShockSB3VecEnv
+
+    n, horizon = 2, 5
+    sb3 = MonoShockSB3VecEnv(n, max_episode_steps=horizon)
+    venv = MonoShockVectorEnv(n, max_episode_steps=horizon)
+    sb3.seed(3)
+    obs = sb3.reset()
+    v_obs, v_info = venv.reset(seed=3)
+    assert_bitwise_equal(obs, v_obs)
+    keys = list(MonoShockEnv().reset(seed=0)[1])
+    assert all(list(info) == keys for info in sb3.reset_infos)
+    for k, a in enumerate(actions_for(horizon, (n, 2), seed=4), start=1):
+        obs, rew, done, infos = sb3.step(a)
+        v_obs, v_rew, _, v_trunc, v_info = venv.step(a)
+        assert_bitwise_equal(rew, v_rew.astype(np.float32), f"rewards step {k}")
+        assert_bitwise_equal(done, v_trunc)
+        for i, info in enumerate(infos):
+            assert list(info)[:len(keys)] == keys
+            assert_bitwise_equal({key: info[key] for key in keys}, {key: v_info[key][i].item() if v_info[key].ndim == 1
+                                                                     else v_info[key][i] for key in keys})
+        if k < horizon:
+            assert_bitwise_equal(obs, v_obs)
+    assert done.all() and all(info["TimeLimit.truncated"] for info in infos)
+    assert_bitwise_equal(np.stack([info["terminal_observation"] for info in infos]), v_obs)
+    assert all(info["time_s"] == 0.0 for info in sb3.reset_infos)
+    sb3.close()
 
 
 # --- bad input ---------------------------------------------------------------------------------
@@ -428,10 +625,9 @@ def test_info_keys_and_reward_is_weighted_sum(reward_weights):
     seen_nonzero = dict.fromkeys(REWARD_TERMS, False)
     for a in actions_for(100, (2,), seed=4):
         _, reward, _, _, info = env.step(a)
-        for key in DOCUMENTED_INFO_KEYS + ("reward_terms",):
+        for key in DOCUMENTED_INFO_KEYS:
             assert key in info, key
-        terms = info["reward_terms"]
-        assert set(terms) == set(REWARD_TERMS)
+        terms = {k: info[f"reward_{k}"] for k in REWARD_TERMS}
         assert all(np.isfinite(v) and v >= 0.0 for v in terms.values())
         expected = -sum(weights[k] * terms[k] for k in REWARD_TERMS)
         assert reward == pytest.approx(expected, rel=1e-12, abs=1e-300)
@@ -439,8 +635,6 @@ def test_info_keys_and_reward_is_weighted_sum(reward_weights):
             seen_nonzero[k] |= terms[k] > 0
         assert isinstance(info["cavitation"], bool) and isinstance(info["lift_off"], bool)
         assert info["valve_position"].shape == (2,)
-        assert set(info["valve_command"]) == {"blow_off_rebound_pa", "blow_off_compression_pa",
-                                              "bleed_area_rebound_m2", "bleed_area_compression_m2"}
     assert seen_nonzero["comfort"] and seen_nonzero["road_holding"] and seen_nonzero["action_rate"]
 
 
@@ -464,13 +658,13 @@ def test_road_intensity_normalised_reward_divides_by_gd_times_speed(road_class, 
         _, r_plain, _, _, i_plain = plain.step(a)
         _, r_scaled, _, _, i_scaled = scaled.step(a)
         _, r_vec, _, _, i_vec = venv.step(np.stack([a, a]))
-        p, s = i_plain["reward_terms"], i_scaled["reward_terms"]
+        p, s = ({k: i[f"reward_{k}"] for k in REWARD_TERMS} for i in (i_plain, i_scaled))
         for k in ("comfort", "road_holding"):
             assert s[k] == pytest.approx(gain * p[k], rel=1e-12)
-            assert i_vec["reward_terms"][k][0] == pytest.approx(s[k], rel=1e-12)
+            assert i_vec[f"reward_{k}"][0] == s[k]  # the vector env computes bitwise as the single env
         for k in ("travel", "action_rate"):
             assert s[k] == p[k]
-        assert r_vec[0] == pytest.approx(r_scaled, rel=1e-12)
+        assert r_vec[0] == r_scaled
     assert p["comfort"] > 0 and (gain == 1.0 or r_scaled != pytest.approx(r_plain))
 
 
@@ -493,7 +687,7 @@ def test_passive_normalised_reward_is_the_ratio_to_the_passive_damper(road_class
         tyre2.append(info["tyre_load_rel_sq_mean"])
         *_, info = ratio.step(nominal)
         for k in terms:
-            terms[k].append(info["reward_terms"][k])
+            terms[k].append(info[f"reward_{k}"])
     gain = ratio.unwrapped.core.reward_gain[0]
     # not bitwise: the actions are float32, the passive reference holds the float64 setting
     assert gain[0] == pytest.approx(1.0 / np.mean(acc2), rel=1e-6)
@@ -528,12 +722,12 @@ def test_relative_to_passive_subtracts_a_series_fixed_by_the_road(normalise_by):
             *_, i_plain = plain.step(a)
             _, r_rel, _, _, i_rel = relative.step(a)
             _, r_vec, _, _, i_vec = venv.step(np.stack([a, a]))
-            p, q = i_plain["reward_terms"], i_rel["reward_terms"]
+            p, q = ({k: i[f"reward_{k}"] for k in REWARD_TERMS} for i in (i_plain, i_rel))
             rows.append([p["comfort"] - q["comfort"], p["road_holding"] - q["road_holding"]])
             for k in ("comfort", "road_holding"):
-                assert i_vec["reward_terms"][k][0] == pytest.approx(q[k], rel=1e-12, abs=1e-15)
+                assert i_vec[f"reward_{k}"][0] == q[k]  # bitwise, as the single env
             assert (q["travel"], q["action_rate"]) == (p["travel"], p["action_rate"])
-            assert r_vec[0] == pytest.approx(r_rel, rel=1e-12, abs=1e-15)
+            assert r_vec[0] == r_rel
             if drive == "nominal":  # float32 actions against the passive car's float64 setting
                 assert abs(q["comfort"]) <= 1e-5 * p["comfort"] + 1e-12
                 assert abs(q["road_holding"]) <= 1e-5 * p["road_holding"] + 1e-12

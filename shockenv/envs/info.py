@@ -1,0 +1,85 @@
+"""The ``info`` of MonoShock-v0: one flat layout for reset and step, single and vector env.
+
+Every entry is a scalar (Python ``float`` or ``bool`` in the single env) except
+``valve_position`` (float64, one entry per action entry); the vector env holds the same keys
+as arrays with the cars along the first axis, each with its Gymnasium ``_key`` mask. The
+reward terms are ``reward_<term>`` (zero after a reset: no step has been taken).
+
+| key | unit | meaning |
+|---|---|---|
+| ``time_s`` | s | time since the episode's start |
+| ``damper_force_n``, ``tyre_force_n`` | N | at the end of the step |
+| ``p_rod_pa``, ``p_head_pa``, ``p_gas_pa`` | Pa | chamber and gas pressures |
+| ``valve_command_<slot>`` | Pa, m^2 | blow-off pressures and bleed areas sent to the valves |
+| ``valve_position`` | 1 | actuator positions, 0 soft .. 1 firm |
+| ``blowoff_open_rebound``, ``blowoff_open_compression`` | bool | a blow-off valve opened in the step |
+| ``travel_m``, ``road_height_m``, ``speed_mps`` | m, m, m/s | stroke, road under the tyre, speed |
+| ``acc_sprung_mps2``, ``acc_unsprung_mps2`` | m/s^2 | step-mean accelerations |
+| ``wk_acc_*``, ``acc_sq_mean_m2ps4``, ``tyre_load_rel_sq_mean`` | | sums over the step's substeps |
+| ``damper_work_j``, ``peak_pressure_pa`` | J, Pa | over the step |
+| ``cavitation``, ``bump_stop``, ``lift_off`` | bool | happened in the step |
+| ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import kernel as kn
+from .reward import TERMS
+
+if TYPE_CHECKING:
+    from .core import SimCore
+
+#: float entries read from the report row
+REPORT_FLOATS = {
+    "damper_force_n": kn.R_FD, "p_rod_pa": kn.R_PR, "p_head_pa": kn.R_PH, "p_gas_pa": kn.R_PG,
+    "valve_command_blow_off_rebound_pa": kn.R_U0, "valve_command_blow_off_compression_pa": kn.R_U1,
+    "valve_command_bleed_area_rebound_m2": kn.R_U2, "valve_command_bleed_area_compression_m2": kn.R_U3,
+    "tyre_force_n": kn.R_FT, "travel_m": kn.R_X, "acc_sprung_mps2": kn.R_AS, "acc_unsprung_mps2": kn.R_AU,
+    # sums over the step's physics substeps, for exact episode metrics
+    "wk_acc_sq_mean_m2ps4": kn.R_AW2, "wk_acc_4th_mean_m4ps8": kn.R_AW4, "wk_acc_peak_mps2": kn.R_AWPEAK,
+    "acc_sq_mean_m2ps4": kn.R_AS2, "tyre_load_rel_sq_mean": kn.R_TYRE2, "damper_work_j": kn.R_EDISS,
+    "peak_pressure_pa": kn.R_PEAK_P, "road_height_m": kn.R_ZR,
+}
+#: bool entries read from the report row (set when > 0)
+REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": kn.R_BO_C,
+                "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
+_FLOAT_COLUMNS = np.array(list(REPORT_FLOATS.values()))
+_FLAG_COLUMNS = np.array(list(REPORT_FLAGS.values()))
+REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
+#: every info key, in order
+KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS)
+
+
+def car_info(core: SimCore, i: int) -> dict[str, Any]:
+    """The info of car ``i``: Python scalars and the ``valve_position`` array."""
+    r = core.reports[i]
+    info: dict[str, Any] = {"time_s": float(core.ks[i] * core.h)}
+    info.update(zip(REPORT_FLOATS, r[_FLOAT_COLUMNS].tolist()))
+    info["valve_position"] = core.cs[i].copy()
+    info.update(zip(REPORT_FLAGS, (r[_FLAG_COLUMNS] > 0).tolist()))
+    info["speed_mps"] = float(core.speeds[i])
+    info.update(zip(REWARD_KEYS, core.reward_model.terms[i].tolist()))
+    return info
+
+
+def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
+    """The infos of all cars as arrays (cars along the first axis), each with its ``_key``
+    mask ``mask`` (Gymnasium's vector convention: the cars whose entry is set)."""
+    r = core.reports
+    values: dict[str, np.ndarray] = {"time_s": core.ks * core.h}
+    for key, col in REPORT_FLOATS.items():
+        values[key] = r[:, col].copy()
+    values["valve_position"] = core.cs.copy()
+    for key, col in REPORT_FLAGS.items():
+        values[key] = r[:, col] > 0
+    values["speed_mps"] = core.speeds.copy()
+    for j, key in enumerate(REWARD_KEYS):
+        values[key] = core.reward_model.terms[:, j].copy()
+    infos: dict[str, Any] = {}
+    for key in KEYS:
+        infos[key], infos["_" + key] = values[key], mask.copy()
+    return infos

@@ -1,0 +1,130 @@
+"""Observation model: what the agent sees of each car, scaled, with sensor noise, delay and preview.
+
+``ObservationModel`` owns the observation layout (``labels``: name, unit, scale), the sensor
+state of ``n`` cars (the delay line ``history`` and each episode's noise draw) and turns the
+stepping core's report rows into observations. Cars are addressed by an index array or a slice
+(all cars), and each row is computed with the same arithmetic either way, so a car in a batch
+observes exactly what it would observe alone.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .. import road as roads
+from . import kernel as kn
+from .config import EnvConfig
+
+# Observation scales: each quantity is divided by its scale (pressures after subtracting the
+# gas charge pressure), so typical values are of order one.
+PRESSURE_SCALE_PA = 1e6
+VELOCITY_SCALE_MPS = 1.0
+TRAVEL_SCALE_M = 0.1
+BODY_ACC_SCALE_MPS2 = 10.0
+WHEEL_ACC_SCALE_MPS2 = 100.0
+ROAD_SCALE_M = 0.05
+
+# report entry behind each state quantity of the observation
+_SOURCE = {"p_rod": kn.R_PR, "p_head": kn.R_PH, "p_gas": kn.R_PG, "zdot_sprung": kn.R_VS, "zdot_unsprung": kn.R_VU,
+           "stroke_rate": kn.R_V, "stroke": kn.R_X, "acc_sprung": kn.R_AS, "acc_unsprung": kn.R_AU,
+           "ride_height": kn.R_X}
+
+#: the cars a call addresses: all of them (``slice(None)``) or an index array
+Cars = slice | np.ndarray
+
+
+def obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
+    """(name, unit, scale) of every observation entry."""
+    ob = config.observation
+    if ob.mode == "full":
+        rows = [("p_rod", "Pa", PRESSURE_SCALE_PA), ("p_head", "Pa", PRESSURE_SCALE_PA),
+                ("p_gas", "Pa", PRESSURE_SCALE_PA), ("zdot_sprung", "m/s", VELOCITY_SCALE_MPS),
+                ("zdot_unsprung", "m/s", VELOCITY_SCALE_MPS), ("stroke_rate", "m/s", VELOCITY_SCALE_MPS),
+                ("stroke", "m", TRAVEL_SCALE_M), ("acc_sprung", "m/s2", BODY_ACC_SCALE_MPS2)]
+        rows += [(f"valve_{lab}", "1", 1.0) for lab in config.action.labels]
+    else:
+        rows = [("acc_sprung", "m/s2", BODY_ACC_SCALE_MPS2), ("acc_unsprung", "m/s2", WHEEL_ACC_SCALE_MPS2),
+                ("ride_height", "m", TRAVEL_SCALE_M)]
+        if ob.sensor_pressures:
+            rows += [("p_rod", "Pa", PRESSURE_SCALE_PA), ("p_head", "Pa", PRESSURE_SCALE_PA)]
+    rows += [(f"road_ahead_{d:g}m", "m", ROAD_SCALE_M) for d in ob.preview_distances_m]
+    return tuple(rows)
+
+
+class ObservationModel:
+    """Observations of ``n`` cars under one configuration (see module docstring)."""
+
+    def __init__(self, config: EnvConfig, n: int) -> None:
+        ob = config.observation
+        self.labels = obs_labels(config)
+        self.size = len(self.labels)
+        self.n_act = config.action.size
+        self.max_steps = config.max_episode_steps
+        self._valves = ob.mode == "full"
+        self.preview_m = np.asarray(ob.preview_distances_m, dtype=float)
+        self.delay = ob.delay_steps if ob.mode == "sensors" else 0
+        self.history = np.zeros((n, self.delay + 1, self.size))  # row 0: what the agent sees now
+        self.noise = np.zeros((n, self.max_steps + 1, self.size))
+        self._noise_std = self._noise_scale(config)
+        self.has_noise = bool(np.any(self._noise_std > 0))
+        self._scales = np.array([s for _, _, s in self.labels])
+        p0 = config.damper.gas.pressure_pa
+        names = [name for name, _, _ in self.labels if name in _SOURCE]
+        self._index = np.array([_SOURCE[name] for name in names], dtype=np.int64)
+        self._offset = np.array([p0 if name.startswith("p_") else 0.0 for name in names])
+        self._gain = np.array([1.0 / s for name, _, s in self.labels if name in _SOURCE])
+
+    def _noise_scale(self, config: EnvConfig) -> np.ndarray:
+        ob = config.observation
+        std = np.zeros(self.size)
+        if ob.mode == "sensors":
+            for i, (name, _, _) in enumerate(self.labels):
+                if name.startswith("acc"):
+                    std[i] = ob.accel_noise_std_mps2
+                elif name == "ride_height":
+                    std[i] = ob.height_noise_std_m
+                elif name.startswith("p_"):
+                    std[i] = ob.pressure_noise_std_pa
+        return std
+
+    def draw_noise(self, i: int, rng: np.random.Generator) -> None:
+        """Car ``i``'s sensor noise for a new episode (nothing is drawn without noise)."""
+        if self.has_noise:
+            self.noise[i] = rng.standard_normal((self.max_steps + 1, self.size)) * self._noise_std
+
+    def measure(self, cars: Cars, reports: np.ndarray, cs: np.ndarray, x_m: np.ndarray,
+                profiles: Sequence[roads.RoadProfile | None], steps: np.ndarray) -> np.ndarray:
+        """The current observation rows of ``cars``: report entries, valve positions, preview, noise.
+
+        ``x_m`` is each addressed car's road position, ``steps`` its control steps so far."""
+        r = reports[cars]
+        obs = np.empty((r.shape[0], self.size))
+        m = self._index.size
+        obs[:, :m] = (r[:, self._index] - self._offset) * self._gain
+        k = m
+        if self._valves:
+            obs[:, k:k + self.n_act] = 2.0 * cs[cars] - 1.0
+            k += self.n_act
+        ids = np.arange(reports.shape[0])[cars] if (self.preview_m.size or self.has_noise) else None
+        if self.preview_m.size:  # road ahead relative to the road under the tyre
+            for row, i in enumerate(ids):
+                obs[row, k:] = (profiles[i].height(x_m[row] + self.preview_m) - r[row, kn.R_ZR]) / ROAD_SCALE_M
+        if self.has_noise:
+            obs += self.noise[ids, np.minimum(steps, self.max_steps)] / self._scales
+        return obs
+
+    def start(self, i: int, obs: np.ndarray) -> None:
+        """Fill car ``i``'s delay line with its first observation."""
+        self.history[i] = obs
+
+    def push(self, cars: Cars, obs: np.ndarray) -> None:
+        """Shift the delay line of ``cars`` by one step and append ``obs``."""
+        if self.delay:
+            self.history[cars, :-1] = self.history[cars, 1:]
+        self.history[cars, -1] = obs
+
+    def observations(self) -> np.ndarray:
+        """What every car's agent sees now (the delay line's oldest entry), as float32."""
+        return self.history[:, 0].astype(np.float32)

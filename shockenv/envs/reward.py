@@ -1,0 +1,90 @@
+"""Reward model: the named reward terms of each car's control step and their weighted sum.
+
+``RewardModel`` owns the per-road gains (``RewardConfig.normalise_by``), the passive reference
+series (``RewardConfig.relative_to_passive``) and each car's terms of its last step (zero after a
+reset). It reads the stepping core's report rows; the passive damper's series on a road is
+computed by the core (it steps a car) and handed to ``start``. Cars are addressed by an index
+array or a slice, with the same arithmetic either way, so a car in a batch is rewarded bitwise
+as it would be alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..road.iso8608 import ISO8608_GD_N0, gd_n0
+from . import kernel as kn
+from .config import EnvConfig
+from .observation import Cars
+from .scenario import Scenario
+
+#: the reward terms, in the order of ``RewardModel.terms``' columns
+TERMS = ("comfort", "road_holding", "travel", "action_rate")
+# RewardConfig.normalise_by: reference road of "road_intensity" (ISO 8608 class C at 20 m/s), and
+# the floors of the passive means of "passive"
+_REFERENCE_ROAD_INTENSITY = ISO8608_GD_N0["C"] * 20.0
+_PASSIVE_FLOOR_ACC2 = 1e-6  # (m/s^2)^2
+_PASSIVE_FLOOR_TYRE2 = 1e-6
+
+
+class RewardModel:
+    """Reward terms and rewards of ``n`` cars under one configuration (see module docstring)."""
+
+    def __init__(self, config: EnvConfig, n: int) -> None:
+        rc = self.config = config.reward
+        self.weights = np.array([rc.weights[k] for k in TERMS])
+        self.comfort_column = kn.R_AW2 if rc.comfort_weighting == "wk" else kn.R_AS2
+        self.needs_passive = rc.normalise_by == "passive" or rc.relative_to_passive
+        self.gain = np.ones((n, 2))  # per car: factors on comfort, road holding (normalise_by)
+        # per car and step: the passive car's comfort and road-holding terms, gain applied
+        # (relative_to_passive; zero otherwise)
+        self.passive_terms = np.zeros((n, config.max_episode_steps if rc.relative_to_passive else 1, 2))
+        self.terms = np.zeros((n, len(TERMS)))  # each car's terms of its last step
+
+    def start(self, i: int, sc: Scenario, passive: np.ndarray | None) -> None:
+        """A new episode of car ``i`` on scenario ``sc``; ``passive`` is the passive damper's
+        (comfort mean square, squared relative tyre load) per step on its road, if needed."""
+        rc = self.config
+        self.gain[i] = self._gain(sc, passive)
+        if rc.relative_to_passive:
+            self.passive_terms[i, :, 0] = self.gain[i, 0] * passive[:, 0] / rc.comfort_scale_mps2 ** 2
+            self.passive_terms[i, :, 1] = self.gain[i, 1] * passive[:, 1]
+        self.terms[i] = 0.0
+
+    def _gain(self, sc: Scenario, passive: np.ndarray | None) -> tuple[float, float]:
+        how = self.config.normalise_by
+        if how == "road_intensity" and sc.profile is None and sc.road_class is not None:
+            g = _REFERENCE_ROAD_INTENSITY / (gd_n0(sc.road_class) * sc.speed_mps)
+            return g, g
+        if how == "passive":
+            acc2, tyre2 = passive.mean(axis=0)
+            return (self.config.comfort_scale_mps2 ** 2 / max(acc2, _PASSIVE_FLOOR_ACC2),
+                    1.0 / max(tyre2, _PASSIVE_FLOOR_TYRE2))
+        return 1.0, 1.0
+
+    def step(self, cars: Cars, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
+             steps: np.ndarray) -> np.ndarray:
+        """Store and return the terms (rows) of ``cars`` after their step ``steps`` (>= 1)."""
+        r, rc = reports[cars], self.config
+        g = self.gain[cars]
+        da = actions[cars] - last_actions[cars]
+        action_rate = da[:, 0] * da[:, 0]
+        for j in range(1, da.shape[1]):  # in a fixed order: bitwise the same for any batch
+            action_rate += da[:, j] * da[:, j]
+        terms = np.empty((r.shape[0], len(TERMS)))
+        terms[:, 0] = g[:, 0] * r[:, self.comfort_column] / rc.comfort_scale_mps2 ** 2
+        terms[:, 1] = g[:, 1] * r[:, kn.R_TYRE2]
+        if rc.relative_to_passive:
+            ids = np.arange(reports.shape[0])[cars]
+            terms[:, :2] -= self.passive_terms[ids, np.minimum(steps, self.passive_terms.shape[1]) - 1]
+        terms[:, 2] = r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2
+        terms[:, 3] = action_rate
+        self.terms[cars] = terms
+        return terms
+
+    def total(self, terms: np.ndarray) -> np.ndarray:
+        """Rewards of the term rows: minus the weighted sum, added in the order of ``TERMS``."""
+        acc = self.weights[0] * terms[:, 0]
+        for j in range(1, len(TERMS)):
+            acc += self.weights[j] * terms[:, j]
+        return -acc
