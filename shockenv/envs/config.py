@@ -4,20 +4,24 @@ Every value is checked when the configuration is built, before any physics runs:
 raises ``ValueError`` reading ``Class.field = value: must be ...``. Besides signs and types,
 the bounds below keep every accepted configuration a finite, tractable run (values are
 rejected, never clipped). NumPy scalars are accepted wherever a Python scalar is and stored as
-the Python scalar. :func:`check_reset_options` checks ``env.reset(options=...)`` the same way.
+the Python scalar. :func:`make_config` resolves the env's keyword arguments into an
+``EnvConfig``, and :func:`check_reset_options` checks ``env.reset(options=...)`` the same way.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
+
+from pathlib import Path
 
 import numpy as np
 
 from .. import _checks
-from .._checks import fields_in_range, fields_non_negative, fields_positive, plain_fields, require
+from .._checks import fields_in_range, fields_non_negative, fields_positive, plain, plain_fields, require
+from ..config import ConfigError, apply_overrides, from_mapping, load_config, load_yaml_file
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..vehicle.params import VehicleParams
@@ -181,7 +185,7 @@ class ObservationConfig:
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """Reward = -(sum of weighted terms); each term is returned in ``info["reward_terms"]``.
+    """Reward = -(sum of weighted terms); each term is returned in ``info["reward_<term>"]``.
 
     ``comfort``: mean squared sprung acceleration over the control step (ISO 2631-1 Wk
     weighted if ``comfort_weighting = "wk"``) over ``comfort_scale_mps2^2``; ``road_holding``:
@@ -279,7 +283,7 @@ class EnvConfig:
         if self.max_episode_steps * self.substeps > MAX_PHYSICS_STEPS_PER_EPISODE:
             _fail(self, "episode_duration_s", f"at most {MAX_PHYSICS_STEPS_PER_EPISODE:.0e} physics steps "
                   f"(episode_duration_s / physics_step_s = {self.max_episode_steps * self.substeps})")
-        events = expected_events(self, self.road.speed_range_mps[1])
+        events = expected_events(self.road, self.road.speed_range_mps[1], self.episode_duration_s)
         if events > MAX_EVENTS_PER_EPISODE:
             raise ValueError(f"EnvConfig.road.events_per_km = {self.road.events_per_km!r}: expects {events:.0f} "
                              f"events per episode at {self.road.speed_range_mps[1]:g} m/s over "
@@ -333,9 +337,9 @@ def _is_pair(value: Any) -> bool:
     return _is_tuple(value, _REAL) and len(value) == 2 and all(math.isfinite(v) for v in value)
 
 
-def expected_events(config: EnvConfig, speed_mps: float) -> float:
-    """Mean number of random road events of one episode at ``speed_mps``."""
-    return config.road.events_per_km * speed_mps * config.episode_duration_s / 1000.0
+def expected_events(road: RoadConfig, speed_mps: float, duration_s: float) -> float:
+    """Mean number of random road events of an episode of ``duration_s`` at ``speed_mps``."""
+    return road.events_per_km * speed_mps * duration_s / 1000.0
 
 
 # --------------------------------------------------------------------------- reset options
@@ -343,13 +347,13 @@ def expected_events(config: EnvConfig, speed_mps: float) -> float:
 RESET_OPTION_KEYS = ("road_class", "road_profile", "road_seed", "speed_mps", "scenario")
 
 
-def _option_speed(config: EnvConfig, key: str, value: Any) -> float:
+def _option_speed(road: RoadConfig, duration_s: float, key: str, value: Any) -> float:
     speed = _checks.positive(key, value)
     if speed > MAX_SPEED_MPS:
         raise ValueError(f"{key} = {value!r}: must be at most {MAX_SPEED_MPS:g} m/s")
-    events = expected_events(config, speed)
+    events = expected_events(road, speed, duration_s)
     if events > MAX_EVENTS_PER_EPISODE:
-        raise ValueError(f"{key} = {value!r}: with road.events_per_km = {config.road.events_per_km:g} an episode "
+        raise ValueError(f"{key} = {value!r}: with road.events_per_km = {road.events_per_km:g} an episode "
                          f"expects {events:.0f} road events, more than {MAX_EVENTS_PER_EPISODE:g}")
     return speed
 
@@ -389,6 +393,7 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
     """
     from ..road import RoadProfile
 
+    road, episode_duration_s = config.road, config.episode_duration_s
     if options is None:
         return {}
     if not isinstance(options, Mapping):
@@ -396,13 +401,13 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
     opts = dict(options)
     unknown = [k for k in opts if k not in RESET_OPTION_KEYS]
     if unknown:
-        raise ValueError(f"unknown reset option(s) {sorted(map(repr, unknown))}; allowed: {sorted(RESET_OPTION_KEYS)}")
+        raise ValueError(f"unknown reset option(s) {unknown!r}; allowed: {sorted(RESET_OPTION_KEYS)}")
     if "scenario" in opts:
         if len(opts) > 1:
             raise ValueError(f"reset options {sorted(k for k in opts if k != 'scenario')}: not allowed besides "
                              "'scenario' (it fixes the whole road)")
         sc = opts["scenario"]
-        changes: dict[str, Any] = {"speed_mps": _option_speed(config, "options['scenario'].speed_mps",
+        changes: dict[str, Any] = {"speed_mps": _option_speed(road, episode_duration_s, "options['scenario'].speed_mps",
                                                               getattr(sc, "speed_mps", None))}
         if hasattr(sc, "road_class") and not isinstance(getattr(sc, "road_class"), (int, float)):
             changes["road_class"] = _option_class("options['scenario'].road_class", sc.road_class)
@@ -421,7 +426,8 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
             pass
         return opts
     if "speed_mps" in opts and opts["speed_mps"] is not None:
-        opts["speed_mps"] = _option_speed(config, "options['speed_mps']", opts["speed_mps"])
+        opts["speed_mps"] = _option_speed(road, episode_duration_s, "options['speed_mps']",
+                                          opts["speed_mps"])
     if "road_class" in opts:
         opts["road_class"] = _option_class("options['road_class']", opts["road_class"])
     if "road_seed" in opts:
@@ -430,3 +436,144 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
     if profile is not None and not isinstance(profile, RoadProfile):
         raise TypeError(f"options['road_profile'] must be a RoadProfile, got {type(profile).__name__}")
     return opts
+
+
+# --------------------------------------------------------------------------- keyword arguments
+def _named_params(cls: type, value: Any, folder: str, arg: str):
+    """A parameter set given as an instance, a mapping, a YAML path or a shipped name (shockenv.configs)."""
+    from ..resources import config_file
+
+    if value is None or isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        return from_mapping(cls, value, path=arg)
+    if isinstance(value, (str, Path)):
+        path = Path(value)
+        if not path.suffix:
+            try:
+                path = config_file(folder, str(value))
+            except FileNotFoundError as err:
+                raise ValueError(f"{arg} = {value!r}: {err}") from None
+        if not path.is_file():
+            raise ValueError(f"{arg} = {value!r}: no such parameter file")
+        return load_config(cls, path)
+    raise TypeError(f"{arg} must be a {cls.__name__}, a mapping, a YAML path or a name, got {type(value).__name__}")
+
+
+def _config_file(path: Path) -> EnvConfig:
+    """An env YAML; its ``vehicle`` and ``damper`` may name parameter files instead of inlining them."""
+    data = load_yaml_file(path)
+    try:
+        for key, cls, folder in (("vehicle", VehicleParams, "vehicle"), ("damper", DamperParams, "damper")):
+            if isinstance(data.get(key), str):
+                ref = Path(data[key])
+                ref = ref if ref.is_absolute() or ref.suffix == "" else (path.parent / ref)
+                data[key] = _named_params(cls, str(ref) if ref.suffix else data[key], folder, key)
+        params = {k: data.pop(k) for k in ("vehicle", "damper")
+                  if isinstance(data.get(k), (VehicleParams, DamperParams))}
+        cfg = from_mapping(EnvConfig, data, path="")
+        return replace(cfg, **params) if params else cfg
+    except (ValueError, TypeError) as exc:
+        msg = str(exc)
+        raise ConfigError(msg if msg.startswith(str(path)) else f"{path}: {msg}") from None
+
+
+def _speed_range(value: Any) -> tuple[float, float]:
+    """``speed_mps``: one speed or a ``(low, high)`` pair."""
+    if isinstance(value, (str, bytes, Mapping)):
+        raise TypeError(f"expected a speed in m/s or a (low, high) pair, got {type(value).__name__}")
+    if isinstance(value, Sequence) or isinstance(value, np.ndarray) and value.ndim == 1:
+        if len(value) != 2:
+            raise ValueError(f"expected a speed in m/s or a (low, high) pair, got {len(value)} values")
+        return (_checks.positive("low", value[0]), _checks.positive("high", value[1]))
+    speed = _checks.positive("speed_mps", value)
+    return (speed, speed)
+
+
+def _road_classes(value: Any) -> tuple[str, ...]:
+    """``road_classes``: one class letter or a sequence of them."""
+    if isinstance(value, str):
+        return (value,)
+    if not isinstance(value, (Sequence, np.ndarray)) or isinstance(value, bytes):
+        raise TypeError(f"expected a list of ISO 8608 class letters, got {type(value).__name__}")
+    return tuple(plain(c) for c in value)
+
+
+def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidelity: str | None = None,
+                vehicle: Any = None, damper: Any = None, road: RoadConfig | Mapping | None = None,
+                road_classes: Sequence[str] | None = None, speed_mps: float | tuple[float, float] | None = None,
+                action_mode: str | None = None, action_channels: str | None = None, obs_mode: str | None = None,
+                control_rate_hz: float | None = None, physics_step_s: float | None = None,
+                episode_duration_s: float | None = None, reward_weights: Mapping[str, float] | None = None,
+                overrides: Sequence[str] | Mapping[str, Any] | None = None) -> EnvConfig:
+    """Resolve the environment's keyword arguments into one validated ``EnvConfig``.
+
+    ``config`` (an ``EnvConfig``, a mapping or a YAML path) is the start; each other argument
+    changes it, and ``overrides`` (dotted ``key=value`` strings or a mapping,
+    :func:`shockenv.config.apply_overrides`) apply last. Every value is checked before any
+    physics runs: a rejected value raises ``ValueError`` or ``TypeError`` (``ConfigError`` for
+    files and overrides) whose message starts with the argument's name and value.
+    """
+    if config is None:
+        cfg = EnvConfig()
+    elif isinstance(config, EnvConfig):
+        cfg = config
+    elif isinstance(config, Mapping):
+        cfg = from_mapping(EnvConfig, config)
+    elif isinstance(config, (str, Path)):
+        cfg = _config_file(Path(config))
+    else:
+        raise TypeError(f"config must be an EnvConfig, a mapping or a YAML path, got {type(config).__name__}")
+
+    def named(arg: str, value: Any, change):
+        """Apply one keyword argument; a rejected value names the argument the user gave."""
+        try:
+            return change()
+        except (ValueError, TypeError) as err:
+            raise type(err)(f"{arg} = {value!r}: {err}") from err
+
+    scalars = {"fidelity": fidelity, "control_rate_hz": control_rate_hz, "physics_step_s": physics_step_s,
+               "episode_duration_s": episode_duration_s}
+    for name, value in scalars.items():
+        if value is not None:
+            cfg = named(name, value, lambda: replace(cfg, **{name: value}))
+    if vehicle is not None:
+        cfg = named("vehicle", vehicle, lambda: replace(
+            cfg, vehicle=_named_params(VehicleParams, vehicle, "vehicle", "vehicle")))
+    if damper is not None:
+        cfg = named("damper", damper, lambda: replace(
+            cfg, damper=_named_params(DamperParams, damper, "damper", "damper")))
+    if road is not None:
+        cfg = named("road", road, lambda: replace(
+            cfg, road=road if isinstance(road, RoadConfig) else from_mapping(RoadConfig, road, path="road")))
+    if road_classes is not None:
+        def classes():
+            names = _road_classes(road_classes)
+            return replace(cfg, road=replace(cfg.road, classes=names, class_weights=(1.0,) * len(names)))
+        cfg = named("road_classes", road_classes, classes)
+    if speed_mps is not None:
+        cfg = named("speed_mps", speed_mps, lambda: replace(cfg, road=replace(cfg.road,
+                                                                                speed_range_mps=_speed_range(speed_mps))))
+    if action_mode is not None:
+        cfg = named("action_mode", action_mode, lambda: replace(cfg, action=replace(cfg.action, mode=action_mode)))
+    if action_channels is not None:
+        cfg = named("action_channels", action_channels,
+                    lambda: replace(cfg, action=replace(cfg.action, channels=action_channels)))
+    if obs_mode is not None:
+        cfg = named("obs_mode", obs_mode, lambda: replace(cfg, observation=replace(cfg.observation, mode=obs_mode)))
+    if reward_weights is not None:
+        def weights():
+            if not isinstance(reward_weights, Mapping):
+                raise TypeError(f"expected a mapping term -> weight, got {type(reward_weights).__name__}")
+            known = set(RewardConfig().weights)
+            unknown = [k for k in reward_weights if k not in known]
+            if unknown:
+                raise ValueError(f"unknown term(s) {sorted(map(str, unknown))}; known: {sorted(known)}")
+            values = {k: _checks.finite(f"reward_weights[{k!r}]", v) for k, v in reward_weights.items()}
+            return replace(cfg, reward=replace(cfg.reward, **values))
+        cfg = named("reward_weights", reward_weights, weights)
+    if overrides:
+        cfg = apply_overrides(cfg, overrides)
+    elif overrides is not None and not isinstance(overrides, (Sequence, Mapping)):
+        raise TypeError(f"overrides = {overrides!r}: expected a list of 'dotted.key=value' strings or a mapping")
+    return cfg

@@ -2,120 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..config import apply_overrides, from_mapping, load_config, load_yaml_file
-from ..damper.params import DamperParams
-from ..resources import config_file
-from ..vehicle.params import VehicleParams
-from .config import EnvConfig, RewardConfig, RoadConfig
+from .config import EnvConfig, make_config
 from .core import Scenario, SimCore
-
-
-
-def _named_params(cls: type, value: Any, folder: str, arg: str):
-    """A parameter set given as an instance, a mapping, a YAML path or a shipped name (shockenv.configs)."""
-    if value is None or isinstance(value, cls):
-        return value
-    if isinstance(value, Mapping):
-        return from_mapping(cls, value, path=arg)
-    if isinstance(value, (str, Path)):
-        path = Path(value)
-        if not path.suffix:
-            try:
-                path = config_file(folder, str(value))
-            except FileNotFoundError as err:
-                raise ValueError(f"{arg} = {value!r}: {err}") from None
-        if not path.is_file():
-            raise ValueError(f"{arg} = {value!r}: no such parameter file")
-        return load_config(cls, path)
-    raise TypeError(f"{arg} must be a {cls.__name__}, a mapping, a YAML path or a name, got {type(value).__name__}")
-
-
-def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidelity: str | None = None,
-                vehicle: Any = None, damper: Any = None, road: RoadConfig | Mapping | None = None,
-                road_classes: Sequence[str] | None = None, speed_mps: float | tuple[float, float] | None = None,
-                action_mode: str | None = None, action_channels: str | None = None, obs_mode: str | None = None,
-                control_rate_hz: float | None = None, physics_step_s: float | None = None,
-                episode_duration_s: float | None = None, reward_weights: Mapping[str, float] | None = None,
-                overrides: Sequence[str] | Mapping[str, Any] | None = None) -> EnvConfig:
-    """Resolve the environment's keyword arguments into one validated ``EnvConfig``."""
-    if config is None:
-        cfg = EnvConfig()
-    elif isinstance(config, EnvConfig):
-        cfg = config
-    elif isinstance(config, Mapping):
-        cfg = from_mapping(EnvConfig, config)
-    elif isinstance(config, (str, Path)):
-        cfg = _config_file(Path(config))
-    else:
-        raise TypeError(f"config must be an EnvConfig, a mapping or a YAML path, got {type(config).__name__}")
-    def named(arg: str, value: Any, change):
-        """Apply one keyword argument; a rejected value names the argument the user gave."""
-        try:
-            return change()
-        except (ValueError, TypeError) as err:
-            raise type(err)(f"{arg} = {value!r}: {err}") from err
-
-    scalars = {"fidelity": fidelity, "control_rate_hz": control_rate_hz, "physics_step_s": physics_step_s,
-               "episode_duration_s": episode_duration_s}
-    for name, value in scalars.items():
-        if value is not None:
-            cfg = named(name, value, lambda: replace(cfg, **{name: value}))
-    if vehicle is not None:
-        cfg = named("vehicle", vehicle, lambda: replace(cfg, vehicle=_named_params(VehicleParams, vehicle, "vehicle",
-                                                                                   "vehicle")))
-    if damper is not None:
-        cfg = named("damper", damper, lambda: replace(cfg, damper=_named_params(DamperParams, damper, "damper",
-                                                                                "damper")))
-    if road is not None:
-        cfg = named("road", road, lambda: replace(
-            cfg, road=road if isinstance(road, RoadConfig) else from_mapping(RoadConfig, road, path="road")))
-    if road_classes is not None:
-        classes = tuple(road_classes)
-        cfg = named("road_classes", road_classes, lambda: replace(
-            cfg, road=replace(cfg.road, classes=classes, class_weights=(1.0,) * len(classes))))
-    if speed_mps is not None:
-        def speed_range():
-            rng = (float(speed_mps),) * 2 if np.isscalar(speed_mps) else tuple(map(float, speed_mps))
-            return replace(cfg, road=replace(cfg.road, speed_range_mps=rng))
-        cfg = named("speed_mps", speed_mps, speed_range)
-    if action_mode is not None:
-        cfg = named("action_mode", action_mode, lambda: replace(cfg, action=replace(cfg.action, mode=action_mode)))
-    if action_channels is not None:
-        cfg = named("action_channels", action_channels,
-                    lambda: replace(cfg, action=replace(cfg.action, channels=action_channels)))
-    if obs_mode is not None:
-        cfg = named("obs_mode", obs_mode, lambda: replace(cfg, observation=replace(cfg.observation, mode=obs_mode)))
-    if reward_weights is not None:
-        known = set(RewardConfig().weights)
-        unknown = set(reward_weights) - known
-        if unknown:
-            raise ValueError(f"reward_weights: unknown term(s) {sorted(unknown)}; known: {sorted(known)}")
-        cfg = named("reward_weights", reward_weights, lambda: replace(
-            cfg, reward=replace(cfg.reward, **{k: float(v) for k, v in reward_weights.items()})))
-    if overrides:
-        cfg = apply_overrides(cfg, overrides)
-    return cfg
-
-
-def _config_file(path: Path) -> EnvConfig:
-    """An env YAML; its ``vehicle`` and ``damper`` may name parameter files instead of inlining them."""
-    data = load_yaml_file(path)
-    for key, cls, folder in (("vehicle", VehicleParams, "vehicle"), ("damper", DamperParams, "damper")):
-        if isinstance(data.get(key), str):
-            ref = Path(data[key])
-            ref = ref if ref.is_absolute() or ref.suffix == "" else (path.parent / ref)
-            data[key] = _named_params(cls, str(ref) if ref.suffix else data[key], folder, key)
-    params = {k: data.pop(k) for k in ("vehicle", "damper") if isinstance(data.get(k), (VehicleParams, DamperParams))}
-    cfg = from_mapping(EnvConfig, data, path="")
-    return replace(cfg, **params) if params else cfg
 
 
 class MonoShockEnv(gym.Env):
