@@ -20,8 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, event, given, settings  # noqa: E402
+from hypothesis import HealthCheck, event, given, settings  # noqa: E402  (a dev dependency: CI runs this)
 from hypothesis import strategies as st  # noqa: E402
 
 import shockenv.envs  # noqa: E402,F401  (registers MonoShock-v0)
@@ -30,9 +29,9 @@ from shockenv.envs import make_config  # noqa: E402
 
 ENV_ID = "MonoShock-v0"
 FUZZ = settings(max_examples=int(os.environ.get("SHOCKENV_FUZZ_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow],
-                derandomize=True)
+                derandomize=True, database=None)
 RUN = settings(max_examples=int(os.environ.get("SHOCKENV_FUZZ_RUNS", 25)), deadline=None, suppress_health_check=[HealthCheck.too_slow],
-               derandomize=True)
+               derandomize=True, database=None)
 
 # --------------------------------------------------------------------------- strategies
 _extreme = st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf])
