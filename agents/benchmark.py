@@ -750,10 +750,24 @@ def plot_hump(result: BenchmarkResult, scenario: str, path: str | Path) -> Path:
     return path
 
 
-def write_results(result: BenchmarkResult, out_dir: str | Path) -> list[Path]:
-    """Write results.json, results.csv, summary.md, traces.npz and the PNG plots; return the paths."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def write_results(result: BenchmarkResult, out_dir: str | Path, extra_files: Mapping[str, str] | None = None) -> list[Path]:
+    """Write results.json, results.csv, summary.md, traces.npz, the PNG plots and ``extra_files``
+    (file name -> text) into ``out_dir``; return the paths.
+
+    The directory is written in a temporary directory beside it and then replaces ``out_dir``
+    whole (:func:`shockenv._output.replace_dir`): an interrupted write leaves the previous
+    results as they were, no stale file of an earlier run stays, and a second run writing the
+    same directory at the same time is refused (``OutputBusy``).
+    """
+    from shockenv import _output
+
+    final = Path(out_dir)
+    with _output.replace_dir(final) as tmp:
+        written = _write_into(result, tmp, extra_files or {})
+    return [final / p.relative_to(tmp) for p in written]
+
+
+def _write_into(result: BenchmarkResult, out: Path, extra_files: Mapping[str, str]) -> list[Path]:
     written: list[Path] = []
 
     path = out / "results.json"
@@ -786,4 +800,10 @@ def write_results(result: BenchmarkResult, out_dir: str | Path) -> list[Path]:
             written.append(plot_transmissibility(result, sc.name, out / f"transmissibility_{sc.name}.png"))
         if sc.kind == "speed_hump" and sc.name in result.traces:
             written.append(plot_hump(result, sc.name, out / f"hump_{sc.name}.png"))
+    for name, text in extra_files.items():
+        if Path(name).name != name or name.startswith("."):
+            raise ValueError(f"extra_files: {name!r} must be a plain file name")
+        path = out / name
+        path.write_text(text, encoding="utf-8")
+        written.append(path)
     return written

@@ -197,13 +197,19 @@ class RigResult:
         return {name: unit for name, (_, unit) in self.columns().items()}
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write a CSV with one column per quantity; headers are ``name [unit]``."""
+        """Write a CSV with one column per quantity; headers are ``name [unit]``.
+
+        The file is written beside ``path`` and renamed onto it at the end: an interrupted write
+        (Ctrl-C, SIGTERM, an error) leaves no half-written file and any earlier one intact.
+        """
+        from . import _output
+
         path = Path(path)
         cols = self.columns()
-        with path.open("w", newline="") as fh:
+        data = np.column_stack([values for values, _ in cols.values()])
+        with _output.replace_files([path], "csv") as (tmp,), tmp.open("w", newline="") as fh:
             writer = csv.writer(fh)
             writer.writerow([f"{name} [{unit}]" for name, (_, unit) in cols.items()])
-            data = np.column_stack([values for values, _ in cols.values()])
             writer.writerows(np.char.mod("%.10g", data).tolist())
         return path
 

@@ -342,3 +342,48 @@ def test_scenario_errors_name_the_field() -> None:
     # numpy scalars are numbers
     sc = Scenario(speed_mps=np.float32(20.0), road_class="C", road_seed=np.int64(2), seed=np.int64(1))
     assert (type(sc.speed_mps), type(sc.road_seed), type(sc.seed)) == (float, int, int)
+
+
+# --------------------------------------------------------------------------- safe output
+def test_results_replace_the_directory_whole(runs, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A write that fails halfway (an exception, Ctrl-C, SIGTERM) leaves the previous results
+    exactly as they were and no temporary files; a finished one replaces them whole (stale
+    files go); a second run on the same directory is refused while the first holds it."""
+    import os
+    import signal
+
+    import shockenv.agents.benchmark as bm
+    from shockenv import _output
+
+    result, _ = runs
+    out = tmp_path / "out"
+    write_results(result, out)
+    (out / "stale_from_an_earlier_run.png").write_bytes(b"old")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    real = bm.plot_bars
+    for kind in ("error", "sigterm"):
+        def failing(*args, **kwargs):
+            real(*args, **kwargs)  # results.json, the CSV and the first plot are already written
+            if kind == "sigterm":
+                os.kill(os.getpid(), signal.SIGTERM)
+            raise RuntimeError("disk full")
+
+        monkeypatch.setattr(bm, "plot_bars", failing)
+        with pytest.raises(KeyboardInterrupt if kind == "sigterm" else RuntimeError):
+            write_results(result, out)
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before, kind
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["out"], kind  # no temp dir, no lock left
+    monkeypatch.setattr(bm, "plot_bars", real)
+
+    with _output.lock(out):  # another run holds it: simulate with a lock file of a live process
+        pass
+    (tmp_path / ".out.lock").write_text(f"{__import__('socket').gethostname()} {os.getppid()}\n")
+    with pytest.raises(_output.OutputBusy, match="in use by another run"):
+        write_results(result, out)
+    assert main(["benchmark", "--suite", "ci", "--out", str(out), "--workers", "1"]) == 2  # refused before running
+    (tmp_path / ".out.lock").unlink()
+
+    write_results(result, out)
+    assert not (out / "stale_from_an_earlier_run.png").exists()
+    assert (out / _output.MARKER).is_file() and (out / "results.json").is_file()
