@@ -16,6 +16,7 @@ one the policy was trained on (the run's ``config.yaml``), its fidelity optional
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -74,7 +75,9 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     """
     import torch
 
+    from shockenv import _output
     from shockenv.agents.benchmark import run_benchmark, write_results
+    from shockenv.config import ConfigError
     from shockenv.agents.sb3_policy import load_run, resolve_run_dir
     from shockenv.envs import make_config
 
@@ -85,7 +88,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     policies = [load_run(d, checkpoint=checkpoint) for d in run_dirs]
     for d, p in zip(run_dirs[1:], policies[1:]):
         if p.env_config != policies[0].env_config:
-            raise ValueError(f"{d}: its environment differs from {run_dirs[0]}'s; evaluate them separately")
+            raise ConfigError(f"{d}: its environment differs from {run_dirs[0]}'s; evaluate them separately")
     names = _policy_names(policies)
     for p, name in zip(policies, names):
         p.name = name
@@ -98,9 +101,9 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
                               else {name: None for name in controllers})
     for p in policies:
         if p.name in lineup:
-            raise ValueError(f"controller name {p.name!r} is taken by the policy")
+            raise ConfigError(f"controller name {p.name!r} is taken by the policy")
         lineup[p.name] = p
-    result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress)
+    guard = contextlib.nullcontext()
     if write:
         if out is None:
             tag = chosen.name if scenarios is not None else f"{chosen.name}_{split}"
@@ -112,11 +115,15 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
                 out = run_dirs[0] / f"evaluation_{suffix}"
             else:
                 out = run_dirs[0].parent / f"evaluation_{suffix}_{len(run_dirs)}runs"
-        write_results(result, out)
-        if len(policies) > 1:
-            (Path(out) / "seeds.md").write_text(seed_summary_markdown(result, names, run_dirs))
-        if progress:
-            print(f"results written to {out}", file=sys.stderr)
+        out = _output.check_dir_target(out, "--out")  # before the run: writable, not in use, replaceable
+        guard = _output.lock(out, "--out")
+    with guard:
+        result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress)
+        if write:
+            extra = {"seeds.md": seed_summary_markdown(result, names, run_dirs)} if len(policies) > 1 else {}
+            write_results(result, out, extra_files=extra)  # replaces the directory whole
+            if progress:
+                print(f"results written to {out}", file=sys.stderr)
     return result
 
 
@@ -166,8 +173,19 @@ def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="shockenv evaluate", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    """``shockenv evaluate`` (errors as one line, exit 2: :func:`shockenv.cli.run_command`)."""
+    from shockenv.cli import run_command
+
+    return run_command("evaluate", _main, argv)
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """``shockenv evaluate``: usage and file errors raise ``UsageError`` / ``ConfigError``
+    (``shockenv.cli.main`` prints them as one line, exit 2) before any episode runs."""
+    from shockenv.cli import UsageError, _output_dir, _Parser, _positive_int
+
+    p = _Parser(prog="shockenv evaluate", description=__doc__.split("\n\n")[0],
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run_dir", nargs="+",
                    help="a training run directory (scripts/train.py) or a shipped policy's name (ppo), or several "
                         "(seeds): mean +- std in seeds.md")
@@ -178,8 +196,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--fidelity", choices=("full", "reduced"), default=None,
                    help="evaluate on this damper fidelity (default: the one trained on)")
     p.add_argument("--best", action="store_true", help="the EvalCallback's best model instead of the final one")
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--workers", type=_positive_int, default=2)
+    p.add_argument("--out", type=_output_dir, default=None,
+                   help="output directory, replaced whole by this evaluation (default beside the run)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.controllers == "all":
@@ -187,6 +206,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         names: Sequence[str] = DEFAULT_CONTROLLERS
     else:
         names = [n.strip() for n in args.controllers.split(",") if n.strip()]
+        from shockenv.agents.controllers import available_controllers
+        unknown = [n for n in names if n not in available_controllers()]
+        if unknown or not names:
+            raise UsageError(f"argument --controllers: unknown controller(s) {', '.join(map(repr, unknown)) or '(none)'}; "
+                             f"known: {', '.join(available_controllers())}")
+    from shockenv.agents.benchmark import load_suite
+    from shockenv.agents.sb3_policy import resolve_run_dir
+
+    for d in args.run_dir:
+        try:
+            resolve_run_dir(d)
+        except FileNotFoundError as exc:
+            raise UsageError(f"argument run_dir: {exc}") from None
+    suite = load_suite(args.suite)  # a bad suite: ConfigError naming the file, before the run
+    try:
+        suite.select(args.split)
+    except ValueError as exc:
+        raise UsageError(f"argument --split: {exc}") from None
     result = run(args.run_dir, suite=args.suite, split=args.split, controllers=names, fidelity=args.fidelity,
                  checkpoint="best/best_model.zip" if args.best else "model.zip", workers=args.workers,
                  out=args.out, progress=not args.no_progress)

@@ -23,14 +23,20 @@ from typing import Any
 
 import numpy as np
 
+from shockenv.config import ConfigError
 from shockenv.resources import policy_dir
 
-__all__ = ["MODEL_FILE", "VECNORMALIZE_FILE", "CONFIG_FILE", "SB3Controller", "load_run", "load_run_config",
-           "resolve_run_dir"]
+__all__ = ["MODEL_FILE", "VECNORMALIZE_FILE", "CONFIG_FILE", "RunFileError", "SB3Controller", "load_run",
+           "load_run_config", "resolve_run_dir"]
 
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 CONFIG_FILE = "config.yaml"
+
+
+class RunFileError(ConfigError):
+    """A file of a training run directory is missing, truncated or not what it should be; the
+    message names the file."""
 
 
 class SB3Controller:
@@ -151,18 +157,35 @@ def load_run(run_dir: str | Path, *, name: str | None = None, deterministic: boo
     train_cfg, env_cfg = load_run_config(run_dir)
     model_path = run_dir / checkpoint
     if not model_path.is_file():
-        raise FileNotFoundError(f"{run_dir}: no {checkpoint}")
-    model = algo_class(train_cfg.algo).load(model_path, device=device)
+        raise RunFileError(f"{model_path}: no such file (run directory {run_dir})")
+    cls = algo_class(train_cfg.algo)
+    try:
+        model = cls.load(model_path, device=device)
+    except Exception as exc:  # a truncated zip, a foreign file, another algorithm's model
+        raise RunFileError(f"{model_path}: not a readable {cls.__name__} model "
+                           f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
     stats = model_path.parent / VECNORMALIZE_FILE
     if not stats.is_file():
         stats = run_dir / VECNORMALIZE_FILE
     vecnormalize = None
     if stats.is_file():
-        with stats.open("rb") as fh:
-            vecnormalize = pickle.load(fh)  # as VecNormalize.load does, without attaching an env
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        try:
+            with stats.open("rb") as fh:
+                vecnormalize = pickle.load(fh)  # as VecNormalize.load does, without attaching an env
+        except Exception as exc:
+            raise RunFileError(f"{stats}: not readable VecNormalize statistics "
+                               f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
+        if not isinstance(vecnormalize, VecNormalize):
+            raise RunFileError(f"{stats}: holds a {type(vecnormalize).__name__}, not VecNormalize statistics")
+        want = tuple(model.observation_space.shape)
+        got = tuple(np.shape(vecnormalize.obs_rms.mean)) if hasattr(vecnormalize, "obs_rms") else want
+        if got != want:
+            raise RunFileError(f"{stats}: statistics of observations {got}, the model takes {want}")
         vecnormalize.training = False
         vecnormalize.norm_reward = False
     elif train_cfg.normalize.enabled:
-        raise FileNotFoundError(f"{run_dir}: the run normalised observations but has no {VECNORMALIZE_FILE}")
+        raise RunFileError(f"{run_dir}: the run normalised observations but has no {VECNORMALIZE_FILE}")
     return SB3Controller(model, vecnormalize, name=name or f"sb3_{train_cfg.algo}", deterministic=deterministic,
                          env_config=env_cfg, train_config=train_cfg, run_dir=run_dir, checkpoint=checkpoint)

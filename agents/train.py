@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 import warnings
@@ -44,7 +45,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from shockenv.agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
 from shockenv.agents.training import (ALGOS, EVAL_METRIC_KEYS, TrainConfig, algo_class, episode_summary,
                                       load_train_config)
-from shockenv.config import ConfigError, to_mapping
+from shockenv.config import to_mapping
 from shockenv.envs import MonoShockEnv
 from shockenv.envs.sb3 import MonoShockSB3VecEnv
 from shockenv.metrics import METRICS
@@ -166,14 +167,22 @@ def _set_threads(config: TrainConfig) -> None:
     torch.set_num_threads(config.run.torch_threads)
 
 
-def _run_dir(out: Path, config: TrainConfig, name: str | None) -> Path:
+def _run_dir(out: Path, config: TrainConfig, name: str | None) -> tuple[Path, Path]:
+    """The run directory's final path and the hidden ``.<name>.partial`` directory the run is
+    written in (renamed onto the final path when the run is complete)."""
     stem = name or f"{config.algo}_{datetime.now():%Y%m%d-%H%M%S}_s{config.seed}"
+    out.mkdir(parents=True, exist_ok=True)
     path, k = out / stem, 1
-    while path.exists():
+    while True:
+        partial = out / f".{path.name}.partial"
+        if not path.exists():
+            try:
+                partial.mkdir()  # exclusive: two runs never share one
+                return path, partial
+            except FileExistsError:
+                pass
         k += 1
         path = out / f"{stem}_{k}"
-    path.mkdir(parents=True)
-    return path
 
 
 def write_config(run_dir: Path, config: TrainConfig) -> Path:
@@ -304,7 +313,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         progress_bar: bool | None = None, extra_callbacks: Sequence[BaseCallback] = ()) -> Path:
     """Train ``config`` into a new run directory under ``out``; return the run directory."""
     _set_threads(config)
-    run_dir = _run_dir(Path(out), config, name)
+    final_dir, run_dir = _run_dir(Path(out), config, name)  # written in run_dir, renamed at the end
     write_config(run_dir, config)
     env_cfg = config.env_config()
     rs = config.run
@@ -381,7 +390,8 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         evaluation["training"]["warm_start"] = warm
     (run_dir / "eval.json").write_text(json.dumps(evaluation, indent=1) + "\n", encoding="utf-8")
     plot_learning_curve(run_dir, run_dir / "learning_curve.png", evaluation)
-    return run_dir
+    os.replace(run_dir, final_dir)  # a run directory is complete or absent
+    return final_dir
 
 
 def summary(evaluation: dict[str, Any]) -> str:
@@ -395,8 +405,10 @@ def summary(evaluation: dict[str, Any]) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="shockenv train", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    from shockenv.cli import _Parser
+
+    p = _Parser(prog="shockenv train", description=__doc__.split("\n\n")[0],
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGOS, required=True)
     p.add_argument("--config", type=Path, default=None, help="RL Zoo-format YAML (default configs/train/<algo>.yaml)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -414,16 +426,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``shockenv train`` (errors as one line, exit 2: :func:`shockenv.cli.run_command`)."""
+    from shockenv.cli import run_command
+
+    return run_command("train", _main, argv)
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """``shockenv train``: usage, config and output errors raise ``UsageError`` / ``ConfigError`` /
+    ``OutputError`` (``shockenv.cli.main`` prints them as one line, exit 2) before training starts."""
+    from shockenv import _output
+    from shockenv.cli import UsageError
+
     args = build_parser().parse_args(argv)
-    try:
-        config = load_train_config(args.config, algo=args.algo, overrides=args.overrides, seed=args.seed,
-                                   n_envs=args.n_envs, total_timesteps=args.total_timesteps, fidelity=args.fidelity)
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    config = load_train_config(args.config, algo=args.algo, overrides=args.overrides, seed=args.seed,
+                               n_envs=args.n_envs, total_timesteps=args.total_timesteps, fidelity=args.fidelity)
+    if args.name is not None and (Path(args.name).name != args.name or args.name in (".", "..")
+                                  or args.name.startswith(".")):
+        raise UsageError(f"argument --name: expected a plain directory name, got {args.name!r}")
     if args.print_config:
         print(yaml.safe_dump({**config.to_zoo(), "training": config.to_mapping()["run"]}, sort_keys=False), end="")
         return 0
+    _output.check_parent_dir(args.out, "argument --out")
+    for name in config.run.baselines:  # a missing gains file: ConfigError now, not after training
+        _baseline(name)
     run_dir = run(config, args.out, name=args.name, progress_bar=False if args.no_progress else None)
     evaluation = json.loads((run_dir / "eval.json").read_text(encoding="utf-8"))
     tr = evaluation["training"]

@@ -6,7 +6,10 @@ ones to ``SUBCOMMANDS``. Heavy modules (numba kernels, matplotlib) are imported 
 handlers, so ``shockenv --help`` stays fast.
 
 Exit codes: 0 success, 1 a run failed (e.g. a solver error), 2 bad usage (a bad argument,
-config key or value), 130 interrupted. Usage errors are one line on stderr, no traceback.
+config key or value, a missing or corrupt input file, an output that cannot be written or is in
+use by another run), 130 interrupted. Usage errors are one line on stderr, no traceback, and
+are found before any run starts. Outputs are written beside their targets and renamed into
+place at the end (``shockenv._output``): an interrupted run leaves the previous files intact.
 
 >>> main(["dyno", "--freq", "-1"])  # doctest: +SKIP
 shockenv dyno: error: argument --freq: must be a finite number > 0, got '-1'
@@ -31,7 +34,8 @@ if TYPE_CHECKING:
     from .damper import DamperParams
     from .rig import RigResult, SineStroke
 
-__all__ = ["SUBCOMMANDS", "UsageError", "build_parser", "format_summary", "main", "summarize_run"]
+__all__ = ["SUBCOMMANDS", "UsageError", "build_parser", "format_error", "format_summary", "main", "run_command",
+           "summarize_run"]
 
 PROG = "shockenv"
 Handler = Callable[[argparse.Namespace], int]
@@ -61,13 +65,38 @@ def _positive_float(text: str) -> float:
 
 
 def _output_path(text: str) -> Path:
-    """argparse type: a file path whose directory exists (checked before any run starts)."""
-    path = Path(text)
-    if not text or path.name in ("", ".", ".."):
-        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
-    if not path.parent.is_dir():
-        raise argparse.ArgumentTypeError(f"directory {str(path.parent)!r} does not exist (in {text!r})")
-    return path
+    """argparse type: a file path whose directory exists and is writable (checked before any run starts)."""
+    from ._output import OutputError, check_file_target
+
+    try:
+        return check_file_target(text, "file")
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("file: ")) from None
+
+
+def _output_dir(text: str) -> Path:
+    """argparse type: an output directory that can be created or replaced (checked before any run starts)."""
+    from ._output import OutputError, check_dir_target
+
+    try:
+        return check_dir_target(text, "dir")
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("dir: ")) from None
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+class _RunFailed(Exception):
+    """A run failed (exit code 1) after its message was printed; nothing is written."""
 
 
 # --------------------------------------------------------------------------- dyno
@@ -237,6 +266,7 @@ def _run_dyno(args: argparse.Namespace) -> int:
     params = _dyno_params(args)
     cases = _dyno_cases(args)
 
+    from . import _output
     from .damper import Damper
     from .plotting import plot_rig, plot_sweep
     from .rig import DEFAULT_STEP_S, run_rig
@@ -254,26 +284,30 @@ def _run_dyno(args: argparse.Namespace) -> int:
               f"a smaller --dt gives more accurate peaks", file=sys.stderr)
     say(f"damper {params.name} ({args.fidelity} fidelity, {args.solver} solver); "
         f"{len(cases)} case{'s' if len(cases) > 1 else ''}")
+    csvs = ([args.csv] if len(cases) == 1 else
+            [args.csv.with_name(f"{args.csv.stem}{case.suffix}{args.csv.suffix}") for case in cases])
+    written = [*csvs, args.plot]
     results: list[RigResult] = []
-    for i, case in enumerate(cases, 1):
-        started = time.perf_counter()
-        try:
-            result = run_rig(damper, case.stroke, solver=args.solver, dt_s=args.dt)
-        except SolverError as exc:
-            print(f"{PROG} dyno: case {case.stroke.label}: solver failed: {exc}", file=sys.stderr)
-            return 1
-        results.append(result)
-        say(f"[{i}/{len(cases)}] {case.stroke.label}: {result.t_s.size} samples, "
-            f"{time.perf_counter() - started:.2f} s")
-
-    written: list[Path] = []
-    if len(results) == 1:
-        written.append(results[0].to_csv(args.csv))
-        written.append(plot_rig(results[0], args.plot))
-    else:
-        for case, result in zip(cases, results):
-            written.append(result.to_csv(args.csv.with_name(f"{args.csv.stem}{case.suffix}{args.csv.suffix}")))
-        written.append(plot_sweep(results, args.plot))
+    try:  # every file is locked from the start and appears at the end, all together or none
+        with _output.replace_files(written, "dyno") as temps:
+            for i, case in enumerate(cases, 1):
+                started = time.perf_counter()
+                try:
+                    result = run_rig(damper, case.stroke, solver=args.solver, dt_s=args.dt)
+                except SolverError as exc:
+                    print(f"{PROG} dyno: case {case.stroke.label}: solver failed: {exc}", file=sys.stderr)
+                    raise _RunFailed from None
+                results.append(result)
+                say(f"[{i}/{len(cases)}] {case.stroke.label}: {result.t_s.size} samples, "
+                    f"{time.perf_counter() - started:.2f} s")
+            for result, tmp in zip(results, temps):
+                result.to_csv(tmp)
+            if len(results) == 1:
+                plot_rig(results[0], temps[-1])
+            else:
+                plot_sweep(results, temps[-1])
+    except _RunFailed:
+        return 1
 
     say("")
     say(format_summary([summarize_run(r) for r in results]))
@@ -284,16 +318,6 @@ def _run_dyno(args: argparse.Namespace) -> int:
 
 
 # --------------------------------------------------------------------------- benchmark
-def _positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    return value
-
 
 def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
     """Register ``shockenv benchmark``."""
@@ -311,8 +335,9 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
                    help="suite name in configs/benchmark/ or a suite YAML (default full)")
     p.add_argument("--split", choices=("tuning", "heldout", "all"), default="all",
                    help="scenarios to run (default all: tuning and heldout)")
-    p.add_argument("--out", type=Path, default=Path("benchmark_out"), metavar="DIR",
-                   help="output directory, created if missing (default benchmark_out)")
+    p.add_argument("--out", type=_output_dir, default="benchmark_out", metavar="DIR",
+                   help="output directory, created if missing and replaced whole by the results of this run "
+                        "(written beside it, renamed into place at the end; default benchmark_out)")
     p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
                    help="worker processes (default 2)")
     p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
@@ -337,14 +362,15 @@ def _run_benchmark(args: argparse.Namespace) -> int:
         suite = suite.select(args.split)
     except ValueError as exc:
         raise UsageError(f"argument --split: {exc}") from None
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"argument --out: {str(args.out)!r} exists and is not a directory")
     controllers = resolve_controllers(args.controllers)  # bad gain files: ConfigError, exit 2
 
+    from ._output import lock
+
     started = time.perf_counter()
-    result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
-                           progress=not args.quiet)
-    written = write_results(result, args.out)
+    with lock(args.out, "argument --out"):  # a second run on the same --out is refused now, not after its run
+        result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
+                               progress=not args.quiet)
+        written = write_results(result, args.out)
     elapsed = time.perf_counter() - started
     n_failed = sum(len(v) for v in result.failures.values())
     for c, per in result.failures.items():
@@ -427,17 +453,31 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version
         return exc.code if isinstance(exc.code, int) else 0
     handler: Handler = args.func
+    return run_command(args.command, lambda _: handler(args))
+
+
+def run_command(command: str, fn: Callable[[Sequence[str] | None], int], argv: Sequence[str] | None = None) -> int:
+    """Run ``fn(argv)`` as ``shockenv <command>`` (e.g. ``scripts/train.py``): usage, config, file
+    and output errors are one line on stderr and exit 2; Ctrl-C or SIGTERM exit 130."""
+    from ._output import OutputError
+
+    prog = f"{PROG} {command}"
     try:
-        return handler(args)
-    except UsageError as exc:
-        print(f"{PROG} {args.command}: error: {exc}", file=sys.stderr)
+        return fn(argv)
+    except (UsageError, ConfigError, OutputError, FileNotFoundError) as exc:
+        print(format_error(prog, exc), file=sys.stderr)
         return 2
-    except ConfigError as exc:
-        print(f"{PROG} {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    except SystemExit as exc:  # --help
+        return exc.code if isinstance(exc.code, int) else 0
     except KeyboardInterrupt:
-        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        print(f"{prog}: interrupted", file=sys.stderr)
         return 130
+
+
+def format_error(prog: str, exc: BaseException) -> str:
+    """``<prog>: error: <message>`` on one line (a message that already starts so is kept)."""
+    msg = " ".join(str(exc).split()) or type(exc).__name__
+    return msg if msg.startswith(f"{prog}: error:") else f"{prog}: error: {msg}"
 
 
 if __name__ == "__main__":

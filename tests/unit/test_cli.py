@@ -166,3 +166,126 @@ def test_train_and_evaluate_forward_to_their_own_parsers(capsys):
     assert "MonoShock-v0" in capsys.readouterr().out
     assert main(["train", "--algo", "ppo", "--set", "gamme=0.9", "--print-config"]) == 2
     assert "gamme" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- CLI error classes
+def _one_line_error(capsys: pytest.CaptureFixture[str], command: str, *names: str) -> str:
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err, err
+    assert err.startswith(f"shockenv {command}: error:"), err
+    for name in names:
+        assert name in err, (name, err)
+    return err
+
+
+@pytest.mark.parametrize(("argv", "names"), [
+    (["benchmark", "--out", "afile/sub"], ["--out", "afile"]),             # parent is a file: unwritable
+    (["benchmark", "--out", "afile"], ["--out", "not a directory"]),
+    (["benchmark", "--out", "users"], ["--out", "users", "not written by shockenv"]),
+    (["benchmark", "--suite", "no_such_suite"], ["no_such_suite"]),
+    (["benchmark", "--suite", "ci", "--split", "nope"], ["--split", "nope"]),
+    (["benchmark", "--workers", "0"], ["--workers", "0"]),
+    (["dyno", "--csv", "afile/out.csv"], ["--csv", "afile"]),
+    (["dyno", "--plot", "users"], ["--plot", "users", "is a directory"]),
+    (["evaluate", "no_such_run"], ["run_dir", "no_such_run"]),
+    (["evaluate", "ppo", "--workers", "0"], ["--workers", "0"]),
+    (["evaluate", "ppo", "--controllers", "nope"], ["--controllers", "nope"]),
+    (["evaluate", "ppo", "--suite", "no_such_suite"], ["no_such_suite"]),
+    (["evaluate", "ppo", "--out", "afile"], ["--out", "afile"]),
+    (["train", "--algo", "ppo", "--name", "a/b"], ["--name", "a/b"]),
+    (["train", "--algo", "nope"], ["--algo", "nope"]),
+    (["train", "--algo", "ppo", "--config", "missing.yaml"], ["missing.yaml"]),
+    (["train", "--algo", "ppo", "--out", "afile"], ["--out", "afile"]),
+])
+def test_usage_and_file_errors_of_every_command(argv: list[str], names: list[str], tmp_path: Path,
+                                                monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """One line on stderr, exit 2, before any work: nothing new appears in the directory."""
+    if argv[0] in ("train", "evaluate"):
+        pytest.importorskip("stable_baselines3")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "users").mkdir()
+    (tmp_path / "users" / "mine.txt").write_text("keep")
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    assert main(argv) == 2
+    _one_line_error(capsys, argv[0], *names)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before
+    assert (tmp_path / "users" / "mine.txt").read_text() == "keep"
+
+
+@pytest.fixture()
+def broken_runs(tmp_path: Path) -> Path:
+    """Copies of the shipped policy with a corrupt model.zip, a truncated vecnormalize.pkl, a
+    vecnormalize.pkl holding something else, and no config.yaml."""
+    import shutil
+
+    shipped = REPO / "agents" / "policies" / "ppo"
+    for name in ("bad_model", "bad_stats", "foreign_stats", "no_config"):
+        d = tmp_path / name
+        d.mkdir()
+        for f in ("config.yaml", "model.zip", "vecnormalize.pkl"):
+            shutil.copy(shipped / f, d / f)
+    (tmp_path / "bad_model" / "model.zip").write_bytes(b"not a zip")
+    data = (shipped / "vecnormalize.pkl").read_bytes()
+    (tmp_path / "bad_stats" / "vecnormalize.pkl").write_bytes(data[: len(data) // 3])
+    import pickle
+    (tmp_path / "foreign_stats" / "vecnormalize.pkl").write_bytes(pickle.dumps({"a": 1}))
+    (tmp_path / "no_config" / "config.yaml").unlink()
+    return tmp_path
+
+
+@pytest.mark.parametrize(("run", "names"), [
+    ("bad_model", ["model.zip", "PPO model"]),
+    ("bad_stats", ["vecnormalize.pkl", "not readable"]),
+    ("foreign_stats", ["vecnormalize.pkl", "dict"]),
+    ("no_config", ["config.yaml"]),
+])
+def test_corrupt_run_files_are_named(run: str, names: list[str], broken_runs: Path,
+                                     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("stable_baselines3")
+    monkeypatch.chdir(broken_runs)
+    assert main(["evaluate", run, "--suite", "ci", "--no-progress"]) == 2
+    _one_line_error(capsys, "evaluate", run, *names)
+    assert not list((broken_runs / run).glob("evaluation_*"))
+
+
+def test_forwarded_help_exits_0(capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("stable_baselines3")
+    assert main(["evaluate", "--help"]) == 0
+    assert "--controllers" in capsys.readouterr().out
+
+
+def test_dyno_refuses_an_output_in_use(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                       capsys: pytest.CaptureFixture[str]) -> None:
+    """A second run on the same files is refused at once (the lock names the holder)."""
+    import os
+    import socket
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / ".dyno.csv.lock").write_text(f"{socket.gethostname()} {os.getppid()}\n")  # a live process
+    assert main(["dyno", *QUICK]) == 2
+    _one_line_error(capsys, "dyno", "dyno.csv", "in use by another run")
+    assert not (tmp_path / "dyno.csv").exists() and not (tmp_path / "dyno.png").exists()
+    # a lock left by a dead process is taken over
+    (tmp_path / ".dyno.csv.lock").write_text(f"{socket.gethostname()} 999999999\n")
+    assert main(["dyno", *QUICK, "--quiet"]) == 0
+    assert (tmp_path / "dyno.csv").is_file() and not (tmp_path / ".dyno.csv.lock").exists()
+
+
+def test_interrupted_dyno_write_keeps_the_previous_files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    """Ctrl-C while the CSV is written: exit 130, the earlier CSV and plot intact, no temp files."""
+    import shockenv.plotting as plotting
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", *QUICK, "--quiet"]) == 0
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plotting, "plot_rig", interrupted)  # after the CSV was written to its temp file
+    assert main(["dyno", *QUICK, "--quiet", "--set", "gas.pressure_pa=5e5"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
