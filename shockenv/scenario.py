@@ -57,8 +57,6 @@ _ROAD_FIELDS = ("road_class", "road_seed", "lead_in_m", "height_m", "length_m", 
                 "edge_length_m", "ramp_length_m", "amplitude_m", "f_start_hz", "f_end_hz", "sweep_duration_s",
                 "sweep", "amplitude_mode")
 _NAME = re.compile(r"^[A-Za-z0-9_.\-]+$")
-#: grid of a scenario's own ISO 8608 road, as the env builds its roads
-_ISO_DX_M = 0.05
 #: default flat lead-in before an event [s at the scenario speed]
 _DEFAULT_LEAD_IN_S = 1.0
 
@@ -272,9 +270,8 @@ class Scenario:
                 if self.duration_s is None:
                     raise ValueError(f"scenario {self.name!r}: give duration_s or length_m for its ISO 8608 road")
                 length_m = self.speed_mps * self.duration_s + 1.0
-            n_max = min(n_max_cycles_per_m, 0.5 / _ISO_DX_M)
-            return road.generate_iso8608(np.random.default_rng(self.road_seed), self.road_class, length_m, _ISO_DX_M,
-                                         n_min=n_min_cycles_per_m, n_max=n_max)
+            return road.iso8608_road(np.random.default_rng(self.road_seed), self.road_class, length_m,
+                                     n_min=n_min_cycles_per_m, n_max=n_max_cycles_per_m)
         lead = self.lead_in
         return road.sequence([self._event()], lead_in_m=lead) if lead > 0 else self._event()
 

@@ -25,6 +25,7 @@ from ..config import ConfigError, apply_overrides, from_mapping, load_config, lo
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..vehicle.params import VehicleParams
+from ..vehicle.quarter_car import check_compatible
 
 
 def _fail(owner: object, name: str, what: str) -> None:
@@ -293,17 +294,7 @@ class EnvConfig:
     def _check_vehicle_and_damper(self) -> None:
         """Cross-checks of the car, the damper and the valve ranges."""
         v, d = self.vehicle, self.damper
-        x_min, x_max = d.stroke_limits_m
-        bs = v.bump_stops
-        if bs.compression_clearance_m >= -x_min:
-            raise ValueError(f"EnvConfig.vehicle.bump_stops.compression_clearance_m = {bs.compression_clearance_m!r}: "
-                             f"must be shorter than the damper's compression stroke {-x_min:.4g} m")
-        if bs.rebound_clearance_m >= x_max:
-            raise ValueError(f"EnvConfig.vehicle.bump_stops.rebound_clearance_m = {bs.rebound_clearance_m!r}: "
-                             f"must be shorter than the damper's rebound stroke {x_max:.4g} m")
-        if not math.isclose(v.gravity_mps2, d.gravity_mps2, rel_tol=1e-9, abs_tol=1e-12):
-            raise ValueError(f"EnvConfig.vehicle.gravity_mps2 = {v.gravity_mps2!r}: must equal "
-                             f"damper.gravity_mps2 = {d.gravity_mps2!r}")
+        check_compatible(v, d, prefix="EnvConfig.")
         soft = self.action.bleed_area_range_m2[0]
         if soft >= d.rod_side_area_m2:
             raise ValueError(f"EnvConfig.action.bleed_area_range_m2 = {self.action.bleed_area_range_m2!r}: the soft "

@@ -206,7 +206,7 @@ def frame_data(core: SimCore, i: int):
     return FrameData(
         time_s=float(core.ks[i] * core.h), speed_mps=float(core.speeds[i]), road_x_m=road_x, road_z_m=road_z,
         z_road_m=float(r[kn.R_ZR]), z_sprung_m=float(r[kn.R_ZS]), z_unsprung_m=float(r[kn.R_ZU]),
-        stroke_m=float(r[kn.R_X]), stroke_limits_m=(-bs.compression_clearance_m, bs.rebound_clearance_m),
+        stroke_m=float(r[kn.R_X]), stroke_limits_m=bs.contact_strokes_m,
         p_rod_pa=float(r[kn.R_PR]), p_head_pa=float(r[kn.R_PH]), p_gas_pa=float(r[kn.R_PG]),
         p_vapour_pa=cfg.damper.fluid.vapour_pressure_pa,
         cavitating_rod=bool(core.ys[i, 4] < cfg.damper.fluid.vapour_pressure_pa),

@@ -15,6 +15,8 @@ stops are progressive.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -49,15 +51,25 @@ def pack(vehicle: VehicleParams, damper: DamperParams) -> np.ndarray:
     pv[V_KB1] = vehicle.bump_stops.linear_rate_npm
     pv[V_KB3] = vehicle.bump_stops.cubic_rate_npm3
     pv[V_G] = g
-    if vehicle.gravity_mps2 != damper.gravity_mps2:
-        raise ValueError(f"vehicle.gravity_mps2 = {vehicle.gravity_mps2!r} differs from damper.gravity_mps2 = "
-                         f"{damper.gravity_mps2!r}")
-    x_lo, x_hi = damper.stroke_limits_m
-    x_bump, x_droop = vehicle.bump_stops.contact_strokes_m
-    if not (x_lo < x_bump and x_droop < x_hi):
-        raise ValueError(f"bump stops at ({x_bump}, {x_droop}) m lie outside the damper's stroke "
-                         f"({x_lo:.3f}, {x_hi:.3f}) m")
+    check_compatible(vehicle, damper)
     return np.concatenate([pv, dm.pack(damper)])
+
+
+def check_compatible(vehicle: VehicleParams, damper: DamperParams, prefix: str = "") -> None:
+    """The car and its damper fit together: both bump stops are reached inside the damper's
+    stroke, and both feel one gravity. Errors name the key (after ``prefix``) and its value."""
+    x_lo, x_hi = damper.stroke_limits_m
+    bs = vehicle.bump_stops
+    x_bump, x_droop = bs.contact_strokes_m
+    if x_bump <= x_lo:
+        raise ValueError(f"{prefix}vehicle.bump_stops.compression_clearance_m = {bs.compression_clearance_m!r}: "
+                         f"must be shorter than the damper's compression stroke {-x_lo:.4g} m")
+    if x_droop >= x_hi:
+        raise ValueError(f"{prefix}vehicle.bump_stops.rebound_clearance_m = {bs.rebound_clearance_m!r}: "
+                         f"must be shorter than the damper's rebound stroke {x_hi:.4g} m")
+    if not math.isclose(vehicle.gravity_mps2, damper.gravity_mps2, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"{prefix}vehicle.gravity_mps2 = {vehicle.gravity_mps2!r}: must equal "
+                         f"damper.gravity_mps2 = {damper.gravity_mps2!r}")
 
 
 def initial_state(damper: DamperParams, fidelity: dm.Fidelity) -> np.ndarray:
