@@ -108,12 +108,21 @@ class ActionConfig:
     one of each per channel. ``channels``: ``shared`` (one command for rebound and
     compression, like a single proportional valve) or ``separate``. The blow-off pressure is
     interpolated linearly, the bleed area geometrically (the force scales with 1/area^2).
+
+    ``ranges``: ``absolute`` uses ``blow_off_range_pa`` and ``bleed_area_range_m2`` for both
+    directions (the thesis set's valving is symmetric); ``relative`` scales each direction's
+    own blow-off pressure and bleed area by ``blow_off_scale_range`` and
+    ``bleed_scale_range``, so an asymmetric damper keeps its rebound/compression asymmetry
+    at every action.
     """
 
     mode: Literal["preload", "bleed", "both"] = "both"
     channels: Literal["shared", "separate"] = "shared"
     blow_off_range_pa: tuple[float, float] = (0.02e6, 0.4e6)  # (soft, firm); nominal 0.2e6
     bleed_area_range_m2: tuple[float, float] = (3.0e-5, 3.0e-6)  # (soft, firm): ~5x and ~0.5x nominal
+    ranges: Literal["absolute", "relative"] = "absolute"
+    blow_off_scale_range: tuple[float, float] = (0.1, 2.0)  # (soft, firm) x each direction's own P_bo
+    bleed_scale_range: tuple[float, float] = (5.0, 0.5)  # (soft, firm) x each direction's own bleed area
     time_constant_firming_s: float = 0.010  # first-order lag, command rising
     time_constant_softening_s: float = 0.010  # command falling
     rate_limit_per_s: float = 200.0  # normalised command units (0..1) per second
@@ -130,6 +139,12 @@ class ActionConfig:
         if not (_is_pair(self.bleed_area_range_m2) and self.bleed_area_range_m2[0] > self.bleed_area_range_m2[1] > 0):
             _fail(self, "bleed_area_range_m2", "(soft, firm) with soft > firm > 0 (the damper's piston area "
                   "bounds soft, see EnvConfig)")
+        if self.ranges not in ("absolute", "relative"):
+            _fail(self, "ranges", "'absolute' or 'relative'")
+        if not (_is_pair(self.blow_off_scale_range) and 0 <= self.blow_off_scale_range[0] < self.blow_off_scale_range[1]):
+            _fail(self, "blow_off_scale_range", "(soft, firm) with 0 <= soft < firm")
+        if not (_is_pair(self.bleed_scale_range) and self.bleed_scale_range[0] > self.bleed_scale_range[1] > 0):
+            _fail(self, "bleed_scale_range", "(soft, firm) with soft > firm > 0")
         fields_in_range(self, 0.0, MAX_TIME_CONSTANT_S, "time_constant_firming_s", "time_constant_softening_s",
                         unit="s", low_open=True)
         fields_in_range(self, 0.0, MAX_RATE_LIMIT_PER_S, "rate_limit_per_s", unit="per s", low_open=True)
@@ -295,10 +310,28 @@ class EnvConfig:
         """Cross-checks of the car, the damper and the valve ranges."""
         v, d = self.vehicle, self.damper
         check_compatible(v, d, prefix="EnvConfig.")
-        soft = self.action.bleed_area_range_m2[0]
-        if soft >= d.rod_side_area_m2:
-            raise ValueError(f"EnvConfig.action.bleed_area_range_m2 = {self.action.bleed_area_range_m2!r}: the soft "
-                             f"bleed area must be smaller than the piston's annulus {d.rod_side_area_m2:.4g} m^2")
+        a = self.action
+        if a.ranges == "absolute":
+            soft = a.bleed_area_range_m2[0]
+            if soft >= d.rod_side_area_m2:
+                raise ValueError(f"EnvConfig.action.bleed_area_range_m2 = {a.bleed_area_range_m2!r}: the soft "
+                                 f"bleed area must be smaller than the piston's annulus {d.rod_side_area_m2:.4g} m^2")
+        else:  # relative: each direction's own valve, scaled
+            for direction in ("rebound", "compression"):
+                valve = getattr(d, f"{direction}_valve")
+                if valve.blow_off_pressure_pa * a.blow_off_scale_range[1] > MAX_BLOW_OFF_PRESSURE_PA:
+                    raise ValueError(f"EnvConfig.action.blow_off_scale_range = {a.blow_off_scale_range!r}: the firm "
+                                     f"{direction} blow-off pressure must be at most {MAX_BLOW_OFF_PRESSURE_PA:g} Pa")
+                if valve.blow_off_pressure_pa <= 0:
+                    raise ValueError(f"EnvConfig.action.ranges = 'relative': the damper's {direction}_valve has no "
+                                     f"blow-off pressure to scale (blow_off_pressure_pa = 0)")
+                if valve.bleed_area_m2 <= 0:
+                    raise ValueError(f"EnvConfig.action.ranges = 'relative': the damper's {direction}_valve has no "
+                                     f"bleed area to scale (bleed_slot_count x bleed_slot_area_m2 = 0)")
+                if valve.bleed_area_m2 * a.bleed_scale_range[0] >= d.rod_side_area_m2:
+                    raise ValueError(f"EnvConfig.action.bleed_scale_range = {a.bleed_scale_range!r}: the soft "
+                                     f"{direction} bleed area ({valve.bleed_area_m2 * a.bleed_scale_range[0]:.4g} m^2) "
+                                     f"must be smaller than the piston's annulus {d.rod_side_area_m2:.4g} m^2")
         hop_per_step = v.wheel_hop_frequency_hz * self.physics_step_s
         if hop_per_step > 0.1:
             raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r}: must resolve the wheel-hop mode "
