@@ -56,7 +56,7 @@ def _policy_names(policies: Sequence[Any]) -> list[str]:
     return names
 
 
-def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "heldout",
+def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "validation",
         scenarios: Sequence[Any] | None = None, controllers: Sequence[str] | Mapping[str, Any] = DEFAULT_BASELINES,
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
         progress: bool = True, write: bool = True):
@@ -67,7 +67,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` in the output directory gives the
     mean and standard deviation over the runs (:func:`seed_summary_markdown`).
     ``suite``: a suite name in ``configs/benchmark/``, a YAML path or a ``Suite``, restricted to
-    ``split`` (``heldout``, ``tuning`` or ``all``); or ``scenarios``: a list of
+    ``split`` (``validation`` for choices, ``test`` for the final report only, ``tuning`` or ``all``); or ``scenarios``: a list of
     ``shockenv.scenario.Scenario`` or their mappings (then ``suite`` and ``split`` are ignored).
     ``checkpoint``: ``model.zip`` (final) or ``best/best_model.zip``. ``workers > 1`` runs in
     processes, each loading the policy from the run directory. The environment is the first
@@ -132,7 +132,7 @@ SEED_METRICS = (("wk_rms_mps2", "a_w r.m.s."), ("tyre_load_rms_rel", "tyre load 
                 ("vdv_mps175", "VDV"), ("travel_peak_m", "travel peak"))
 
 
-def seed_statistics(result: Any, names: Sequence[str], split: str = "heldout") -> dict[str, dict[str, float]]:
+def seed_statistics(result: Any, names: Sequence[str], split: str = "validation") -> dict[str, dict[str, float]]:
     """Per metric of :data:`SEED_METRICS`: mean and sample standard deviation over the policies
     ``names`` of the split's mean per-scenario change vs passive nominal (%)."""
     import numpy as np
@@ -148,7 +148,7 @@ def seed_statistics(result: Any, names: Sequence[str], split: str = "heldout") -
 
 def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[Path] = ()) -> str:
     """A table of the policies' mean +- std over training seeds next to each baseline."""
-    split = next((s for s in ("heldout", "tuning") if s in result.aggregates), "all")
+    split = next((s for s in ("test", "validation", "tuning") if s in result.aggregates), "all")
     agg = result.aggregates[split]
     stats = seed_statistics(result, names, split)
     header = "| controller | " + " | ".join(f"{label} vs passive nominal [%]" for _, label in SEED_METRICS) + " |"
@@ -190,7 +190,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
                    help="a training run directory (scripts/train.py) or a shipped policy's name (ppo), or several "
                         "(seeds): mean +- std in seeds.md")
     p.add_argument("--suite", default="full", help="benchmark suite name (configs/benchmark/) or YAML path")
-    p.add_argument("--split", default="heldout", choices=("heldout", "tuning", "all"))
+    p.add_argument("--split", default="validation", choices=("validation", "test", "tuning", "all"),
+                   help="scenarios (default validation, for choices; test only for the final report)")
     p.add_argument("--controllers", default=",".join(DEFAULT_BASELINES),
                    help="comma-separated baselines (default %(default)s; 'all' for every baseline)")
     p.add_argument("--fidelity", choices=("full", "reduced"), default=None,

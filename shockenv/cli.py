@@ -333,8 +333,8 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
                    help="controllers to run (default: all; passive_nominal, the reference, is always run)")
     p.add_argument("--suite", default="full", metavar="full|ci|PATH",
                    help="suite name in configs/benchmark/ or a suite YAML (default full)")
-    p.add_argument("--split", choices=("tuning", "heldout", "all"), default="all",
-                   help="scenarios to run (default all: tuning and heldout)")
+    p.add_argument("--split", choices=("tuning", "validation", "test", "all"), default="all",
+                   help="scenarios to run (default all the suite has; report from test only)")
     p.add_argument("--out", type=_output_dir, default="benchmark_out", metavar="DIR",
                    help="output directory, created if missing and replaced whole by the results of this run "
                         "(written beside it, renamed into place at the end; default benchmark_out)")

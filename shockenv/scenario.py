@@ -37,8 +37,11 @@ from shockenv.road import RoadProfile
 
 __all__ = ["EVENT_KINDS", "KINDS", "SPLITS", "Scenario"]
 
-#: benchmark splits: the roads gains and policies may be tuned on, and the held-out ones
-SPLITS = ("tuning", "heldout")
+#: benchmark splits: ``tuning`` (fit gains, train), ``validation`` (every choice: configs, seeds,
+#: law structure), ``test`` (reported, never used for a choice); their roads share no seed
+SPLITS = ("tuning", "validation", "test")
+#: split names of earlier versions, refused with a pointer to the new ones
+_OLD_SPLITS = {"heldout": "'validation' (for choices) or 'test' (for reporting)"}
 #: deterministic events behind a flat lead-in
 EVENT_KINDS = ("speed_hump", "pothole", "step", "swept_sine")
 KINDS = ("iso8608", "profile", *EVENT_KINDS)
@@ -87,7 +90,7 @@ class Scenario:
         Letters, digits, ``_``, ``-`` and ``.``; required in suites and evaluation lists.
     kind : str, optional
         One of :data:`KINDS`; default ``profile`` if a profile is given, else ``iso8608``.
-    split : {"tuning", "heldout"}, optional
+    split : {"tuning", "validation", "test"}, optional
         The benchmark split (required in a suite).
     duration_s : float, optional
         Episode length, s; None: the env's ``episode_duration_s`` (a suite uses 10 s).
@@ -110,7 +113,7 @@ class Scenario:
     profile: RoadProfile | None = None
     name: str = ""
     kind: Literal["iso8608", "profile", "speed_hump", "pothole", "step", "swept_sine"] | None = None
-    split: Literal["tuning", "heldout"] | None = None
+    split: Literal["tuning", "validation", "test"] | None = None
     duration_s: float | None = None
     seed: int = 0
     description: str = ""
@@ -143,6 +146,8 @@ class Scenario:
             bad("name", "must be a string of letters, digits, '_', '-' or '.'")
         if self.kind not in _KIND_FIELDS:
             bad("kind", f"must be one of {KINDS}")
+        if self.split in _OLD_SPLITS:
+            bad("split", f"was split in three: use {_OLD_SPLITS[self.split]}")
         if self.split is not None and self.split not in SPLITS:
             bad("split", f"must be one of {SPLITS} or None")
         if not (_is_real(self.speed_mps) and math.isfinite(self.speed_mps) and self.speed_mps > 0):

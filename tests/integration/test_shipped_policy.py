@@ -46,7 +46,7 @@ def test_shipped_results_are_reproduced(shipped, scenario):
     results = json.loads((POLICY / "benchmark" / "results.json").read_text())
     name = f"sb3_ppo_s{shipped.train_config.seed}"  # the seeds' benchmark: one policy per seed
     expected = results["metrics"][name][scenario]
-    sc = load_suite("full")[scenario]
+    sc = load_suite("v1")[scenario]  # the suite the record was made on
     env = MonoShockEnv(config=make_config(shipped.env_config, fidelity="full", episode_duration_s=sc.duration_s,
                                           overrides=["reward.normalise_by=none",
                                                      "reward.relative_to_passive=false"]))

@@ -26,7 +26,7 @@ TINY = {"hyperparams.policy_kwargs": "dict(net_arch=[32, 32])", "env_kwargs.epis
         "run.eval_freq": 1000, "run.checkpoint_freq": 1000}
 TINY_ALGO = {"ppo": {"n_steps": 256, "batch_size": 64, "n_epochs": 2},
              "sac": {"learning_starts": 500, "batch_size": 64, "gradient_steps": 1, "buffer_size": 5000}}
-SCENARIO = {"name": "iso_C_20mps_s2_short", "split": "heldout", "kind": "iso8608", "road_class": "C",
+SCENARIO = {"name": "iso_C_20mps_s2_short", "split": "validation", "kind": "iso8608", "road_class": "C",
             "road_seed": 2, "speed_mps": 20.0, "duration_s": 0.5}
 
 
@@ -163,7 +163,7 @@ def test_evaluate_several_runs_gives_mean_and_std(trained, tmp_path):
     from shockenv.agents.evaluate import seed_statistics
 
     stats = seed_statistics(result, names)
-    single = result.aggregates["heldout"][names[0]]["mean_relative_pct"]["wk_rms_mps2"]
+    single = result.aggregates["validation"][names[0]]["mean_relative_pct"]["wk_rms_mps2"]
     assert stats["wk_rms_mps2"]["mean"] == pytest.approx(single) and stats["wk_rms_mps2"]["std"] == 0.0
     table = (tmp_path / "seeds" / "seeds.md").read_text()
     assert f"{algo}, 2 runs" in table and f"| {names[1]} |" in table and "| passive_nominal |" in table

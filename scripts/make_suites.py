@@ -1,0 +1,162 @@
+"""Write the benchmark suites ``configs/benchmark/full.yaml`` and ``quick.yaml`` (run from the repo root).
+
+    python scripts/make_suites.py            # rewrite both files
+    python scripts/make_suites.py --check    # exit 1 if a file differs from what this script writes
+
+The suites are generated, not hand-written, so that every ISO 8608 road has its own seed and
+no seed is shared between splits (``tests/integration/test_benchmark_splits.py`` checks the
+written files). Seeds: ``SPLIT_BASE[split] + 100 * cell + k`` with ``cell`` the index of the
+(class, speed) cell and ``k`` the realisation, so each split owns a disjoint seed range and every
+scenario of the suite drives a road of its own (no two scenarios share a road shape).
+
+* ``tuning`` (fit gains, train): ``N_TUNING`` roads per ISO cell, one event of each kind.
+* ``validation`` (every choice: RL configs and seeds, law structure): ``N_VALIDATION`` per cell,
+  events of other geometry and speed.
+* ``test`` (reported; never used for a choice): ``N_TEST`` (>= 20) per cell, events drawn over a
+  range of geometry and speed from a seeded generator, and the two swept sines (transmissibility).
+
+``quick`` (the default of ``shockenv benchmark``) is a subset of ``full``'s ``test`` split: the
+first ``N_QUICK`` roads of each cell, at the same seeds and duration, and three events, so its
+numbers are a small-sample version of the full test numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "configs" / "benchmark"
+
+CLASSES = ("A", "B", "C", "D")
+SPEEDS_MPS = (10.0, 20.0, 30.0)
+ISO_DURATION_S = 8.0
+SPLIT_BASE = {"tuning": 10_000, "validation": 20_000, "test": 30_000}
+N_TUNING, N_VALIDATION, N_TEST, N_QUICK = 4, 6, 20, 2
+EVENT_SEED = {"tuning": 1, "validation": 2, "test": 3}
+N_EVENTS = {"tuning": 1, "validation": 2, "test": 6}  # per event kind
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.4g}"
+
+
+def iso_scenarios(split: str, n: int) -> list[dict]:
+    out = []
+    for cell, (c, v) in enumerate((c, v) for c in CLASSES for v in SPEEDS_MPS):
+        for k in range(n):
+            seed = SPLIT_BASE[split] + 100 * cell + k
+            out.append({"name": f"iso_{c}_{v:g}mps_r{seed}", "split": split, "kind": "iso8608", "road_class": c,
+                        "speed_mps": v, "road_seed": seed, "duration_s": ISO_DURATION_S})
+    return out
+
+
+def _lead(speed: float) -> float:
+    return round(max(1.0 * speed, 4.0), 1)  # 1 s of level road (at least 4 m) before the event
+
+
+def event_scenarios(split: str, n: int) -> list[dict]:
+    """``n`` humps, potholes, steps with geometry and speed drawn from a seeded generator."""
+    rng = np.random.default_rng(EVENT_SEED[split])
+    out = []
+    for i in range(n):
+        kmh = float(rng.uniform(15.0, 45.0))
+        h, length = float(rng.uniform(0.05, 0.10)), float(rng.uniform(3.0, 4.5))
+        shape = ("circular", "cosine")[int(rng.integers(2))]
+        v = round(kmh / 3.6, 3)
+        out.append({"name": f"{split}_hump_{i}", "split": split, "kind": "speed_hump",
+                    "description": f"{shape} speed hump {h * 1e3:.0f} mm x {length:.1f} m at {kmh:.0f} km/h",
+                    "speed_mps": v, "lead_in_m": _lead(v), "height_m": round(h, 4), "length_m": round(length, 2),
+                    "shape": shape, "duration_s": round(1.0 + length / v + 4.0, 2)})
+    for i in range(n):
+        kmh = float(rng.uniform(25.0, 80.0))
+        depth, length = float(rng.uniform(0.03, 0.08)), float(rng.uniform(0.4, 1.2))
+        edge_len = float(rng.uniform(0.05, 0.2))
+        v = round(kmh / 3.6, 3)
+        out.append({"name": f"{split}_pothole_{i}", "split": split, "kind": "pothole",
+                    "description": f"pothole {depth * 1e3:.0f} mm deep, {length:.2f} m long, {edge_len:.2f} m "
+                                   f"smooth walls, at {kmh:.0f} km/h",
+                    "speed_mps": v, "lead_in_m": _lead(v), "depth_m": round(depth, 4), "length_m": round(length, 3),
+                    "edge": "smooth", "edge_length_m": round(edge_len, 3), "duration_s": 3.0})
+    for i in range(n):
+        kmh = float(rng.uniform(20.0, 60.0))
+        h = float(rng.uniform(0.02, 0.06)) * (1 if i % 2 == 0 else -1)
+        ramp = float(rng.uniform(0.1, 0.3))
+        v = round(kmh / 3.6, 3)
+        out.append({"name": f"{split}_step_{i}", "split": split, "kind": "step",
+                    "description": f"step {'up' if h > 0 else 'down'} {abs(h) * 1e3:.0f} mm over a {ramp:.2f} m "
+                                   f"smooth ramp at {kmh:.0f} km/h",
+                    "speed_mps": v, "lead_in_m": _lead(v), "height_m": round(h, 4), "ramp_length_m": round(ramp, 3),
+                    "edge": "smooth", "duration_s": 4.0})
+    return out
+
+
+SWEEPS = [
+    {"name": "test_sweep_disp_5mm", "split": "test", "kind": "swept_sine",
+     "description": "log sweep 0.5-20 Hz in 60 s, 5 mm constant displacement, at 20 m/s",
+     "speed_mps": 20.0, "lead_in_m": 40.0, "amplitude_m": 0.005, "f_start_hz": 0.5, "f_end_hz": 20.0,
+     "sweep_duration_s": 60.0, "sweep": "log", "amplitude_mode": "displacement", "duration_s": 64.0},
+]
+
+
+def _yaml(name: str, description: str, header: str, scenarios: list[dict]) -> str:
+    import yaml
+
+    lines = [f"# {line}".rstrip() for line in header.strip().splitlines()]
+    lines += ["# GENERATED by scripts/make_suites.py: edit the script, not this file.", f"name: {name}",
+              f"description: {description}", "scenarios:"]
+    for sc in scenarios:
+        body = yaml.safe_dump(sc, default_flow_style=True, sort_keys=False, width=10_000).strip()
+        lines.append(f"  - {body}")
+    return "\n".join(lines) + "\n"
+
+
+def suites() -> dict[str, str]:
+    full = []
+    for split, n_iso in (("tuning", N_TUNING), ("validation", N_VALIDATION), ("test", N_TEST)):
+        full += iso_scenarios(split, n_iso) + event_scenarios(split, N_EVENTS[split])
+    full += SWEEPS
+    test_iso = iso_scenarios("test", N_TEST)
+    quick = [s for s in test_iso if (s["road_seed"] % 100) < N_QUICK]
+    test_events = event_scenarios("test", N_EVENTS["test"])
+    quick += [next(s for s in test_events if s["kind"] == k) for k in ("speed_hump", "pothole", "step")]
+    counts = {sp: sum(s["split"] == sp for s in full) for sp in SPLIT_BASE}
+    head_full = (f"Controller benchmark, full suite ({len(full)} scenarios: "
+                 + ", ".join(f"{k} {v}" for k, v in counts.items()) + ").\n"
+                 f"ISO 8608 classes {'-'.join(CLASSES[::3])} at {', '.join(f'{v:g}' for v in SPEEDS_MPS)} m/s, "
+                 f"{ISO_DURATION_S:g} s each; every road has its own seed\n"
+                 f"(tuning {N_TUNING}, validation {N_VALIDATION}, test {N_TEST} per class/speed cell; seed ranges "
+                 + ", ".join(f"{k} {v}.." for k, v in SPLIT_BASE.items()) + ");\n"
+                 "humps, potholes and steps of varied geometry and speed per split; a swept sine in test.\n"
+                 "tuning: fit gains, train. validation: every choice. test: report only.")
+    head_quick = (f"Controller benchmark, quick suite (the default of `shockenv benchmark`, {len(quick)} scenarios):\n"
+                  f"the first {N_QUICK} roads of each ISO cell of full's test split and three of its events.\n"
+                  "A small-sample view of the test split: use --suite full for the paper-grade numbers.")
+    return {"full": _yaml("full", "ISO 8608 A-D at 10/20/30 m/s, independent roads per split, varied events",
+                          head_full, full),
+            "quick": _yaml("quick", "the default suite, a small subset of the test split of full", head_quick, quick)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--check", action="store_true", help="compare instead of writing")
+    args = p.parse_args(argv)
+    stale = []
+    for name, text in suites().items():
+        path = OUT / f"{name}.yaml"
+        if args.check:
+            if not path.is_file() or path.read_text(encoding="utf-8") != text:
+                stale.append(path)
+        else:
+            path.write_text(text, encoding="utf-8")
+            print(f"wrote {path}")
+    for path in stale:
+        print(f"{path} differs from what scripts/make_suites.py writes", file=sys.stderr)
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
