@@ -113,14 +113,16 @@ class ActionConfig:
     directions (the thesis set's valving is symmetric); ``relative`` scales each direction's
     own blow-off pressure and bleed area by ``blow_off_scale_range`` and
     ``bleed_scale_range``, so an asymmetric damper keeps its rebound/compression asymmetry
-    at every action.
+    at every action; ``auto`` (default) is ``absolute`` for a damper whose rebound and
+    compression valves are identical and ``relative`` otherwise
+    (``EnvConfig.resolved_action_ranges``).
     """
 
     mode: Literal["preload", "bleed", "both"] = "both"
     channels: Literal["shared", "separate"] = "shared"
     blow_off_range_pa: tuple[float, float] = (0.02e6, 0.4e6)  # (soft, firm); nominal 0.2e6
     bleed_area_range_m2: tuple[float, float] = (3.0e-5, 3.0e-6)  # (soft, firm): ~5x and ~0.5x nominal
-    ranges: Literal["absolute", "relative"] = "absolute"
+    ranges: Literal["auto", "absolute", "relative"] = "auto"
     blow_off_scale_range: tuple[float, float] = (0.1, 2.0)  # (soft, firm) x each direction's own P_bo
     bleed_scale_range: tuple[float, float] = (5.0, 0.5)  # (soft, firm) x each direction's own bleed area
     time_constant_firming_s: float = 0.010  # first-order lag, command rising
@@ -139,9 +141,10 @@ class ActionConfig:
         if not (_is_pair(self.bleed_area_range_m2) and self.bleed_area_range_m2[0] > self.bleed_area_range_m2[1] > 0):
             _fail(self, "bleed_area_range_m2", "(soft, firm) with soft > firm > 0 (the damper's piston area "
                   "bounds soft, see EnvConfig)")
-        if self.ranges not in ("absolute", "relative"):
-            _fail(self, "ranges", "'absolute' or 'relative'")
-        if not (_is_pair(self.blow_off_scale_range) and 0 <= self.blow_off_scale_range[0] < self.blow_off_scale_range[1]):
+        if self.ranges not in ("auto", "absolute", "relative"):
+            _fail(self, "ranges", "'auto', 'absolute' or 'relative'")
+        if not (_is_pair(self.blow_off_scale_range)
+                and 0 <= self.blow_off_scale_range[0] < self.blow_off_scale_range[1]):
             _fail(self, "blow_off_scale_range", "(soft, firm) with 0 <= soft < firm")
         if not (_is_pair(self.bleed_scale_range) and self.bleed_scale_range[0] > self.bleed_scale_range[1] > 0):
             _fail(self, "bleed_scale_range", "(soft, firm) with soft > firm > 0")
@@ -311,7 +314,7 @@ class EnvConfig:
         v, d = self.vehicle, self.damper
         check_compatible(v, d, prefix="EnvConfig.")
         a = self.action
-        if a.ranges == "absolute":
+        if self.resolved_action_ranges == "absolute":
             soft = a.bleed_area_range_m2[0]
             if soft >= d.rod_side_area_m2:
                 raise ValueError(f"EnvConfig.action.bleed_area_range_m2 = {a.bleed_area_range_m2!r}: the soft "
@@ -323,10 +326,12 @@ class EnvConfig:
                     raise ValueError(f"EnvConfig.action.blow_off_scale_range = {a.blow_off_scale_range!r}: the firm "
                                      f"{direction} blow-off pressure must be at most {MAX_BLOW_OFF_PRESSURE_PA:g} Pa")
                 if valve.blow_off_pressure_pa <= 0:
-                    raise ValueError(f"EnvConfig.action.ranges = 'relative': the damper's {direction}_valve has no "
+                    raise ValueError(f"EnvConfig.action.ranges = {a.ranges!r} (relative): the damper's "
+                                     f"{direction}_valve has no "
                                      f"blow-off pressure to scale (blow_off_pressure_pa = 0)")
                 if valve.bleed_area_m2 <= 0:
-                    raise ValueError(f"EnvConfig.action.ranges = 'relative': the damper's {direction}_valve has no "
+                    raise ValueError(f"EnvConfig.action.ranges = {a.ranges!r} (relative): the damper's "
+                                     f"{direction}_valve has no "
                                      f"bleed area to scale (bleed_slot_count x bleed_slot_area_m2 = 0)")
                 if valve.bleed_area_m2 * a.bleed_scale_range[0] >= d.rod_side_area_m2:
                     raise ValueError(f"EnvConfig.action.bleed_scale_range = {a.bleed_scale_range!r}: the soft "
@@ -336,6 +341,14 @@ class EnvConfig:
         if hop_per_step > 0.1:
             raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r}: must resolve the wheel-hop mode "
                              f"({v.wheel_hop_frequency_hz:.4g} Hz) with at least 10 steps per period")
+
+    @property
+    def resolved_action_ranges(self) -> Literal["absolute", "relative"]:
+        """``action.ranges`` with ``auto`` resolved: absolute for identical rebound and compression
+        valves (the thesis set), relative to each direction's own valve otherwise."""
+        if self.action.ranges != "auto":
+            return self.action.ranges
+        return "absolute" if self.damper.rebound_valve == self.damper.compression_valve else "relative"
 
     @property
     def substeps(self) -> int:

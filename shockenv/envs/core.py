@@ -36,8 +36,9 @@ __all__ = ["Scenario", "SimCore", "command_map"]
 def command_map(config: EnvConfig) -> np.ndarray:
     """Rows (P_bo reb, P_bo comp, bleed reb, bleed comp): channel driving it, soft, firm, log, fixed.
 
-    Soft and firm are ``ActionConfig``'s absolute ranges, or with ``ranges="relative"`` its scale
-    ranges times each direction's own valve setting (``nominal_command``)."""
+    Soft and firm are ``ActionConfig``'s absolute ranges, or when the ranges resolve to relative
+    (``EnvConfig.resolved_action_ranges``) its scale ranges times each direction's own valve
+    setting (``nominal_command``)."""
     a, d = config.action, config.damper
     m = np.zeros((4, 5))
     fixed = dm.nominal_command(d)
@@ -50,7 +51,7 @@ def command_map(config: EnvConfig) -> np.ndarray:
             chan = ki if a.channels == "shared" else direction * len(kinds) + ki
             slot = direction if kind == "blow_off" else 2 + direction
             lo, hi = a.blow_off_range_pa if kind == "blow_off" else a.bleed_area_range_m2
-            if a.ranges == "relative":  # scales of this direction's own valve (its nominal command)
+            if config.resolved_action_ranges == "relative":  # scales of this direction's own valve
                 scale = a.blow_off_scale_range if kind == "blow_off" else a.bleed_scale_range
                 lo, hi = scale[0] * fixed[slot], scale[1] * fixed[slot]
             m[slot] = (chan, lo, hi, 1.0 if kind == "bleed" else 0.0, fixed[slot])
