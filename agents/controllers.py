@@ -42,6 +42,7 @@ class Passive:
 
     name: str = "passive_nominal"
     firmness: float | None = None
+    signals: typing.ClassVar[tuple[str, ...]] = ()  # reads nothing (agents/base.py: signals contract)
 
     def reset(self, env, dt_s: float) -> None:
         self._action = env.nominal_action() if self.firmness is None else firmness_action(self.firmness,
@@ -55,6 +56,7 @@ class Passive:
 class _SemiActive:
     """Shared plumbing: velocity estimation and the firmness limits."""
 
+    signals: typing.ClassVar[tuple[str, ...]] = ("accelerometers", "ride_height")  # info["sensors"] only
     name: str = "semi_active"
     min_firmness: float = 0.0
     max_firmness: float = 1.0

@@ -45,7 +45,7 @@ class SB3Controller:
     ``act`` normalises the observation with the training run's ``VecNormalize`` statistics
     (frozen: no updates) and returns ``model.predict(obs, deterministic=...)``. The policy
     reads the env's observation vector, not ``info["sensors"]``: what it sees is set by the
-    env's ``obs_mode`` it was trained with (``env_config``). The model is stateless between
+    env's ``obs_mode`` it was trained with (``env_config``), and so are its ``signals``. The model is stateless between
     steps (MLP policy), so copies share it; a controller loaded with :func:`load_run` pickles
     as a reference to its run directory (for process-pool benchmarks).
     """
@@ -63,6 +63,16 @@ class SB3Controller:
         self.checkpoint = checkpoint  # normalize_obs only reads the statistics: they never change here
 
     # ---- Controller protocol
+    @property
+    def signals(self) -> tuple[str, ...]:
+        """The signals of the observation it was trained on (``shockenv.envs.observation.obs_signals``):
+        ``("oracle",)`` for ``obs_mode="full"`` (true velocities) and for an unknown env config."""
+        if self.env_config is None:
+            return ("oracle",)
+        from shockenv.envs.observation import obs_signals
+
+        return obs_signals(self.env_config)
+
     def reset(self, env: Any, dt_s: float) -> None:
         obs_shape = tuple(env.observation_space.shape)
         act_shape = tuple(env.action_space.shape)

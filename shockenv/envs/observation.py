@@ -35,6 +35,28 @@ _SOURCE = {"p_rod": kn.R_PR, "p_head": kn.R_PH, "p_gas": kn.R_PG, "zdot_sprung":
 Cars = slice | np.ndarray
 
 
+#: the signal class (shockenv.agents.base.SIGNALS) of each entry of the ``sensors`` mode
+SENSOR_SIGNALS = {"acc_sprung": "accelerometers", "acc_unsprung": "accelerometers", "ride_height": "ride_height",
+                  "p_rod": "pressures", "p_head": "pressures"}
+
+
+def obs_signals(config: EnvConfig) -> tuple[str, ...]:
+    """The signal classes the observation carries (the signals contract of ``shockenv.agents.base``).
+
+    ``full`` mode holds true states no car measures (absolute velocities, the gas pressure, the
+    valve states): ``("oracle",)``. ``sensors`` mode holds exactly the measurable set:
+    ``accelerometers`` and ``ride_height``, ``pressures`` with ``sensor_pressures``, ``preview``
+    with ``preview_distances_m``."""
+    if config.observation.mode == "full":
+        return ("oracle",)
+    out = []
+    for name, _, _ in obs_labels(config):
+        sig = "preview" if name.startswith("road_ahead_") else SENSOR_SIGNALS[name]
+        if sig not in out:
+            out.append(sig)
+    return tuple(out)
+
+
 def obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
     """(name, unit, scale) of every observation entry."""
     ob = config.observation
