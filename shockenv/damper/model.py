@@ -316,10 +316,58 @@ def _stick_projection(v_old: float, v_new: float) -> float:
 
 @njit(cache=CACHE)
 def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
-    """Post-step constraints of the full model: closed check valves hold zero flow, stiction."""
+    """Post-step constraints of the full model: closed check valves hold zero flow, a disk
+    valve's pressure drop is never negative (the seat carries the disk and the check valve
+    blocks reverse flow, so the valve volume cannot be sucked below its seat pressure;
+    Eq. 2.133 only decays towards zero), stiction."""
     y[2] = max(y[2], 0.0)
     y[3] = max(y[3], 0.0)
+    y[4] = max(y[4], 0.0)
+    y[5] = max(y[5], 0.0)
     y[6] = _stick_projection(y_old[6], y[6])
+
+
+@njit(cache=CACHE)
+def full_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
+    """Which side of each switch the full model is on, as a bitmask (for event-aware step
+    control): check valves carrying flow (rebound 1, compression 2), blow-off open (4, 8),
+    floating piston stuck (16), chambers cavitating (rod side 32, head side 64)."""
+    b = 0
+    if y[2] > 0.0:
+        b |= 1
+    if y[3] > 0.0:
+        b |= 2
+    if y[4] > u[U_PBO_R]:
+        b |= 4
+    if y[5] > u[U_PBO_C]:
+        b |= 8
+    if y[6] == 0.0:
+        b |= 16
+    if y[0] <= p[I_PVAP]:
+        b |= 32
+    if y[1] <= p[I_PVAP]:
+        b |= 64
+    return b
+
+
+@njit(cache=CACHE)
+def reduced_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
+    """``full_branches`` of the reduced model: a check valve counts as open while the pressure
+    difference exceeds its preload (the quasi-static chain flows); stuck 16, cavitation 32, 64."""
+    pr = chamber_pressure(y[0], p)[0]
+    ph = chamber_pressure(y[1], p)[0]
+    b = 0
+    if pr - ph > p[REB + D_PSET]:
+        b |= 1
+    if ph - pr > p[COM + D_PSET]:
+        b |= 2
+    if y[2] == 0.0:
+        b |= 16
+    if y[0] <= p[I_PVAP]:
+        b |= 32
+    if y[1] <= p[I_PVAP]:
+        b |= 64
+    return b
 
 
 @njit(cache=CACHE)
@@ -410,14 +458,19 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
     qe = q if q_on else 0.0
     loss, dloss = port_loss(qe, p[b + D_AP], p[b + D_CLAM], p[b + D_KIN], p[b + D_KBL], p[I_RHO])
     head = drive - po - p[b + D_PSET] - loss
-    if q_on or head > 0.0:
-        dq, dq_q, dq_drive, dq_po = head / inert, (-dloss / inert if q_on else 0.0), 1.0 / inert, -1.0 / inert
+    # the branch the flow takes next: open while it carries flow or is being pushed open. The
+    # Jacobian is the derivative on that side, so a step that opens the valve linearises the
+    # open chain (port flow into the chambers and the valve); the closed-branch derivative
+    # (all zero) made ROS2 integrate the stiff opening explicitly (issue 11).
+    opening = q_on or head > 0.0
+    if opening:
+        dq, dq_q, dq_drive, dq_po = head / inert, -dloss / inert, 1.0 / inert, -1.0 / inert
     else:
         dq, dq_q, dq_drive, dq_po = 0.0, 0.0, 0.0, 0.0
     qk, qb, dqv = _valve_flow(po, p, b, p_bo, a_k)
     cad = (p[b + D_CBO] if po > p_bo else p[b + D_CBC]) * p[b + D_AD2]
     dpo = (n * qe - qk - qb) / cad
-    return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if q_on else 0.0), -dqv / cad, qe
+    return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if opening else 0.0), -dqv / cad, qe, opening
 
 
 @njit(cache=CACHE)
@@ -436,9 +489,9 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
         return BAD_VOLUME
     g = p[I_GLEAK]
     nr, nc = p[REB + D_NP], p[COM + D_NP]
-    dqr, dqr_q, dqr_d, dqr_po, dpor, dpor_q, dpor_po, qer = _port_full(
+    dqr, dqr_q, dqr_d, dqr_po, dpor, dpor_q, dpor_po, qer, open_r = _port_full(
         y[2], y[4], pr - ph, p, REB, u[U_PBO_R], u[U_AK_R])
-    dqc, dqc_q, dqc_d, dqc_po, dpoc, dpoc_q, dpoc_po, qec = _port_full(
+    dqc, dqc_q, dqc_d, dqc_po, dpoc, dpoc_q, dpoc_po, qec, open_c = _port_full(
         y[3], y[5], ph - pr, p, COM, u[U_PBO_C], u[U_AK_C])
     _shared_rates(y, 6, v, a_t, nr * qer, nc * qec, g, dpr, cr, dcr, ph, dph, ch, dch, q_leak, p, f, jac,
                   want_jac)
@@ -447,8 +500,8 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
     f[4] = dpor
     f[5] = dpoc
     if want_jac:
-        on_r = 1.0 if y[2] > 0.0 else 0.0
-        on_c = 1.0 if y[3] > 0.0 else 0.0
+        on_r = 1.0 if open_r else 0.0  # one-sided: the side of the valve's next motion
+        on_c = 1.0 if open_c else 0.0
         jac[0, 2] = -nr * on_r / cr
         jac[0, 3] = nc * on_c / cr
         jac[1, 2] = nr * on_r / ch
