@@ -59,7 +59,7 @@ def _policy_names(policies: Sequence[Any]) -> list[str]:
 def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "validation",
         scenarios: Sequence[Any] | None = None, controllers: Sequence[str] | Mapping[str, Any] = DEFAULT_BASELINES,
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
-        progress: bool = True, write: bool = True):
+        progress: bool = True, write: bool = True, front: bool = True):
     """Benchmark the run's policy against ``controllers`` and write the results; returns the
     ``shockenv.agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``).
 
@@ -71,7 +71,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     ``shockenv.scenario.Scenario`` or their mappings (then ``suite`` and ``split`` are ignored).
     ``checkpoint``: ``model.zip`` (final) or ``best/best_model.zip``. ``workers > 1`` runs in
     processes, each loading the policy from the run directory. The environment is the first
-    run's; the runs must share it.
+    run's; the runs must share it. ``front``: measure against the passive Pareto front too (its
+    settings' metrics are cached per physics configuration, see ``shockenv.agents.benchmark.front``).
     """
     import torch
 
@@ -118,7 +119,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         out = _output.check_dir_target(out, "--out")  # before the run: writable, not in use, replaceable
         guard = _output.lock(out, "--out")
     with guard:
-        result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress)
+        result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress,
+                               front=front)
         if write:
             extra = {"seeds.md": seed_summary_markdown(result, names, run_dirs)} if len(policies) > 1 else {}
             write_results(result, out, extra_files=extra)  # replaces the directory whole

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -322,54 +323,103 @@ def _run_dyno(args: argparse.Namespace) -> int:
 def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
     """Register ``shockenv benchmark``."""
     p = subparsers.add_parser(
-        "benchmark", help="run the baseline controllers on a fixed scenario suite; write tables and plots",
+        "benchmark", help="benchmark controllers against the passive Pareto front on a seeded suite; tables, plots",
         description="Run every controller on every scenario of a fixed, seeded suite (ISO 8608 roads, speed "
-                    "hump, pothole, step, swept sine), compute ride, road-holding and damper metrics, each "
-                    "relative to passive_nominal on the same scenario, and write results.json, results.csv, "
-                    "summary.md, traces.npz and plots (bar chart, transmissibility, hump traces) to --out. "
-                    "Gains come from configs/agents/<name>.yaml where that file exists.",
-        epilog="example: shockenv benchmark --controllers skyhook groundhook --suite ci --fidelity reduced")
+                    "humps, potholes, steps, swept sines), sweep fixed passive valve settings on the ISO roads "
+                    "for the passive Pareto front (cached), and report each controller's a_w gain at equal tyre "
+                    "load and tyre-load gain at equal a_w vs that front, its travel, and its changes vs "
+                    "passive_nominal, with 95 % bootstrap intervals over the roads, per split (tuning, "
+                    "validation, test; report test only). Writes results.json, results.csv, summary.md, "
+                    "traces.npz and plots (Pareto plane, per-class gains, bars, transmissibility, hump traces) "
+                    "to --out. Gains come from configs/agents/<name>.yaml where that file exists.",
+        epilog="examples: shockenv benchmark  (quick suite, ~2 min on 2 cores)\n"
+               "  shockenv benchmark --suite full --split test\n"
+               "  shockenv benchmark --controller my_pkg.my_module:MyController --gains my_gains.yaml\n"
+               "  shockenv benchmark --controllers skyhook hybrid --suite ci --fidelity reduced --engine ray",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--controllers", nargs="+", default=None, metavar="NAME",
-                   help="controllers to run (default: all; passive_nominal, the reference, is always run)")
-    p.add_argument("--suite", default="full", metavar="full|ci|PATH",
-                   help="suite name in configs/benchmark/ or a suite YAML (default full)")
+                   help="controllers to run: names, or import paths package.module:Attribute (default: the "
+                        "baselines; passive_nominal, the reference, is always run)")
+    p.add_argument("--controller", action="append", default=[], metavar="MODULE:ATTR",
+                   help="a controller of your own by import path (a class or factory called with --gains, or an "
+                        "instance), added to the line-up; repeatable. The current directory is importable.")
+    p.add_argument("--gains", action="append", default=[], metavar="YAML",
+                   help="keyword arguments of the --controller at the same position (a YAML mapping); repeatable")
+    p.add_argument("--suite", default="quick", metavar="quick|full|ci|PATH",
+                   help="suite name in configs/benchmark/ or a suite YAML (default quick; full: paper-grade)")
     p.add_argument("--split", choices=("tuning", "validation", "test", "all"), default="all",
                    help="scenarios to run (default all the suite has; report from test only)")
     p.add_argument("--out", type=_output_dir, default="benchmark_out", metavar="DIR",
                    help="output directory, created if missing and replaced whole by the results of this run "
                         "(written beside it, renamed into place at the end; default benchmark_out)")
     p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
-                   help="worker processes (default 2)")
+                   help="worker processes or Ray actors (default 2)")
+    p.add_argument("--engine", choices=("pool", "ray"), default="pool",
+                   help="pool: processes on this machine (default); ray: Ray actors (pip install \"shockenv[ray]\")")
+    p.add_argument("--address", default=None, metavar="ADDR",
+                   help="with --engine ray: address of a running Ray cluster (default: start a local one)")
     p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
                    help="damper model: 8-state full or 4-state reduced (default full)")
+    p.add_argument("--cache-dir", default=None, metavar="DIR",
+                   help="where the passive front's per-road metrics are cached (default: $SHOCKENV_CACHE_DIR or "
+                        "the user cache directory)")
+    p.add_argument("--no-cache", action="store_true", help="neither read nor write the front cache")
+    p.add_argument("--no-front", action="store_true", help="skip the passive front (vs-passive_nominal tables only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
     p.set_defaults(func=_run_benchmark)
 
 
 def _run_benchmark(args: argparse.Namespace) -> int:
     """Handler of ``shockenv benchmark``."""
-    from shockenv.agents.benchmark import available_controllers, load_suite, resolve_controllers, run_benchmark, write_results
+    from shockenv.agents.benchmark import (available_controllers, is_import_path, load_gains, load_suite,
+                                           resolve_controllers, run_benchmark, write_results)
+    from shockenv.agents.base import SignalError
 
-    if args.controllers is not None:
+    lineup = list(args.controllers) if args.controllers is not None else None
+    if lineup is not None:
         known = available_controllers()
-        unknown = [c for c in args.controllers if c not in known]
+        unknown = [c for c in lineup if c not in known and not is_import_path(c)]
         if unknown:
-            raise UsageError(f"unknown controller(s) {', '.join(map(repr, unknown))}; known: {', '.join(known)}")
-        if len(set(args.controllers)) != len(args.controllers):
+            raise UsageError(f"unknown controller(s) {', '.join(map(repr, unknown))}; known: {', '.join(known)} "
+                             f"(or an import path package.module:Attribute)")
+        if len(set(lineup)) != len(lineup):
             raise UsageError("argument --controllers: a controller is given twice")
+    if len(args.gains) > len(args.controller):
+        raise UsageError(f"argument --gains: {len(args.gains)} gains file(s) for {len(args.controller)} --controller")
+    bad = [c for c in args.controller if not is_import_path(c)]
+    if bad:
+        raise UsageError(f"argument --controller: {bad[0]!r} is not an import path package.module:Attribute")
+    if args.address is not None and args.engine != "ray":
+        raise UsageError("argument --address: only with --engine ray")
+    if args.engine == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise UsageError("argument --engine ray: Ray is not installed (pip install \"shockenv[ray]\")") from None
+    gains = {c: load_gains(g) for c, g in zip(args.controller, args.gains)}  # ConfigError: exit 2
+    if args.controller:
+        from shockenv.agents.controllers import DEFAULT_CONTROLLERS
+
+        if os.getcwd() not in sys.path:
+            sys.path.insert(0, os.getcwd())  # as `python -m` would: a module in the working directory imports
+        lineup = [*(lineup if lineup is not None else DEFAULT_CONTROLLERS), *args.controller]
     suite = load_suite(args.suite)  # ConfigError: exit 2
     try:
         suite = suite.select(args.split)
     except ValueError as exc:
         raise UsageError(f"argument --split: {exc}") from None
-    controllers = resolve_controllers(args.controllers)  # bad gain files: ConfigError, exit 2
+    try:
+        controllers = resolve_controllers(lineup, gains=gains)  # bad gain files: ConfigError, exit 2
+    except (ValueError, TypeError, SignalError) as exc:
+        raise UsageError(f"argument --controller: {exc}") from None
 
     from ._output import lock
 
     started = time.perf_counter()
     with lock(args.out, "argument --out"):  # a second run on the same --out is refused now, not after its run
         result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
-                               progress=not args.quiet)
+                               progress=not args.quiet, front=not args.no_front, cache_dir=args.cache_dir,
+                               use_cache=not args.no_cache, engine=args.engine, address=args.address)
         written = write_results(result, args.out)
     elapsed = time.perf_counter() - started
     n_failed = sum(len(v) for v in result.failures.values())
@@ -377,10 +427,12 @@ def _run_benchmark(args: argparse.Namespace) -> int:
         for s, msg in per.items():
             print(f"{PROG} benchmark: {c} on {s}: {msg}", file=sys.stderr)
     if not args.quiet:
-        print(result.summary_markdown())
+        from shockenv.agents.benchmark.report import headline_markdown
+
+        print(headline_markdown(result))
         print(f"{len(result.controllers)} controllers x {len(result.scenarios)} scenarios "
-              f"({args.fidelity} fidelity, {args.workers} worker{'s' if args.workers > 1 else ''}): "
-              f"elapsed {elapsed:.1f} s")
+              f"({args.fidelity} fidelity, {args.workers} {args.engine} worker{'s' if args.workers > 1 else ''}): "
+              f"elapsed {elapsed:.1f} s; every split's tables in {Path(args.out) / 'summary.md'}")
         for path in written:
             print(f"wrote {path}")
     return 1 if n_failed else 0
