@@ -2,9 +2,11 @@
 
 Every controller here reads only measurable signals (``info["sensors"]``: body acceleration,
 wheel acceleration, ride height) and estimates the velocities it needs with
-``VelocityEstimator``. Force-based laws (continuous skyhook, groundhook, hybrid) turn their
-desired force into a valve firmness through the damper's own inverse map; switching laws
-(on-off skyhook, ADD, Mixed SH-ADD) pick the firmest or softest setting.
+``VelocityEstimator``, except the two oracle bounds registered here (``oracle``,
+``oracle_ideal_valve``; agents/oracle.py), which read the true state and declare it.
+Force-based laws (continuous skyhook, groundhook, hybrid) turn their desired force into a valve
+firmness through the damper's own inverse map; switching laws (on-off skyhook, ADD, Mixed
+SH-ADD) pick the firmest or softest setting.
 
 Laws, with ``v_s`` body velocity, ``v_u`` wheel velocity, ``v = v_s - v_u`` stroke rate and
 ``a_s`` body acceleration:
@@ -34,6 +36,7 @@ from shockenv.resources import config_dir
 
 from .estimators import VelocityEstimator
 from .inverse import firmness_action, force_map
+from .oracle import Oracle, OracleIdealValve
 
 
 @dataclass
@@ -160,8 +163,14 @@ CONTROLLERS = {
     "hybrid": Hybrid,
     "add": ADD,
     "mixed_sh_add": MixedSHADD,
+    # bounds, not baselines: true states no car measures (agents/oracle.py, signal class "oracle")
+    "oracle": Oracle,
+    "oracle_ideal_valve": OracleIdealValve,
 }
-
+#: the oracle bounds: shown beside the controllers, never counted as a baseline to beat
+ORACLE_CONTROLLERS: tuple[str, ...] = ("oracle", "oracle_ideal_valve")
+#: controllers whose gains file is another's: the ideal-valve row is the same law, same weights
+GAINS_FROM: dict[str, str] = {"oracle_ideal_valve": "oracle"}
 
 
 #: where tuned gains live, one YAML per controller (scripts/tune_baselines.py writes them)
@@ -172,7 +181,9 @@ AGENT_DIR = config_dir("agents")
 #: the passive settings: the damper's own setting, firmness 0 (softest), firmness 1 (firmest)
 PASSIVE_SETTINGS: dict[str, float | None] = {"passive_nominal": None, "passive_soft": 0.0, "passive_firm": 1.0}
 #: the default line-up (``passive`` of CONTROLLERS is passive_nominal under another name)
-DEFAULT_CONTROLLERS: tuple[str, ...] = (*PASSIVE_SETTINGS, *(k for k in CONTROLLERS if k != "passive"))
+#: (the oracle rows need the true state, and the ideal-valve one its own env: opt in by name)
+DEFAULT_CONTROLLERS: tuple[str, ...] = (*PASSIVE_SETTINGS, *(k for k in CONTROLLERS
+                                                            if k != "passive" and k not in ORACLE_CONTROLLERS))
 
 
 def available_controllers() -> list[str]:
@@ -212,7 +223,7 @@ def controller_gains(name: str, agents_dir: str | Path | None = None, *, require
     cls, _ = _controller_class(name)
     if name in PASSIVE_SETTINGS or cls is Passive:
         return {}
-    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{name}.yaml"
+    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{GAINS_FROM.get(name, name)}.yaml"
     if not path.is_file():
         if required:
             raise ConfigError(f"controller {name!r}: no gains file {path} (write it with "
