@@ -12,6 +12,15 @@ state and steps it through the compiled kernel; it composes
 and ``shockenv.envs.info`` builds the flat ``info`` from its state. Each car owns its
 ``numpy.random.Generator`` (passed in by its environment), from which its roads, speeds and
 sensor noise are drawn at reset.
+
+Health guard (issue 11): after every control step the kernel checks each car
+(``kernel.check_health``): a solver failure, a non-finite state or report, a chamber or the gas
+at zero volume, or a pressure above the model's validity bound (0.1 x the oil's bulk modulus)
+is a physics failure, and no value of such a step reaches an observation, reward or info. With
+``failures="raise"`` (the single env) it raises ``SolverError`` naming the reason, the time and
+the state; with ``failures="flag"`` (the vector envs) the car's state, report and counters stay
+as they were before the step, ``failed[i]`` and ``failure_reasons[i]`` say what happened, and
+``step`` truncates the car (reward 0); the other cars step on untouched and in sync.
 """
 
 from __future__ import annotations
@@ -22,6 +31,7 @@ from .. import road as roads
 from ..damper import model as dm
 from ..metrics.iso2631 import wk_sos
 from ..solvers import SolverError
+from ..solvers import fast as fast_solver
 from ..vehicle import quarter_car as qc
 from . import info as info_
 from . import kernel as kn
@@ -66,9 +76,12 @@ def cars_of(active: np.ndarray) -> Cars:
 class SimCore:
     """State and stepping of ``n`` cars under one configuration."""
 
-    def __init__(self, config: EnvConfig, n: int) -> None:
+    def __init__(self, config: EnvConfig, n: int, failures: str = "raise") -> None:
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ValueError(f"num_envs = {n!r}: must be an integer >= 1")
+        if failures not in ("raise", "flag"):
+            raise ValueError(f"failures = {failures!r}: must be 'raise' or 'flag'")
+        self.failures = failures
         self.config = config
         self.n = int(n)
         self.full = config.fidelity == "full"
@@ -90,7 +103,7 @@ class SimCore:
         lookahead_m = float(self.observation_model.preview_m.max(initial=0.0))
         self.scenario_source = ScenarioSource(config, self.n_road, lookahead_m)
         n, ns = self.n, self.n_states
-        self.ys = np.zeros((n, ns))
+        self.ys = np.tile(self.y0, (n, 1))  # every car at rest until its first reset
         self.ks = np.zeros(n, dtype=np.int64)
         self.roads = np.zeros((n, self.n_road, 2))
         self.targets = np.zeros((n, self.n_act))
@@ -102,6 +115,11 @@ class SimCore:
         self.k1s, self.k2s, self.ytmps = np.zeros((n, ns)), np.zeros((n, ns)), np.zeros((n, ns))
         self.reports = np.zeros((n, kn.N_REPORT))
         self.status = np.zeros(n, dtype=np.int64)
+        self.failed = np.zeros(n, dtype=bool)  # physics failure in the car's last step (failures="flag")
+        self.failure_reasons = [""] * n
+        if failures == "flag":  # the state before the step, restored on the cars that fail
+            self._saved = (np.empty_like(self.ys), np.empty_like(self.cs), np.empty_like(self.wk_zs),
+                           np.empty_like(self.reports))
         self.steps = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, self.n_act))
         self.speeds = np.zeros(n)
@@ -145,6 +163,8 @@ class SimCore:
         self.ks[i] = 0
         self.steps[i] = 0
         self.wk_zs[i] = 0.0
+        self.failed[i] = False
+        self.failure_reasons[i] = ""
         nominal = self.nominal_normalised()
         self.cs[i] = nominal
         self.targets[i] = nominal
@@ -202,38 +222,117 @@ class SimCore:
     def step(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control step of the ``active`` cars under ``actions`` (rows in [-1, 1], float64):
         the valve targets, the physics, the observations and the reward terms. Returns every
-        car's reward (0 for inactive cars) and whether its episode is truncated now."""
+        car's reward (0 for inactive cars) and whether its episode is truncated now. A car
+        whose physics fails raises ``SolverError`` (``failures="raise"``) or is flagged
+        (``failed``), truncated, given reward 0 and left as before the step (``"flag"``)."""
         cars = cars_of(active)
         self.targets[cars] = 0.5 * (actions[cars] + 1.0)
-        self._advance_physics(active)
+        failed = self._advance_physics(active)
+        if failed is not None:
+            active = active & ~failed
+            cars = cars_of(active)
         self.steps += active
         self.observation_model.push(cars, self._measure(cars))
         terms = self.reward_model.step(cars, self.reports, actions, self.last_action, self.steps[cars])
         self.last_action[cars] = actions[cars]
         rewards = np.zeros(self.n)
         rewards[cars] = self.reward_model.total(terms)
-        return rewards, active & (self.steps >= self.max_steps)
+        truncated = active & (self.steps >= self.max_steps)
+        if failed is not None:
+            self.reward_model.terms[failed] = 0.0
+            truncated |= failed
+        return rewards, truncated
 
     def _measure(self, cars: Cars) -> np.ndarray:
         x_m = self.speeds[cars] * self.ks[cars] * self.h
         return self.observation_model.measure(cars, self.reports, self.cs, x_m, self.profiles, self.steps[cars])
 
-    def _advance_physics(self, active: np.ndarray, whose: str = "") -> None:
-        """The compiled control step of the active cars alone (no observations, no rewards); a
-        failure raises ``SolverError`` with the time and the named state (``whose`` says whose car)."""
+    def _advance_physics(self, active: np.ndarray, whose: str = "") -> np.ndarray | None:
+        """The compiled control step of the active cars alone (no observations, no rewards).
+
+        A physics failure (solver or health guard) raises ``SolverError`` with the reason, the
+        time and the named state (``whose`` says whose car) under ``failures="raise"``; under
+        ``"flag"`` the failed cars are put back as before the step and flagged, and their mask
+        is returned (None when every car is healthy). Healthy cars advance either way."""
+        flag = self.failures == "flag"
+        if flag:
+            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+                np.copyto(saved, now)
         fn = kn.advance_batch if self.n > 1 else kn.advance_serial
         fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
            self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
            self.k2s, self.ytmps, self.reports, self.status)
-        if self.status.any():
+        if kn.check_health(active, self.ys, self.reports, self.p, self.status):
             bad = np.flatnonzero(active & (self.status != 0))
-            if bad.size:
-                i = int(bad[0])
-                t = (self.ks[i] + self.n_sub) * self.h
-                names = ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
-                raise SolverError(f"car {i}{whose}: physics failure (status {int(self.status[i])})", t, self.ys[i],
-                                  names)
+            if not flag:
+                raise self.solver_error(int(bad[0]), whose)
+            failed = np.zeros(self.n, dtype=bool)
+            failed[bad] = True
+            for i in bad:
+                self.failure_reasons[i] = self.failure_reason(int(i))
+            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+                now[bad] = saved[bad]
+            self.failed[bad] = True
+            self.ks += self.n_sub * (active & ~failed)
+            return failed
         self.ks += self.n_sub * active
+        return None
+
+    # --- physics failures ---------------------------------------------------------------
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
+
+    def solver_error(self, i: int, whose: str = "") -> SolverError:
+        """The ``SolverError`` of car ``i``'s failed step: reason, time at the step's end, state."""
+        t0, t1 = self.ks[i] * self.h, (self.ks[i] + self.n_sub) * self.h
+        return SolverError(f"car {i}{whose}: physics failure in the control step {t0:.6g}-{t1:.6g} s: "
+                           f"{self.failure_reason(i)}", t1, self.ys[i], self.state_names)
+
+    def failure_reason(self, i: int) -> str:
+        """What car ``i``'s failed step (its ``status``) did, in words: the stroke limit, a step the
+        solver rejected, a numerical blow-up (non-finite values, a volume through zero inside the
+        stroke) or the model's validity bound. Read the state before it is restored."""
+        st = int(self.status[i])
+        if st == fast_solver.BAD_VOLUME:  # the solver leaves y at the substep's start, ytmp at its stage
+            y = self.ys[i]
+            if kn.car_health(y, self.reports[i], self.p) == kn.H_VOLUME:
+                return self._volume_reason(y, "the start of a substep")
+            return self._volume_reason(self.ytmps[i], "a stage of a substep")
+        if st == kn.H_VOLUME:
+            return self._volume_reason(self.ys[i], "the step's end")
+        if st == kn.H_PRESSURE:
+            r, d = self.reports[i], self.config.damper
+            p = max(r[kn.R_PEAK_P], r[kn.R_PR], r[kn.R_PH], r[kn.R_PG], r[kn.R_POR], r[kn.R_POC])
+            bound = kn.VALIDITY_PRESSURE_FRACTION * d.fluid.bulk_modulus_pa
+            return (f"validity bound: pressure {p / 1e6:.4g} MPa above {kn.VALIDITY_PRESSURE_FRACTION:g} x the oil's "
+                    f"bulk modulus ({bound / 1e6:.4g} MPa), where the model's linearised oil state equation no "
+                    f"longer holds")
+        if st == kn.H_NON_FINITE:
+            return "numerical blow-up: a non-finite state or output after a step the solver accepted"
+        if st == fast_solver.NON_FINITE:
+            return "numerical blow-up: a substep gave a non-finite state (step rejected)"
+        if st == fast_solver.SINGULAR:
+            return "step rejected: singular iteration matrix (numerical blow-up)"
+        if st == getattr(fast_solver, "STEP_UNDERFLOW", None):
+            return "step rejected: the error control needed a step below its minimum"
+        return f"solver status {st}"
+
+    def _volume_reason(self, y: np.ndarray, where: str) -> str:
+        """A chamber or the gas at zero volume in state ``y``: the stroke limit if the stroke is
+        outside the damper's travel, a numerical blow-up inside it otherwise."""
+        pd = self.p[qc.N_VEHICLE:]
+        x, v_g = y[0] - y[2], y[-1]
+        lo, hi = self.config.damper.stroke_limits_m
+        if not lo < x < hi:
+            return (f"stroke limit: stroke {x * 1e3:.4g} mm at {where}, outside the damper's travel "
+                    f"({lo * 1e3:.4g}, {hi * 1e3:.4g}) mm (the bump stops did not hold the car)")
+        vol_r = pd[dm.I_VR0] - pd[dm.I_AR] * x
+        vol_h = pd[dm.I_VH0] + pd[dm.I_AH] * x - (v_g - pd[dm.I_VG0])
+        what = ("gas volume" if not v_g > 0.0 else "head-side chamber volume" if not vol_h > 0.0
+                else "rod-side chamber volume" if not vol_r > 0.0 else "a chamber or gas volume")
+        return (f"numerical blow-up: {what} reached zero at {where} inside the stroke "
+                f"(x = {x * 1e3:.4g} mm, gas volume {v_g:.4g} m^3)")
 
     # --- observations and info ----------------------------------------------------------
     def observations(self) -> np.ndarray:

@@ -1,9 +1,11 @@
 """The ``info`` of MonoShock-v0: one flat layout for reset and step, single and vector env.
 
 Every entry is a scalar (Python ``float`` or ``bool`` in the single env) except
-``valve_position`` (float64, one entry per action entry); the vector env holds the same keys
-as arrays with the cars along the first axis, each with its Gymnasium ``_key`` mask. The
-reward terms are ``reward_<term>`` (zero after a reset: no step has been taken).
+``valve_position`` (float64, one entry per action entry) and ``failure_reason`` (``str``);
+the vector env holds the same keys as arrays with the cars along the first axis (``object``
+for ``failure_reason``, as Gymnasium's SyncVectorEnv makes of strings), each with its
+Gymnasium ``_key`` mask. The reward terms are ``reward_<term>`` (zero after a reset: no step
+has been taken). Every float is finite (the health guard, ``shockenv.envs.core``).
 
 | key | unit | meaning |
 |---|---|---|
@@ -19,6 +21,10 @@ reward terms are ``reward_<term>`` (zero after a reset: no step has been taken).
 | ``damper_work_j``, ``peak_pressure_pa`` | J, Pa | over the step |
 | ``cavitation``, ``bump_stop``, ``lift_off`` | bool | happened in the step |
 | ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
+| ``physics_failure`` | bool | the car's physics failed in this step (vector envs; the single env raises) |
+| ``failure_reason`` | str | what failed ("stroke limit: ...", "step rejected: ...", "numerical blow-up: ...", "validity bound: ..."), "" if none |
+
+A failed car's other entries are those of its last good step, its reward terms zero.
 """
 
 from __future__ import annotations
@@ -49,21 +55,26 @@ REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": k
                 "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
 _FLOAT_COLUMNS = np.array(list(REPORT_FLOATS.values()))
 _FLAG_COLUMNS = np.array(list(REPORT_FLAGS.values()))
+_N_FLOATS = len(REPORT_FLOATS)
+_REPORT_COLUMNS = np.concatenate([_FLOAT_COLUMNS, _FLAG_COLUMNS])  # one gather for the single env's info
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
+FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order
-KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS)
+KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS, *FAILURE_KEYS)
 
 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
     """The info of car ``i``: Python scalars and the ``valve_position`` array."""
-    r = core.reports[i]
-    info: dict[str, Any] = {"time_s": float(core.ks[i] * core.h)}
-    info.update(zip(REPORT_FLOATS, r[_FLOAT_COLUMNS].tolist()))
-    info["valve_position"] = core.cs[i].copy()
-    info.update(zip(REPORT_FLAGS, (r[_FLAG_COLUMNS] > 0).tolist()))
-    info["speed_mps"] = float(core.speeds[i])
-    info.update(zip(REWARD_KEYS, core.reward_model.terms[i].tolist()))
-    return info
+    row = core.reports[i, _REPORT_COLUMNS].tolist()
+    values = [float(core.ks[i]) * core.h]
+    values += row[:_N_FLOATS]
+    values.append(core.cs[i].copy())
+    values += [v > 0.0 for v in row[_N_FLOATS:]]
+    values.append(float(core.speeds[i]))
+    values += core.reward_model.terms[i].tolist()
+    values.append(bool(core.failed[i]))
+    values.append(core.failure_reasons[i])
+    return dict(zip(KEYS, values))
 
 
 def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
@@ -79,6 +90,10 @@ def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
     values["speed_mps"] = core.speeds.copy()
     for j, key in enumerate(REWARD_KEYS):
         values[key] = core.reward_model.terms[:, j].copy()
+    values["physics_failure"] = core.failed.copy()
+    reasons = np.empty(core.n, dtype=object)
+    reasons[:] = core.failure_reasons
+    values["failure_reason"] = reasons
     infos: dict[str, Any] = {}
     for key in KEYS:
         infos[key], infos["_" + key] = values[key], mask.copy()

@@ -182,3 +182,50 @@ def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarra
             status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
                                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
                                     reports[i])
+
+
+# --- health guard (issue 11): what no accepted step may hand to an observation, reward or info ---
+#: status codes of ``check_health`` (the solver's own codes, shockenv.solvers.fast, stay below 16)
+H_NON_FINITE, H_VOLUME, H_PRESSURE = 16, 17, 18
+#: the linearised oil state equation (Eq. 2.18) holds for P << bulk modulus: pressures above this
+#: fraction of the oil's bulk modulus are outside the model's validity
+VALIDITY_PRESSURE_FRACTION = 0.1
+
+
+@njit(cache=CACHE)
+def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
+    """Status of a car after a step the solver accepted: non-finite state or report row
+    (``H_NON_FINITE``), a chamber or the gas at zero volume (``H_VOLUME``), a chamber, valve or
+    peak pressure above ``VALIDITY_PRESSURE_FRACTION`` x the oil's bulk modulus (``H_PRESSURE``)."""
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return H_NON_FINITE
+    pd = p[qc.N_VEHICLE:]
+    x, v_g = y[0] - y[2], y[y.shape[0] - 1]
+    vol_r = pd[dm.I_VR0] - pd[dm.I_AR] * x
+    vol_h = pd[dm.I_VH0] + pd[dm.I_AH] * x - (v_g - pd[dm.I_VG0])
+    if not (vol_r > 0.0 and vol_h > 0.0 and v_g > 0.0):
+        return H_VOLUME
+    for i in range(report.shape[0]):
+        if not math.isfinite(report[i]):
+            return H_NON_FINITE
+    p_max = VALIDITY_PRESSURE_FRACTION * pd[dm.I_BETA_L]
+    if (report[R_PEAK_P] > p_max or report[R_PR] > p_max or report[R_PH] > p_max or report[R_PG] > p_max
+            or report[R_POR] > p_max or report[R_POC] > p_max):
+        return H_PRESSURE
+    return OK
+
+
+@njit(cache=CACHE)
+def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, p: np.ndarray,
+                 status: np.ndarray) -> bool:
+    """``car_health`` of every active car whose step the solver accepted, into ``status``;
+    True if any active car failed (solver or health)."""
+    bad = False
+    for i in range(ys.shape[0]):
+        if active[i]:
+            if status[i] == OK:
+                status[i] = car_health(ys[i], reports[i], p)
+            if status[i] != OK:
+                bad = True
+    return bad

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -9,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..solvers import SolverError
 from .config import EnvConfig, make_config
 from .core import Scenario, SimCore
 
@@ -87,6 +89,18 @@ class MonoShockEnv(gym.Env):
     whichever comes first; for longer episodes pass both, e.g.
     ``gymnasium.make("MonoShock-v0", episode_duration_s=20, max_episode_steps=4000)``.
 
+    ## Physics Failures
+    No NaN or infinite value ever reaches an observation, reward or info. After every step a
+    health guard checks the car: a step the solver rejects, a non-finite state or output, a
+    chamber or the gas at zero volume (the stroke limit, or a numerical blow-up inside the
+    stroke), or a pressure above the model's validity bound (0.1 x the oil's bulk modulus,
+    where its linearised state equation stops holding). This single env then raises
+    ``shockenv.solvers.SolverError`` naming what happened, the time and the state, and needs
+    ``reset()`` before the next step. The vector envs (``MonoShockVectorEnv`` and the SB3
+    ``MonoShockSB3VecEnv``) instead flag the car (``info["physics_failure"]``,
+    ``info["failure_reason"]``), truncate its episode (reward 0, observation and info those of
+    its last good step) so that it autoresets, and step the other cars on untouched.
+
     ## Arguments
     ``gymnasium.make("MonoShock-v0", **kwargs)`` with
 
@@ -129,6 +143,7 @@ class MonoShockEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), dtype=np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._core.n_obs,), dtype=np.float32)
         self._active = np.ones(1, dtype=bool)
+        self._action_shape = self.action_space.shape
         self._renderer = None
         self._needs_reset = True
 
@@ -154,8 +169,12 @@ class MonoShockEnv(gym.Env):
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        a = check_action(action, self.action_space.shape, "action")
-        rewards, truncated = self._core.step(a[None, :], self._active)
+        a = check_action(action, self._action_shape, "action")
+        try:
+            rewards, truncated = self._core.step(a.reshape(1, -1), self._active)
+        except SolverError:
+            self._needs_reset = True  # the state is that of the failed step: start a new episode
+            raise
         return self._core.observation(0), float(rewards[0]), False, bool(truncated[0]), self._core.info(0)
 
     def __getstate__(self) -> dict:
@@ -183,14 +202,24 @@ class MonoShockEnv(gym.Env):
 
 
 def check_action(action, shape: tuple[int, ...], name: str) -> np.ndarray:
-    """The action as float64, clipped to [-1, 1]; wrong shapes and NaN/inf raise ``ValueError``."""
+    """The action as float64, clipped to [-1, 1]; wrong shapes and NaN/inf raise ``ValueError``.
+    One pass over the entries (a single env's few entries as Python floats: cheaper than numpy
+    reductions): a finite sum means no NaN or inf, and the range check decides the clip."""
     a = np.asarray(action, dtype=np.float64)
     if a.shape != shape:
         raise ValueError(f"{name} has shape {np.shape(action)}, expected {shape}")
-    lo, hi = a.min(), a.max()
-    if not (np.isfinite(lo) and np.isfinite(hi)):
-        raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")
-    return a.clip(-1.0, 1.0) if (lo < -1.0 or hi > 1.0) else a
+    if a.size <= 8:
+        values = a.ravel().tolist()
+        lo, hi, total = min(values), max(values), sum(values)
+    else:
+        lo, hi = a.min(), a.max()
+        total = lo + hi
+    if not math.isfinite(total):
+        if not np.isfinite(a).all():
+            raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")
+    elif -1.0 <= lo and hi <= 1.0:
+        return a
+    return a.clip(-1.0, 1.0)
 
 
 def frame_data(core: SimCore, i: int):

@@ -3,7 +3,10 @@
 SB3 has no adapter for ``gymnasium.vector.VectorEnv``; this one steps all cars in one
 compiled call and follows SB3's conventions: a finished episode is reset within the same
 step, its last observation kept in ``info["terminal_observation"]`` and
-``info["TimeLimit.truncated"] = True`` (MonoShock-v0 episodes only truncate).
+``info["TimeLimit.truncated"] = True`` (MonoShock-v0 episodes only truncate). A car whose
+physics fails is flagged (``info["physics_failure"]``, ``info["failure_reason"]``) and
+truncated in the same way, its terminal observation that of its last good step; the other
+cars step on (see ``MonoShockVectorEnv``).
 
 >>> from stable_baselines3 import PPO
 >>> from shockenv.envs.sb3 import MonoShockSB3VecEnv

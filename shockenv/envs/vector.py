@@ -9,6 +9,13 @@ ignores its action. The info has the single env's flat keys (``shockenv.envs.inf
 over the cars, each with its ``_key`` mask, after ``reset`` and ``step`` alike. Sub-environment ``i``
 is seeded with ``seed + i`` (or the i-th of a list of seeds), so it follows exactly the
 trajectory of a single ``MonoShock-v0`` reset with that seed and given the same actions.
+
+Physics failures (the health guard, see ``MonoShockEnv``'s "Physics Failures") never raise
+here and never reach the observations, rewards or infos: the failed car is flagged
+(``info["physics_failure"]``, ``info["failure_reason"]``), truncated (reward 0, its observation
+and info those of its last good step) and autoreset on the next step; the other cars step on
+untouched and in sync. Every reset initialises every car: ``options["reset_mask"]`` selects the
+cars to reset only once all have been reset (the first reset resets all and marks all).
 """
 
 from __future__ import annotations
@@ -57,7 +64,7 @@ class MonoShockVectorEnv(VectorEnv):
             raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {self.metadata['render_modes']}")
         self.config = cfg
         self.render_mode = render_mode
-        self._core = SimCore(cfg, num_envs)
+        self._core = SimCore(cfg, num_envs, failures="flag")
         self.num_envs = self._core.n
         self.single_action_space = spaces.Box(-1.0, 1.0, (self._core.n_act,), dtype=np.float32)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, (self._core.n_obs,), dtype=np.float32)
@@ -79,12 +86,15 @@ class MonoShockVectorEnv(VectorEnv):
         return self._rngs[i]
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None):
-        """Reset every car. ``options`` apply to all; ``options["reset_mask"]`` resets only some."""
+        """Reset every car. ``options`` apply to all; ``options["reset_mask"]`` resets only some
+        (on the first reset every car is reset, whatever the mask, and the info marks all)."""
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         mask = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
         if mask.shape != (self.num_envs,):
             raise ValueError(f"options['reset_mask'] has shape {mask.shape}, expected ({self.num_envs},)")
+        if not self._started:  # no car has a state yet: every one starts an episode
+            mask = np.ones(self.num_envs, dtype=bool)
         seeds = seeds_for(seed, self.num_envs)
         for i in np.flatnonzero(mask):
             self._core.reset_car(int(i), self._rng(int(i), seeds[i]), options)

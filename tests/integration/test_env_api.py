@@ -84,7 +84,10 @@ def assert_bitwise_equal(a, b, where: str = "") -> None:
     else:
         x, y = np.asarray(a), np.asarray(b)
         assert x.dtype == y.dtype and x.shape == y.shape, where
-        assert x.tobytes() == y.tobytes(), f"{where}: {x!r} != {y!r}"
+        if x.dtype == object:  # e.g. failure_reason: strings, compared by value
+            assert x.tolist() == y.tolist(), f"{where}: {x!r} != {y!r}"
+        else:
+            assert x.tobytes() == y.tobytes(), f"{where}: {x!r} != {y!r}"
 
 
 # --- spaces and the Gymnasium checker ---------------------------------------------------------
@@ -324,8 +327,8 @@ def _layout(info: dict) -> dict[str, tuple[str, tuple[int, ...]]]:
     """key -> (dtype, shape) of a single env's info; nested containers fail."""
     out = {}
     for key, value in info.items():
-        assert isinstance(value, (bool, float, np.ndarray)), (key, type(value))
-        out[key] = (np.asarray(value).dtype.str, np.shape(value))
+        assert isinstance(value, (bool, float, str, np.ndarray)), (key, type(value))
+        out[key] = ("str", ()) if isinstance(value, str) else (np.asarray(value).dtype.str, np.shape(value))
     return out
 
 
@@ -504,8 +507,9 @@ def test_sb3_vec_env_steps_as_the_vector_env_with_the_single_env_infos():
         assert_bitwise_equal(done, v_trunc)
         for i, info in enumerate(infos):
             assert list(info)[:len(keys)] == keys
-            assert_bitwise_equal({key: info[key] for key in keys}, {key: v_info[key][i].item() if v_info[key].ndim == 1
-                                                                     else v_info[key][i] for key in keys})
+            assert_bitwise_equal({key: info[key] for key in keys},
+                                 {key: v_info[key][i] if v_info[key].dtype == object else v_info[key][i].item()
+                                  if v_info[key].ndim == 1 else v_info[key][i] for key in keys})
         if k < horizon:
             assert_bitwise_equal(obs, v_obs)
     assert done.all() and all(info["TimeLimit.truncated"] for info in infos)
@@ -762,3 +766,191 @@ def test_render_rgb_array():
     plain = make()
     plain.reset(seed=0)
     assert plain.render() is None
+
+
+# --- physics failures: the health guard (issue 11) ----------------------------------------------
+def _spike(height_m: float, width_m: float = 0.05) -> "shockenv.road.RoadProfile":
+    """A flat road with a triangular spike at 20 m (a 20 m spike at 40 m/s drives the chamber
+    pressures far past the model's validity bound within one control step)."""
+    from shockenv.road import RoadProfile
+
+    return RoadProfile(np.array([0.0, 20.0, 20.0 + width_m, 20.0 + 2 * width_m, 400.0]),
+                       np.array([0.0, 0.0, height_m, 0.0, 0.0]))
+
+
+SPIKE = {"speed_mps": 40.0}
+
+
+def _all_finite(*values) -> bool:
+    for v in values:
+        if isinstance(v, dict):
+            if not _all_finite(*v.values()):
+                return False
+        else:
+            a = np.asarray(v)
+            if a.dtype.kind == "f" and not np.isfinite(a).all():
+                return False
+    return True
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+@pytest.mark.parametrize("height_m", [0.3, 5.0, 20.0])
+def test_a_road_spike_gives_a_solver_error_or_finite_steps_never_nan(fidelity, height_m):
+    from shockenv.solvers import SolverError
+
+    env = make(fidelity=fidelity)
+    _, info = env.reset(seed=0, options={**SPIKE, "road_profile": _spike(height_m)})
+    raised = None
+    for _ in range(150):  # the spike is passed at 0.5 s (step 100)
+        try:
+            obs, reward, _, _, info = env.step(np.ones(2, np.float32))
+        except SolverError as e:
+            raised = e
+            break
+        assert _all_finite(obs, reward, info) and not info["physics_failure"]
+    if height_m >= 20.0:
+        assert raised is not None and "validity bound" in str(raised) and raised.t == pytest.approx(0.505)
+        assert "z_s=" in str(raised) and np.isfinite(raised.state).all()
+        with pytest.raises(RuntimeError, match="reset"):
+            env.step(np.ones(2, np.float32))  # a failed episode needs a reset
+        obs, info = env.reset(seed=1)
+        assert _all_finite(obs, info) and info["time_s"] == 0.0
+    else:
+        assert raised is None
+
+
+def test_vector_env_flags_a_failed_car_and_keeps_the_others_in_sync():
+    """Car 1 hits the spike and fails; cars 0 and 2 go on exactly as single envs would, the
+    failed car is truncated with reward 0, flagged with its reason, and autoresets."""
+    n, options = 3, {**SPIKE, "road_class": "A"}
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+    singles = [make() for _ in range(n)]
+    venv.reset(seed=0, options=options)
+    for i in (0, 2):
+        singles[i].reset(seed=i, options=options)
+    venv.reset(options={**SPIKE, "road_profile": _spike(20.0), "reset_mask": np.array([False, True, False])})
+    core = venv.unwrapped.core
+    actions = actions_for(110, (n, 2), seed=8)
+    failed_at = None
+    for k, a in enumerate(actions, start=1):
+        obs, rewards, terminated, truncated, info = venv.step(a)
+        assert _all_finite(obs, rewards, info) and np.isfinite(core.ys).all()
+        assert not terminated.any()
+        for i in (0, 2):
+            s_obs, s_rew, _, s_trunc, s_info = singles[i].step(a[i])
+            assert_bitwise_equal(obs[i], s_obs, f"car {i} obs at step {k}")
+            assert_bitwise_equal(float(rewards[i]), s_rew, f"car {i} reward at step {k}")
+            assert info["time_s"][i] == s_info["time_s"] == pytest.approx(k / 200.0)
+        if failed_at is None and info["physics_failure"][1]:
+            failed_at = k
+            assert truncated.tolist() == [False, True, False] and rewards[1] == 0.0
+            assert info["physics_failure"].tolist() == [False, True, False]
+            assert info["failure_reason"][1].startswith("validity bound") and info["failure_reason"][0] == ""
+            assert info["time_s"][1] == pytest.approx((k - 1) / 200.0)  # the failed step is not counted
+            assert info["reward_comfort"][1] == 0.0
+        elif failed_at is not None and k == failed_at + 1:  # NEXT_STEP autoreset of the failed car
+            assert rewards[1] == 0.0 and info["time_s"][1] == 0.0 and not info["physics_failure"][1]
+    assert failed_at == 101
+    venv.close()
+
+
+def test_sb3_vec_env_flags_and_resets_a_failed_car_in_the_same_step():
+    pytest.importorskip("stable_baselines3")
+    from shockenv.envs.sb3 import MonoShockSB3VecEnv
+
+    sb3 = MonoShockSB3VecEnv(2)
+    sb3.seed(0)
+    sb3.set_options({**SPIKE, "road_profile": _spike(20.0)})
+    sb3.reset()
+    for k in range(1, 103):
+        obs, rewards, dones, infos = sb3.step(np.zeros((2, 2), np.float32))
+        assert np.isfinite(obs).all() and np.isfinite(rewards).all()
+        if dones.any():
+            break
+    assert k == 101 and dones.all()
+    for info in infos:
+        assert info["physics_failure"] and info["TimeLimit.truncated"]
+        assert info["failure_reason"].startswith("validity bound")
+        assert np.isfinite(info["terminal_observation"]).all()
+    assert all(info["time_s"] == 0.0 for info in sb3.reset_infos)
+
+
+def test_first_vector_reset_with_a_mask_initialises_every_car():
+    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    ref = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    obs, info = venv.reset(seed=5, options={"reset_mask": np.array([True, False, False])})
+    ref_obs, ref_info = ref.reset(seed=5)
+    assert info["_time_s"].all() and info["_physics_failure"].all()
+    assert_bitwise_equal(obs, ref_obs)
+    core = venv.unwrapped.core
+    assert (core.ys == core.y0).all()
+    for a in actions_for(20, (3, 2), seed=5):
+        out, ref_out = venv.step(a), ref.step(a)
+        assert_bitwise_equal(out[:-1], ref_out[:-1])
+        assert not out[-1]["physics_failure"].any()
+    venv.close()
+    ref.close()
+
+
+def _failing_core(fidelity: str = "full"):
+    from shockenv.envs.config import make_config
+    from shockenv.envs.core import SimCore
+
+    core = SimCore(make_config(fidelity=fidelity), 1)
+    core.reset_car(0, np.random.default_rng(0))
+    return core
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_failure_reasons_say_what_happened(fidelity):
+    from shockenv.envs import kernel as kn
+    from shockenv.solvers import fast
+
+    core = _failing_core(fidelity)
+    y0, report0 = core.ys[0].copy(), core.reports[0].copy()
+    lo, hi = core.config.damper.stroke_limits_m
+
+    def reason(status: int, y=None, ytmp=None, report=None) -> str:
+        core.status[0] = status
+        core.ys[0] = y0 if y is None else y
+        core.ytmps[0] = y0 if ytmp is None else ytmp
+        core.reports[0] = report0 if report is None else report
+        return core.failure_reason(0)
+
+    beyond = y0.copy()
+    beyond[0] = beyond[2] + hi + 0.01  # extended past the rod-side chamber
+    assert reason(kn.H_VOLUME, y=beyond).startswith("stroke limit")
+    assert reason(fast.BAD_VOLUME, ytmp=beyond).startswith("stroke limit")
+    no_gas = y0.copy()
+    no_gas[-1] = -1e-6  # the gas volume through zero at mid-stroke
+    assert reason(kn.H_VOLUME, y=no_gas).startswith("numerical blow-up: gas volume")
+    assert reason(fast.BAD_VOLUME, y=no_gas).startswith("numerical blow-up: gas volume")
+    assert reason(fast.SINGULAR).startswith("step rejected")
+    assert reason(fast.NON_FINITE).startswith("numerical blow-up")
+    assert reason(kn.H_NON_FINITE).startswith("numerical blow-up")
+    hot = report0.copy()
+    hot[kn.R_PEAK_P] = 200e6
+    assert reason(kn.H_PRESSURE, report=hot).startswith("validity bound: pressure 200 MPa")
+    # the kernel's guard classifies the same states
+    assert kn.car_health(beyond, report0, core.p) == kn.H_VOLUME
+    assert kn.car_health(no_gas, report0, core.p) == kn.H_VOLUME
+    assert kn.car_health(y0, hot, core.p) == kn.H_PRESSURE
+    nan_report = report0.copy()
+    nan_report[kn.R_PG] = np.nan
+    assert kn.car_health(y0, nan_report, core.p) == kn.H_NON_FINITE
+    assert kn.car_health(y0, report0, core.p) == kn.OK
+
+
+def test_an_unhealthy_step_raises_in_the_single_env_naming_time_and_state():
+    """A state the solver accepts but the guard refuses (the gas volume pushed through zero)
+    raises before anything of the step is returned."""
+    from shockenv.solvers import SolverError
+
+    env = make()
+    env.reset(seed=0)
+    core = env.unwrapped.core
+    for _ in range(3):
+        env.step(np.zeros(2, np.float32))
+    core.ys[0, -1] = -1e-9  # the kernel's first stage refuses it: a volume through zero
+    with pytest.raises(SolverError, match=r"numerical blow-up: gas volume .* at t = 0.02 s, state: z_s="):
+        env.step(np.zeros(2, np.float32))

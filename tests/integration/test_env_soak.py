@@ -55,6 +55,7 @@ def _soak(fidelity: str) -> dict:
         _finite_infos(infos)
         assert np.isfinite(core.ys).all()
         assert not terminated.any()
+        assert not infos["physics_failure"].any(), infos["failure_reason"][infos["physics_failure"]]
         p = np.concatenate([infos["p_rod_pa"], infos["p_head_pa"]])
         stats["p_chamber_min"] = min(stats["p_chamber_min"], p.min())
         stats["p_chamber_max"] = max(stats["p_chamber_max"], p.max())
