@@ -24,6 +24,7 @@ from .._checks import fields_in_range, fields_non_negative, fields_positive, pla
 from ..config import ConfigError, apply_overrides, from_mapping, load_config, load_yaml_file
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
+from ..solvers import MAX_FIXED_STEP_S
 from ..vehicle.params import VehicleParams
 from ..vehicle.quarter_car import check_compatible
 
@@ -48,6 +49,9 @@ MAX_N_CYCLES_PER_M = 10.0
 #: control rate, Hz, and physics step, s
 CONTROL_RATE_RANGE_HZ = (1.0, 10_000.0)
 PHYSICS_STEP_RANGE_S = (1e-5, 1e-3)
+#: relative tolerance of the error-controlled solver; the default 1e-2 meets the accuracy bar of
+#: issue 11 (scripts/bench_accuracy.py), looser ones are refused
+SOLVER_RTOL_RANGE = (1e-6, 2e-2)
 #: episode length, s (the road and sensor-noise arrays are held for the whole episode)
 MAX_EPISODE_DURATION_S = 600.0
 #: physics substeps per episode (two road samples of 8 bytes each: 160 MB per car)
@@ -272,6 +276,8 @@ class EnvConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     control_rate_hz: float = 200.0
     physics_step_s: float = 2.5e-4
+    solver_mode: Literal["adaptive", "fixed"] = "adaptive"
+    solver_rtol: float = 1e-2
     episode_duration_s: float = 10.0
 
     def __post_init__(self) -> None:
@@ -288,6 +294,15 @@ class EnvConfig:
             _fail(self, "physics_step_s", "at most 1e-3 s (the damper's accuracy is validated up to 4e-4 s)")
         if self.physics_step_s < PHYSICS_STEP_RANGE_S[0]:
             _fail(self, "physics_step_s", f"at least {PHYSICS_STEP_RANGE_S[0]:g} s")
+        # the ROS2 stepping (issue 11): error-controlled within each physics step, or one fixed
+        # step per physics step, refused above the largest step measured to stay accurate
+        if self.solver_mode not in ("adaptive", "fixed"):
+            _fail(self, "solver_mode", "'adaptive' or 'fixed'")
+        fields_in_range(self, *SOLVER_RTOL_RANGE, "solver_rtol")
+        if self.solver_mode == "fixed" and self.physics_step_s > MAX_FIXED_STEP_S[self.fidelity] * (1 + 1e-9):
+            _fail(self, "physics_step_s", f"at most {MAX_FIXED_STEP_S[self.fidelity]:g} s with solver_mode 'fixed' "
+                  f"and the {self.fidelity} fidelity (larger fixed steps leave the 2 % accuracy bar; "
+                  f"solver_mode 'adaptive' takes any physics_step_s up to {PHYSICS_STEP_RANGE_S[1]:g} s)")
         ratio = 1.0 / (self.control_rate_hz * self.physics_step_s)
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise ValueError(f"EnvConfig.physics_step_s = {self.physics_step_s!r} must divide the control period "

@@ -114,6 +114,8 @@ class SimCore:
         self.pivs = np.zeros((n, ns), dtype=np.int64)
         self.k1s, self.k2s, self.ytmps = np.zeros((n, ns)), np.zeros((n, ns)), np.zeros((n, ns))
         self.reports = np.zeros((n, kn.N_REPORT))
+        self.solver_tol = kn.solver_tolerances(config)  # error control (or fixed steps), issue 11
+        self.inps = np.zeros((n, 2, 2))  # per-car scratch rows of the road input within a substep
         self.status = np.zeros(n, dtype=np.int64)
         self.failed = np.zeros(n, dtype=bool)  # physics failure in the car's last step (failures="flag")
         self.failure_reasons = [""] * n
@@ -261,7 +263,7 @@ class SimCore:
         fn = kn.advance_batch if self.n > 1 else kn.advance_serial
         fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
            self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
-           self.k2s, self.ytmps, self.reports, self.status)
+           self.k2s, self.ytmps, self.reports, self.status, self.solver_tol, self.inps)
         if kn.check_health(active, self.ys, self.reports, self.p, self.status):
             bad = np.flatnonzero(active & (self.status != 0))
             if not flag:

@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from .._jit import CACHE
 from ..damper import model as dm
-from ..solvers.fast import OK, ros2_step
+from ..solvers.fast import OK, T_HMAX, T_RTOL, ros2_interval, ros2_step
 from ..vehicle import quarter_car as qc
 
 # report row layout
@@ -72,12 +72,42 @@ def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
     return x
 
 
+#: typical magnitudes of the car's states (z_s [m], zdot_s [m/s], z_u [m], zdot_u [m/s]) for the
+#: absolute tolerances of the error control
+CAR_STATE_SCALES = np.array([1e-2, 1e-1, 1e-2, 1e-1])
+
+
+def solver_tolerances(config) -> np.ndarray:
+    """The ``tol`` vector of ``advance_one`` for an ``EnvConfig``: error control at
+    ``config.solver_rtol`` (absolute tolerances ``rtol`` times the state scales) when
+    ``config.solver_mode == "adaptive"``, all zero (fixed steps) when ``"fixed"``."""
+    from ..damper import Damper
+    from ..solvers import fast_tolerances
+
+    damper = Damper(config.damper, config.fidelity)
+    tol = fast_tolerances(damper, config.solver_rtol, car_scales=CAR_STATE_SCALES)
+    tol[T_HMAX] = config.physics_step_s
+    if config.solver_mode == "fixed":
+        tol[:] = 0.0
+    return tol
+
+
 @njit(cache=CACHE)
 def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: np.ndarray, p: np.ndarray,
                 target: np.ndarray, c: np.ndarray, act: np.ndarray, cmd_map: np.ndarray, sos: np.ndarray,
                 wk_z: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
-                k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, report: np.ndarray) -> int:
-    """One control step of one car; returns a solver status (0 = ok)."""
+                k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, report: np.ndarray, tol: np.ndarray,
+                inps: np.ndarray) -> int:
+    """One control step of one car; returns a solver status (0 = ok).
+
+    ``tol`` selects the stepping (``shockenv.solvers.fast.tolerances``): with ``tol[T_RTOL] > 0``
+    each physics substep ``h`` is covered by error-controlled ROS2 steps (``ros2_interval``, the
+    road linear within the substep, ``inps`` two scratch rows of the road's width), the car's
+    own step size carried from substep to substep within the control step; with
+    ``tol[T_RTOL] == 0`` every substep is one fixed ROS2 step.
+    """
+    adaptive = tol[T_RTOL] > 0.0
+    h_try = h
     pv = p[:qc.N_VEHICLE]
     pd = p[qc.N_VEHICLE:]
     n_last = road.shape[0] - 1
@@ -94,7 +124,15 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         ka = min(k0 + j, n_last)
         kb = min(k0 + j + 1, n_last)
         vs0 = y[1]
-        if full:
+        if adaptive and full:
+            st, h_try, _, _ = ros2_interval(qc.car_rhs_full, qc.car_project_full, qc.car_branches_full, y, h, road[ka],
+                                            road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0], inps[1], tol,
+                                            h_try)
+        elif adaptive:
+            st, h_try, _, _ = ros2_interval(qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced, y, h,
+                                            road[ka], road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0],
+                                            inps[1], tol, h_try)
+        elif full:
             st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
                            k1, k2, ytmp)
         else:
@@ -161,13 +199,15 @@ def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray
                   roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                   cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                   jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
-                  ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray) -> None:
-    """``advance_one`` for every active car, in parallel over the cores."""
+                  ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
+                  tol: np.ndarray, inps: np.ndarray) -> None:
+    """``advance_one`` for every active car, in parallel over the cores (``inps``: a pair of
+    scratch rows per car; each car keeps its own step size)."""
     for i in prange(ys.shape[0]):
         if active[i]:
             status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
                                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
-                                    reports[i])
+                                    reports[i], tol, inps[i])
 
 
 @njit(cache=CACHE)
@@ -175,13 +215,14 @@ def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarra
                    roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                    cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                    jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
-                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray) -> None:
+                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
+                   tol: np.ndarray, inps: np.ndarray) -> None:
     """``advance_batch`` on one core (no thread start-up: the single environment's path)."""
     for i in range(ys.shape[0]):
         if active[i]:
             status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
                                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
-                                    reports[i])
+                                    reports[i], tol, inps[i])
 
 
 # --- health guard (issue 11): what no accepted step may hand to an observation, reward or info ---

@@ -2,7 +2,11 @@
 
 ``solve(damper, t, inputs, u, solver=...)`` returns the states on the time grid ``t``:
 
-* ``"fast"``: fixed-step ROS2 compiled with numba (the grid spacing is the step);
+* ``"fast"``: ROS2 compiled with numba. By default error-controlled (``mode="adaptive"``,
+  ``rtol``, ``atol_scale``, ``ERROR_SCALES``): each grid interval is covered by as many steps as the tolerance
+  needs, the last one landing on the grid point. ``mode="fixed"`` takes the grid spacing as the
+  step and refuses spacings above ``MAX_FIXED_STEP_S`` (the largest step measured to keep the
+  dyno cases within 2 % force NRMSE of the reference; scripts/bench_accuracy.py);
 * ``"reference"``: scipy's ``solve_ivp`` (Radau by default) at tight tolerances, for validation.
 
 ``inputs(t) -> (x, v, a_tube)`` is the kinematic input (see ``shockenv.damper.model``).
@@ -15,13 +19,36 @@ from typing import Callable, Literal
 
 import numpy as np
 
+from ..damper import model
 from ..damper.damper import Damper
 from . import fast, reference
 
 SolverName = Literal["fast", "reference"]
 InputFn = Callable[[np.ndarray], np.ndarray]
 
-__all__ = ["SolverError", "SolverName", "solve", "solve_fast", "solve_reference"]
+__all__ = ["DEFAULT_ATOL_SCALE", "DEFAULT_RTOL", "MAX_FIXED_STEP_S", "SolverError", "SolverName", "solve",
+           "solve_fast", "solve_reference"]
+
+#: default relative tolerance of the error-controlled fast solver (meets the 0.5 % force NRMSE
+#: bar of issue 11 on the validation strokes; scripts/bench_accuracy.py)
+DEFAULT_RTOL = 1e-2
+#: absolute tolerance per state = ``DEFAULT_ATOL_SCALE * rtol * Damper.state_scales``
+DEFAULT_ATOL_SCALE = 1.0
+#: error scales of the fast solver's states: ``atol = rtol * scale``, and whether the relative part
+#: applies. The chamber pressures ride on the 2 MPa gas charge, so only an absolute error means
+#: anything (1e5 Pa: ~0.1 N of force per 1e-3 rtol); the gas volume likewise (1e-6 m^3, ~50 kPa
+#: of gas pressure per unit); the floating piston at 0.1 m/s (its ~1 kHz ringing barely moves
+#: the force); flows and valve pressures relative to their own size.
+ERROR_SCALES = {"full": np.array([1e5, 1e5, 1e-5, 1e-5, 1e5, 1e5, 1e-1, 1e-6]),
+                "reduced": np.array([1e5, 1e5, 1e-1, 1e-6])}
+ERROR_RELATIVE = {"full": np.array([0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]),
+                  "reduced": np.array([0.0, 0.0, 1.0, 0.0])}
+#: largest fixed step [s] per fidelity that keeps the dyno cases (0.1 m/s 5 Hz, 0.5 m/s 10 Hz)
+#: within 2 % force NRMSE of the reference (scripts/bench_accuracy.py --fixed-sweep). Measured
+#: (full): 0.28 / 0.75 % at 5e-4 s, 0.54 / 1.20 % at 6.25e-4, 0.95 / 1.45 % at 8e-4, 3.7 / 2.3 %
+#: at 1e-3; (reduced): 0.91 / 0.55 % at 5e-4, 1.7 / 1.0 % at 6.25e-4, 10 / 1.2 % at 8e-4. The
+#: bound keeps a margin below the first failure, since the error is not monotone in the step.
+MAX_FIXED_STEP_S = {"full": 5e-4, "reduced": 5e-4}
 
 
 class SolverError(RuntimeError):
@@ -38,7 +65,30 @@ _REASONS = {
     fast.NON_FINITE: "non-finite state",
     fast.BAD_VOLUME: "a chamber or gas volume reached zero (stroke outside the damper)",
     fast.SINGULAR: "singular iteration matrix",
+    fast.STEP_UNDERFLOW: "error control failed: the step fell below its minimum",
 }
+
+
+def check_fixed_step(h_s: float, fidelity: str, what: str = "fixed step") -> None:
+    """Refuse a fixed ROS2 step above ``MAX_FIXED_STEP_S[fidelity]`` (silently inaccurate)."""
+    if h_s > MAX_FIXED_STEP_S[fidelity] * (1.0 + 1e-9):
+        raise ValueError(f"{what} = {h_s!r} s: at most {MAX_FIXED_STEP_S[fidelity]:g} s for the {fidelity} "
+                         f"fidelity (larger fixed steps leave the 2 % accuracy bar; use the error-controlled "
+                         f"mode)")
+
+
+def fast_tolerances(damper: Damper, rtol: float = DEFAULT_RTOL, atol_scale: float = DEFAULT_ATOL_SCALE,
+                    car_scales: np.ndarray | None = None) -> np.ndarray:
+    """The fast solver's packed error-control settings for ``damper`` (``fast.tolerances``);
+    ``car_scales`` prepends the scales of states a system adds in front of the damper's."""
+    if not (isinstance(rtol, (int, float)) and 1e-8 <= rtol <= 1e-1):
+        raise ValueError(f"rtol = {rtol!r}: must be in [1e-8, 0.1]")
+    if not (isinstance(atol_scale, (int, float)) and atol_scale > 0):
+        raise ValueError(f"atol_scale = {atol_scale!r}: must be > 0")
+    own, rel = ERROR_SCALES[damper.fidelity], ERROR_RELATIVE[damper.fidelity]
+    if car_scales is not None:
+        own, rel = np.concatenate([car_scales, own]), np.concatenate([np.ones(len(car_scales)), rel])
+    return fast.tolerances(float(rtol), atol_scale * rtol * own, rel)
 
 
 def _check_grid(t: np.ndarray) -> np.ndarray:
@@ -49,18 +99,37 @@ def _check_grid(t: np.ndarray) -> np.ndarray:
 
 
 def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
-               y0: np.ndarray | None = None) -> np.ndarray:
-    """Fixed-step ROS2 on a uniform grid ``t``; ``inputs`` sampled on the grid, shape (len(t), 3)."""
+               y0: np.ndarray | None = None, mode: str = "adaptive", rtol: float = DEFAULT_RTOL,
+               atol_scale: float = DEFAULT_ATOL_SCALE, counts: np.ndarray | None = None) -> np.ndarray:
+    """ROS2 on a uniform grid ``t``; ``inputs`` sampled on the grid, shape (len(t), 3).
+
+    ``mode="adaptive"``: error-controlled steps within each grid interval (inputs linear in
+    between), tolerance ``rtol`` and ``atol = atol_scale * rtol * ERROR_SCALES``;
+    ``counts`` (int64, 2) receives the accepted and rejected steps. ``mode="fixed"``: the grid
+    spacing is the step, at most ``MAX_FIXED_STEP_S[fidelity]``.
+    """
     t = _check_grid(t)
     h = t[1] - t[0]
     if not np.allclose(np.diff(t), h, rtol=1e-9, atol=0.0):
         raise ValueError("the fast solver needs a uniform time grid t")
+    if mode not in ("adaptive", "fixed"):
+        raise ValueError(f"mode = {mode!r}: must be 'adaptive' or 'fixed'")
     inputs = np.ascontiguousarray(inputs, dtype=float)
     y = np.array(damper.initial_state() if y0 is None else y0, dtype=float)
     record = np.zeros((t.size, damper.n_states))
     ws = fast.Workspace(damper.n_states)
-    status, done = fast.integrate(damper.rhs, damper.project, y, h, inputs, damper.packed,
-                                  np.asarray(u, dtype=float), record, ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp)
+    u = np.asarray(u, dtype=float)
+    if mode == "fixed":
+        check_fixed_step(h, damper.fidelity, "fixed step (the grid spacing)")
+        status, done = fast.integrate(damper.rhs, damper.project, y, h, inputs, damper.packed, u, record, ws.f,
+                                      ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp)
+    else:
+        tol = fast_tolerances(damper, rtol, atol_scale)
+        branches = model.full_branches if damper.full else model.reduced_branches
+        cnt = np.zeros(2, dtype=np.int64) if counts is None else counts
+        status, done = fast.integrate_adaptive(damper.rhs, damper.project, branches, y, h, inputs, damper.packed, u,
+                                               record, ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp,
+                                               np.zeros(3), np.zeros(3), tol, cnt)
     if status != fast.OK:
         raise SolverError(_REASONS.get(status, f"status {status}"), t[done], y, damper.state_names)
     return record
@@ -77,10 +146,11 @@ def solve(damper: Damper, t: np.ndarray, inputs: InputFn, u: np.ndarray | None =
     """States of ``damper`` on the grid ``t`` under the kinematic input ``inputs(t)``."""
     u = damper.nominal_command() if u is None else np.asarray(u, dtype=float)
     if solver == "fast":
-        if options:
-            raise ValueError(f"the fast solver takes no options, got {sorted(options)}")
+        unknown = sorted(set(options) - {"mode", "rtol", "atol_scale", "counts"})
+        if unknown:
+            raise ValueError(f"the fast solver takes the options mode, rtol, atol_scale and counts, got {unknown}")
         t = _check_grid(t)
-        return solve_fast(damper, t, inputs(t), u, y0)
+        return solve_fast(damper, t, inputs(t), u, y0, **options)
     if solver == "reference":
         return solve_reference(damper, t, inputs, u, y0, **options)
     raise ValueError(f"solver = {solver!r}: must be 'fast' or 'reference'")

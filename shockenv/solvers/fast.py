@@ -26,7 +26,35 @@ from .._jit import CACHE
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
-OK, NON_FINITE, BAD_VOLUME, SINGULAR = 0, 1, 2, 3
+OK, NON_FINITE, BAD_VOLUME, SINGULAR, STEP_UNDERFLOW = 0, 1, 2, 3, 4
+
+# --- error-control settings: one flat float vector (``tolerances``) ---------------------------
+#: layout of the settings vector: relative tolerance, smallest step [s], largest step [s], then
+#: one absolute tolerance per state, then one weight per state of the relative part (0: the
+#: state's absolute level means nothing, e.g. a chamber pressure sitting on the gas charge)
+T_RTOL, T_HMIN, T_HMAX = range(3)
+N_TOL_HEAD = 3
+#: step-size controller: safety factor, largest growth and shrink per step (Hairer-Wanner II, IV.8)
+SAFETY, GROW_MAX, SHRINK_MIN = 0.9, 4.0, 0.2
+#: a step across a branch switch must meet tolerances this many times tighter
+SWITCH_GAIN = 4.0
+
+
+def tolerances(rtol: float, atol: np.ndarray, relative: np.ndarray | None = None, h_min_s: float = 1e-9,
+               h_max_s: float = 1.0) -> np.ndarray:
+    """Pack the error-control settings into the flat vector the compiled stepper reads: a state's
+    error is measured against ``atol_i + rtol * relative_i * |y_i|`` (``relative`` defaults to 1)."""
+    atol = np.asarray(atol, dtype=float)
+    rel = np.ones(atol.size) if relative is None else np.asarray(relative, dtype=float)
+    if not (0.0 < rtol < 1.0) or not np.all(atol > 0.0) or not (0.0 < h_min_s < h_max_s) or rel.shape != atol.shape:
+        raise ValueError(f"tolerances: need 0 < rtol < 1, atol > 0, one relative weight per state and "
+                         f"0 < h_min < h_max (got rtol={rtol!r}, h_min_s={h_min_s!r}, h_max_s={h_max_s!r})")
+    n = atol.size
+    out = np.empty(N_TOL_HEAD + 2 * n)
+    out[T_RTOL], out[T_HMIN], out[T_HMAX] = rtol, h_min_s, h_max_s
+    out[N_TOL_HEAD:N_TOL_HEAD + n] = atol
+    out[N_TOL_HEAD + n:] = rtol * rel
+    return out
 
 
 @njit(cache=CACHE)
@@ -133,6 +161,134 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
     for i in range(n):
         y[i] = ytmp[i]
     return OK
+
+
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
+               u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
+               k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray) -> tuple[int, float]:
+    """One ROS2 step of size ``h`` from ``y`` into ``ytmp`` (``y`` untouched) with its error.
+
+    The embedded first-order solution is the linearly implicit Euler step ``y + h k1`` that
+    ROS2 computes on the way (Verwer et al. 1999, Sect. 2), so the local error estimate is
+    ``h (k1 + k2) / 2`` at no extra cost. Returned as its largest component scaled by
+    ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an average);
+    ``err <= 1`` accepts the step. Returns ``(status, err)``.
+    """
+    n = y.shape[0]
+    st = rhs(y, inp0, p, u, f, jac, True)
+    if st != OK:
+        return st, math.inf
+    gh = GAMMA * h
+    for i in range(n):
+        for j in range(n):
+            w[i, j] = -gh * jac[i, j]
+        w[i, i] += 1.0
+    if lu_factor(w, piv) != OK:
+        return SINGULAR, math.inf
+    for i in range(n):
+        k1[i] = f[i]
+    lu_solve(w, piv, k1)
+    for i in range(n):
+        ytmp[i] = y[i] + h * k1[i]
+    project(y, ytmp)
+    st = rhs(ytmp, inp1, p, u, f, jac, False)
+    if st != OK:
+        return st, math.inf
+    for i in range(n):
+        k2[i] = f[i] - 2.0 * k1[i]
+    lu_solve(w, piv, k2)
+    err = 0.0
+    for i in range(n):
+        yi = y[i] + h * (1.5 * k1[i] + 0.5 * k2[i])
+        if not math.isfinite(yi):
+            return NON_FINITE, math.inf
+        ytmp[i] = yi
+        e = abs(0.5 * h * (k1[i] + k2[i])) / (tol[N_TOL_HEAD + i] + tol[N_TOL_HEAD + n + i] * max(abs(y[i]), abs(yi)))
+        if e > err:
+            err = e
+    project(y, ytmp)
+    return OK, err
+
+
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
+                  p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
+                  k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray, inp1: np.ndarray,
+                  tol: np.ndarray, h_try: float) -> tuple[int, float, int, int]:
+    """Advance ``y`` in place over one output interval ``h_out`` with error-controlled ROS2 steps.
+
+    The inputs vary linearly from ``inp_a`` to ``inp_b`` over the interval (``inp0``/``inp1``
+    are scratch rows of the same length); the last step lands exactly on its end. Each step is
+    accepted when its error estimate (``ros2_trial``) is within the tolerances ``tol``
+    (``tolerances``) and, if a valve, check-valve, stiction or cavitation branch
+    (``branches(y, p, u) -> bitmask``) switched within it, also its error against four times
+    tighter tolerances: the estimate of a step across a switch sees only the smooth parts on
+    either side, so such steps are kept short. A step that fails (a chamber volume or a
+    non-finite state at a trial point) is retried shorter. ``h_try`` is the first step tried.
+    Returns ``(status, next step to try, accepted steps, rejected steps)``; on a failure
+    (``STEP_UNDERFLOW`` below ``tol[T_HMIN]``) ``y`` holds the last accepted state.
+    """
+    h_min, h_max = tol[T_HMIN], tol[T_HMAX]
+    m = inp_a.shape[0]
+    t = 0.0
+    h = min(max(h_try, h_min), h_max, h_out)
+    n_acc, n_rej = 0, 0
+    last_rejected = False
+    while True:
+        remaining = h_out - t
+        last = h >= remaining * (1.0 - 1e-12) or t + 1.05 * h >= h_out
+        h_step = remaining if last else h
+        th0 = t / h_out
+        th1 = 1.0 if last else (t + h_step) / h_out
+        for i in range(m):
+            inp0[i] = inp_a[i] + th0 * (inp_b[i] - inp_a[i])
+            inp1[i] = inp_a[i] + th1 * (inp_b[i] - inp_a[i])
+        st, err = ros2_trial(rhs, project, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol)
+        if st == OK and err <= 1.0 and branches(y, p, u) != branches(ytmp, p, u):
+            err *= SWITCH_GAIN  # a switch inside the step: hold it to tighter tolerances (see above)
+        if st == OK and err <= 1.0:
+            for i in range(y.shape[0]):
+                y[i] = ytmp[i]
+            n_acc += 1
+            fac = GROW_MAX if err == 0.0 else min(GROW_MAX, max(SHRINK_MIN, SAFETY / math.sqrt(err)))
+            if last_rejected:
+                fac = min(fac, 1.0)
+            last_rejected = False
+            if last:  # the next interval starts from the proposal, not a shortened final step
+                return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej
+            h_new = min(h_step * fac, h_max)
+            t += h_step
+            h = h_new
+        else:
+            n_rej += 1
+            last_rejected = True
+            fac = SHRINK_MIN if st != OK else max(SHRINK_MIN, SAFETY / math.sqrt(err))
+            h = h_step * fac
+            if h < h_min:
+                return (st if st != OK else STEP_UNDERFLOW), h, n_acc, n_rej
+
+
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+def integrate_adaptive(rhs, project, branches, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray,
+                       u: np.ndarray, record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
+                       piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray,
+                       inp1: np.ndarray, tol: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
+    """``integrate`` with error control: the grid of ``inputs`` (spacing ``h``) is the output
+    grid, each interval covered by ``ros2_interval`` (inputs linear in between). ``counts``
+    receives the accepted and rejected steps. Returns ``(status, intervals_done)``."""
+    n_steps = inputs.shape[0] - 1
+    record[0, :] = y
+    h_try = h
+    for k in range(n_steps):
+        st, h_try, acc, rej = ros2_interval(rhs, project, branches, y, h, inputs[k], inputs[k + 1], p, u, f, jac,
+                                            w, piv, k1, k2, ytmp, inp0, inp1, tol, h_try)
+        counts[0] += acc
+        counts[1] += rej
+        if st != OK:
+            return st, k
+        record[k + 1, :] = y
+    return OK, n_steps
 
 
 @njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those

@@ -23,6 +23,9 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
     """Integrate on ``[t[0], t[-1]]`` and return the states at ``t``.
 
     ``atol`` per state is ``atol_scale * damper.state_scales`` (default ``atol_scale = rtol``).
+    ``damper`` may also be a system that carries the damper's states last (the quarter car):
+    it then gives ``head_index`` (of the head-side pressure state), ``damper_packed`` and
+    ``tube_acceleration(t, y)`` besides the ``Damper`` attributes used here.
     If a dict ``stats`` is given, it receives the counts ``nfev``, ``njev``, ``nlu`` and
     ``segments`` (integrations between stick-slip events).
     """
@@ -32,12 +35,21 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
         raise ValueError(f"rtol = {rtol!r}: must be in (0, 1e-2)")
     n = damper.n_states
     p, rhs, i_fp = damper.packed, damper.rhs, damper.fp_index
-    i_gas, i_head = n - 1, 1
+    # a system that carries the damper (the quarter car) names where the damper's head-side
+    # pressure sits, its own packed damper parameters and the tube's acceleration (its states)
+    i_gas, i_head = n - 1, getattr(damper, "head_index", 1)
+    pd = getattr(damper, "damper_packed", p)
+    tube_acceleration = getattr(damper, "tube_acceleration", None)
     f_static = damper.params.floating_piston.static_friction_n
     f, jac = np.zeros(n), np.zeros((n, n))
     failure: list = []
     stuck = [False]
     direction = [0.0]  # sliding direction of the current segment
+
+    def a_tube(tt: float, y: np.ndarray) -> float:
+        if tube_acceleration is not None:
+            return tube_acceleration(tt, y)
+        return inputs(np.array([tt]))[0][2]
 
     def evaluate(tt: float, y: np.ndarray, want_jac: bool) -> None:
         status = rhs(y, inputs(np.array([tt]))[0], p, u, f, jac, want_jac)
@@ -48,8 +60,7 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
             f[i_fp] = 0.0
             jac[i_fp, :] = 0.0
         else:  # keep the friction of this segment's direction, smooth through v_fp = 0
-            acc, d_v, d_ph, d_vg = model.fp_sliding(y[i_fp], y[i_gas], y[i_head], inputs(np.array([tt]))[0][2],
-                                                     p, direction[0])
+            acc, d_v, d_ph, d_vg = model.fp_sliding(y[i_fp], y[i_gas], y[i_head], a_tube(tt, y), pd, direction[0])
             f[i_fp] = acc
             if want_jac:
                 jac[i_fp, i_fp], jac[i_fp, i_head], jac[i_fp, i_gas] = d_v, d_ph, d_vg
@@ -63,7 +74,7 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
         return jac.copy()
 
     def load(tt: float, y: np.ndarray) -> float:
-        return model.fp_load(y[i_gas], y[i_head], inputs(np.array([tt]))[0][2], p)
+        return model.fp_load(y[i_gas], y[i_head], a_tube(tt, y), pd)
 
     def sticks(tt: float, y: np.ndarray) -> float:
         return y[i_fp]

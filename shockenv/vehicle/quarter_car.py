@@ -180,11 +180,31 @@ def car_project_reduced(y_old, y):
     dm.reduced_project(y_old[N_CAR:], y[N_CAR:])
 
 
+@njit(cache=CACHE)
+def car_branches_full(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
+    """Switch bitmask (event-aware step control) of the car with the full damper
+    (``model.full_branches``; bump-stop contact 128)."""
+    b = dm.full_branches(y[N_CAR:], p[N_VEHICLE:], u)
+    if bump_stop_penetration(y[0] - y[2], p[:N_VEHICLE]) > 0.0:
+        b |= 128
+    return b
+
+
+@njit(cache=CACHE)
+def car_branches_reduced(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
+    """``car_branches_full`` with the reduced damper (``model.reduced_branches``)."""
+    b = dm.reduced_branches(y[N_CAR:], p[N_VEHICLE:], u)
+    if bump_stop_penetration(y[0] - y[2], p[:N_VEHICLE]) > 0.0:
+        b |= 128
+    return b
+
+
 def vehicle_summary(vehicle: VehicleParams) -> str:
     return (f"{vehicle.name}: {vehicle.sprung_mass_kg:g} kg / {vehicle.unsprung_mass_kg:g} kg, "
             f"body {vehicle.body_frequency_hz:.2f} Hz, wheel hop {vehicle.wheel_hop_frequency_hz:.1f} Hz")
 
 
-__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_project_full", "car_project_reduced",
+__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced",
+           "car_project_full", "car_project_reduced",
            "car_rhs_full", "car_rhs_reduced", "initial_state", "pack", "static_damper_force", "tyre_force",
            "vehicle_summary"]

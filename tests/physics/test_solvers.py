@@ -62,10 +62,10 @@ def test_reduced_agrees_with_full(references, stroke):
 def test_fast_solver_converges_at_second_order():
     stroke = SineStroke(10.0, peak_velocity_mps=0.5)
     damper = Damper(DamperParams(), "reduced")
-    fine = run_rig(damper, stroke, dt_s=1e-5).column("force_rig")
+    fine = run_rig(damper, stroke, dt_s=1e-5, mode="fixed").column("force_rig")
     errors = []
     for dt in (4e-4, 2e-4, 1e-4):
-        coarse = run_rig(damper, stroke, dt_s=dt).column("force_rig")
+        coarse = run_rig(damper, stroke, dt_s=dt, mode="fixed").column("force_rig")
         errors.append(nrmse(coarse, fine[:: int(round(dt / 1e-5))]))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     # switches (check valves, blow-off, stiction) cost some order; smooth stretches dominate
