@@ -417,9 +417,12 @@ def _run_benchmark(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     with lock(args.out, "argument --out"):  # a second run on the same --out is refused now, not after its run
-        result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
-                               progress=not args.quiet, front=not args.no_front, cache_dir=args.cache_dir,
-                               use_cache=not args.no_cache, engine=args.engine, address=args.address)
+        try:
+            result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
+                                   progress=not args.quiet, front=not args.no_front, cache_dir=args.cache_dir,
+                                   use_cache=not args.no_cache, engine=args.engine, address=args.address)
+        except SignalError as exc:  # the signals contract: a controller that reads more than it declares
+            raise UsageError(f"{exc}: controller rejected (declare the signal in its `signals`)") from None
         written = write_results(result, args.out)
     elapsed = time.perf_counter() - started
     n_failed = sum(len(v) for v in result.failures.values())

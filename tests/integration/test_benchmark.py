@@ -1,7 +1,8 @@
-"""The controller benchmark (agents/benchmark.py, configs/benchmark/, ``shockenv benchmark``).
+"""The controller benchmark (agents/benchmark/, configs/benchmark/, ``shockenv benchmark``).
 
-Runs use the CI suite (four short scenarios) with the reduced damper and two controllers; the
-whole file takes a few seconds, most of it starting the two worker processes.
+Runs use the CI suite (seven short scenarios) with the reduced damper, two controllers and a
+small passive front (3-point sweep, 2 x 2 grid); the whole file takes some seconds, most of it
+starting worker processes.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 from shockenv.agents.base import Episode
 from shockenv.agents.benchmark import (
     DEFAULT_CONTROLLERS,
+    FrontSpec,
     METRIC_KEYS,
     METRICS,
     REFERENCE,
@@ -39,11 +41,16 @@ ENV = {"fidelity": "reduced"}
 STATIC_N = 1000.0
 
 
+SMALL_FRONT = FrontSpec(firmness_points=3, grid_points=2)
+
+
 @pytest.fixture(scope="module")
-def runs():
-    """The CI suite run in this process and over two worker processes."""
-    one = run_benchmark(CONTROLLERS, "ci", env_kwargs=ENV, workers=1, progress=False)
-    two = run_benchmark(CONTROLLERS, "ci", env_kwargs=ENV, workers=2, progress=False)
+def runs(tmp_path_factory):
+    """The CI suite run in this process and over two worker processes (the second without the cache)."""
+    cache = tmp_path_factory.mktemp("front_cache")
+    kw = dict(env_kwargs=ENV, progress=False, front=SMALL_FRONT, cache_dir=cache, n_resamples=300)
+    one = run_benchmark(CONTROLLERS, "ci", workers=1, **kw)
+    two = run_benchmark(CONTROLLERS, "ci", workers=2, use_cache=False, **kw)
     return one, two
 
 
@@ -58,21 +65,16 @@ ISO = "{name: r, split: tuning, kind: iso8608, road_class: C, speed_mps: 20.0, r
 
 # --------------------------------------------------------------------------- suite files
 def test_shipped_suites_load_and_cover_the_brief() -> None:
-    full = load_suite("full")
-    iso = {(s.split, s.road_class, s.speed_mps, s.road_seed) for s in full.scenarios if s.kind == "iso8608"}
-    for c in "ABCD":
-        for v in (10.0, 20.0, 30.0):
-            assert ("tuning", c, v, 1) in iso and ("heldout", c, v, 2) in iso
-    assert all(seed != 1 for split, _, _, seed in iso if split == "heldout")
-    for split in ("tuning", "heldout"):
-        kinds = {s.kind for s in full.scenarios if s.split == split}
-        assert kinds == {"iso8608", "speed_hump", "pothole", "step", "swept_sine"}
-    potholes = {(s.split, s.speed_mps) for s in full.scenarios if s.kind == "pothole"}
-    assert ("tuning", 13.889) in potholes and any(sp == "heldout" and v != 13.889 for sp, v in potholes)
-    hump = next(s for s in full.scenarios if s.kind == "speed_hump" and s.split == "tuning")
-    assert hump.speed_mps == pytest.approx(30 / 3.6, rel=1e-3) and hump.event_start_s >= 1.0
+    """Splits and seeds are tested in test_benchmark_splits.py; here: the ci suite stays small and has
+    what the plots need, and the default is quick."""
+    from shockenv.agents.benchmark import DEFAULT_SUITE
+
     ci = load_suite("ci")
-    assert 3 <= len(ci.scenarios) <= 4 and ci.max_duration_s <= 10.0
+    assert len(ci.scenarios) <= 8 and ci.max_duration_s <= 10.0 and ci.splits == ("tuning", "validation", "test")
+    assert {s.kind for s in ci.scenarios} >= {"iso8608", "speed_hump", "swept_sine"}
+    assert DEFAULT_SUITE == "quick"
+    hump = next(s for s in load_suite("full").scenarios if s.kind == "speed_hump" and s.split == "test")
+    assert hump.event_start_s >= 1.0
 
 
 def test_unknown_key_raises(tmp_path: Path) -> None:
@@ -109,9 +111,9 @@ def test_scenarios_are_reproducible() -> None:
         p, q = sc.road_profile(), b[sc.name].road_profile()
         np.testing.assert_array_equal(p.x_m, q.x_m)
         np.testing.assert_array_equal(p.z_m, q.z_m)
-    s1, s2 = a["iso_C_20mps_s1"].road_profile(), a["iso_C_20mps_s2"].road_profile()
+    s1, s2 = a["iso_C_20mps_r30700"].road_profile(), a["iso_C_20mps_r30701"].road_profile()
     assert not np.allclose(s1.z_m, s2.z_m)
-    hump = a["hump_30kmh"]
+    hump = a["test_hump_0"]
     lead = hump.road_profile().height(np.linspace(0.0, hump.lead_in, 50))
     assert np.all(lead == 0.0)  # flat lead-in: the car starts at rest
 
@@ -232,7 +234,7 @@ def test_relative_to_passive_nominal(runs) -> None:
         m, ref = result.metrics["skyhook_on_off"][sc.name], result.metrics[REFERENCE][sc.name]
         assert result.relative_pct["skyhook_on_off"][sc.name]["wk_rms_mps2"] == pytest.approx(
             100 * (m["wk_rms_mps2"] / ref["wk_rms_mps2"] - 1))
-    for split in ("tuning", "heldout", "all"):
+    for split in ("tuning", "validation", "test", "all"):
         agg = result.aggregates[split]
         names = [s.name for s in result.scenarios if split in ("all", s.split)]
         assert agg[REFERENCE]["n_scenarios"] == len(names)
@@ -251,7 +253,15 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
     assert doc["controllers"] == CONTROLLERS and doc["reference"] == REFERENCE
     assert doc["metrics"]["skyhook_on_off"]["hump_30kmh"]["wk_rms_mps2"] == pytest.approx(
         result.metrics["skyhook_on_off"]["hump_30kmh"]["wk_rms_mps2"])
-    assert set(doc["aggregates"]) == {"tuning", "heldout", "all"}
+    assert set(doc["aggregates"]) == {"tuning", "validation", "test", "all"}
+    # the passive front per split, the front-relative gains with intervals, the signal class of each row
+    assert set(doc["passive_front"]) == {"tuning", "validation", "test"} and doc["report_split"] == "test"
+    gain = doc["front_gains"]["test"]["skyhook_on_off"]["aw_gain_pts"]
+    assert {"mean", "ci_lo", "ci_hi", "n", "compared", "travel_vs_compared_pct", "flag"} <= set(gain)
+    assert gain["n"] == 2 and gain["ci_lo"] <= gain["mean"] <= gain["ci_hi"]
+    assert doc["signals"]["skyhook_on_off"]["signal_class"] == "accelerometers+ride_height"
+    assert doc["signals"][REFERENCE]["signals"] == []
+    assert doc["vs_reference"]["test"]["skyhook_on_off"]["wk_rms_mps2"]["n"] == 3
     assert "sweep_short" in doc["transmissibility"]
     with (out / "results.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -261,9 +271,12 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
         assert m.key in header and f"{m.key} vs {REFERENCE} [%]" in header
     assert float(rows[0]["wk_rms_mps2"]) > 0
     summary = (out / "summary.md").read_text()
-    assert "## tuning" in summary and "## heldout" in summary and f"| {REFERENCE} |" in summary
+    assert "## tuning" in summary and "## test" in summary and f"| {REFERENCE} |" in summary
+    assert summary.index("## test") < summary.index("## validation") < summary.index("## tuning")
+    assert "| skyhook_on_off | accelerometers+ride_height |" in summary
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert pngs == ["bars_heldout.png", "hump_hump_30kmh.png", "transmissibility_sweep_short.png"]
+    assert pngs == ["bars_test.png", "hump_hump_30kmh.png", "pareto_test.png", "pareto_tuning.png",
+                    "pareto_validation.png", "transmissibility_sweep_short.png"]
     for p in pngs:
         assert (out / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (out / p).stat().st_size > 5000
     with np.load(out / "traces.npz") as traces:
@@ -272,7 +285,7 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
 
 
 def test_scenario_helpers() -> None:
-    sc = Scenario(name="s", split="heldout", kind="step", speed_mps=10.0, height_m=0.05, duration_s=2.0)
+    sc = Scenario(name="s", split="test", kind="step", speed_mps=10.0, height_m=0.05, duration_s=2.0)
     assert sc.lead_in == pytest.approx(10.0) and sc.n_steps(200.0) == 400  # default lead-in: 1 s
     assert sc.road_profile().height(100.0) == pytest.approx(0.05)
 
@@ -288,13 +301,74 @@ def test_cli_usage_errors_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[s
 
 
 def test_cli_runs_the_ci_suite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The test split with the default front (11 + 22 settings; cached in --cache-dir): the printed
+    table is the front-relative one."""
     out = tmp_path / "bench"
-    assert main(["benchmark", "--suite", "ci", "--split", "heldout", "--controllers", "passive_firm",
-                 "--fidelity", "reduced", "--workers", "1", "--out", str(out)]) == 0
+    args = ["benchmark", "--suite", "ci", "--split", "test", "--controllers", "passive_firm", "--fidelity", "reduced",
+            "--workers", "2", "--out", str(out), "--cache-dir", str(tmp_path / "cache")]
+    assert main(args) == 0
     printed = capsys.readouterr().out
-    assert "## heldout" in printed and "## tuning" not in printed and "elapsed" in printed
-    assert "| passive_firm |" in printed and f"| {REFERENCE} |" in printed
-    assert (out / "results.json").is_file() and (out / "bars_heldout.png").is_file()
+    assert "## test: gains vs the passive Pareto front" in printed and "## tuning" not in printed
+    assert "| passive_firm | none |" in printed and f"| {REFERENCE} | none |" in printed and "elapsed" in printed
+    assert (out / "results.json").is_file() and (out / "pareto_test.png").is_file()
+    doc = json.loads((out / "results.json").read_text())
+    assert len(doc["passive_front"]["test"]["settings"]) == 11 + 22 + 1
+    assert len(list((tmp_path / "cache").glob("front-*.json"))) == 1
+    # a second run reads the front from the cache: the same numbers
+    assert main([*args, "--quiet"]) == 0
+    assert json.loads((out / "results.json").read_text())["front_gains"] == doc["front_gains"]
+
+
+CUSTOM = """
+import numpy as np
+
+
+class HalfFirm:
+    \"\"\"A fixed setting of its own: every valve at ``firmness``.\"\"\"
+
+    signals = ()  # reads nothing
+
+    def __init__(self, firmness=0.5, name="half_firm"):
+        self.firmness, self.name = firmness, name
+
+    def reset(self, env, dt_s):
+        self._action = np.full(env.action_space.shape, 2 * self.firmness - 1, dtype=np.float32)
+
+    def act(self, obs, info):
+        return self._action
+
+
+class Peeker(HalfFirm):
+    signals = ("accelerometers",)
+
+    def act(self, obs, info):
+        info["tyre_force_n"]  # a true state it did not declare
+        return self._action
+"""
+
+
+def test_cli_custom_controller_by_import_path(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """--controller module:Class with --gains: the class is built with the gains and benchmarked; a
+    controller that reads an undeclared signal is rejected (exit 2, the entry named)."""
+    (tmp_path / "my_controllers.py").write_text(CUSTOM)
+    (tmp_path / "gains.yaml").write_text("firmness: 0.3\nname: my_law\n")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "bench"
+    base = ["benchmark", "--suite", "ci", "--split", "validation", "--controllers", "passive_nominal",
+            "--fidelity", "reduced", "--workers", "1", "--no-front", "--out", str(out)]
+    assert main([*base, "--controller", "my_controllers:HalfFirm", "--gains", "gains.yaml"]) == 0
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["controllers"] == [REFERENCE, "my_law"] and doc["signals"]["my_law"]["signal_class"] == "none"
+    assert "| my_law | none |" in capsys.readouterr().out
+    assert main([*base, "--controller", "my_controllers:Peeker"]) == 2
+    err = capsys.readouterr().err
+    assert "info['tyre_force_n']" in err and "rejected" in err and err.count("\n") == 1
+    assert main([*base, "--controller", "my_controllers:Nope"]) == 2
+    assert "has no attribute" in capsys.readouterr().err
+    assert main([*base, "--controller", "not a path"]) == 2
+    assert main([*base, "--gains", "gains.yaml"]) == 2  # gains without a controller
 
 
 # --------------------------------------------------------------------------- one scenario type
@@ -352,7 +426,6 @@ def test_results_replace_the_directory_whole(runs, tmp_path: Path, monkeypatch: 
     import os
     import signal
 
-    import shockenv.agents.benchmark as bm
     from shockenv import _output
 
     result, _ = runs
@@ -361,7 +434,9 @@ def test_results_replace_the_directory_whole(runs, tmp_path: Path, monkeypatch: 
     (out / "stale_from_an_earlier_run.png").write_bytes(b"old")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
-    real = bm.plot_bars
+    import shockenv.agents.benchmark.plots as bm_plots
+
+    real = bm_plots.plot_bars
     for kind in ("error", "sigterm"):
         def failing(*args, **kwargs):
             real(*args, **kwargs)  # results.json, the CSV and the first plot are already written
@@ -369,12 +444,12 @@ def test_results_replace_the_directory_whole(runs, tmp_path: Path, monkeypatch: 
                 os.kill(os.getpid(), signal.SIGTERM)
             raise RuntimeError("disk full")
 
-        monkeypatch.setattr(bm, "plot_bars", failing)
+        monkeypatch.setattr(bm_plots, "plot_bars", failing)
         with pytest.raises(KeyboardInterrupt if kind == "sigterm" else RuntimeError):
             write_results(result, out)
         assert {p.name: p.read_bytes() for p in out.iterdir()} == before, kind
         assert sorted(p.name for p in tmp_path.iterdir()) == ["out"], kind  # no temp dir, no lock left
-    monkeypatch.setattr(bm, "plot_bars", real)
+    monkeypatch.setattr(bm_plots, "plot_bars", real)
 
     with _output.lock(out):  # another run holds it: simulate with a lock file of a live process
         pass
