@@ -347,11 +347,22 @@ class FrontCache:
         self._dirty = True
 
     def save(self) -> None:
-        """Write the file atomically (a temporary file renamed over it)."""
+        """Write the file atomically (a temporary file renamed over it); an unwritable directory is
+        reported on stderr, not raised (the cache only saves time)."""
         if not self._dirty:
             return
-        self.directory.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps({"key": self.key, "entries": self._data}), encoding="utf-8")
-        os.replace(tmp, self.path)
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            tmp.write_text(json.dumps({"key": self.key, "entries": self._data}), encoding="utf-8")
+            os.replace(tmp, self.path)
+        except OSError as exc:  # a read-only home: the next run computes the front again
+            import sys
+
+            print(f"shockenv benchmark: front cache not written ({exc}); pass --cache-dir to keep it",
+                  file=sys.stderr)
+            try:
+                tmp.unlink()
+            except OSError:
+                pass
         self._dirty = False
