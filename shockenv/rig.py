@@ -126,7 +126,84 @@ class VelocitySeries:
         return np.stack([x, v, -slope], axis=-1)
 
 
-Stroke = SineStroke | VelocitySeries
+@dataclass(frozen=True)
+class MeasuredStroke:
+    """A measured stroke: displacement samples of a dyno record, interpolated.
+
+    ``x_m`` (damper frame: stroke from mid-stroke, extension positive, see docs/model.md) is
+    taken as already low-pass filtered (``shockenv.fit.preprocess``); a C2 cubic spline through
+    it gives ``x``, ``v = dx/dt`` and the tube acceleration ``-d2x/dt2`` (the rig holds the rod).
+    Rig time 0 is ``t_s[0]``; beyond the last sample the motion holds still. ``run_rig`` starts
+    the damper at rest at the record's first position (``rest_state``), not at mid-stroke.
+    """
+
+    t_s: np.ndarray
+    x_m: np.ndarray
+    label: str = "measured stroke"
+
+    def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(self.t_s, dtype=float)
+        x = np.asarray(self.x_m, dtype=float)
+        if t.ndim != 1 or t.size < 4 or t.shape != x.shape:
+            raise ValueError(f"t_s and x_m must be 1-D of equal length >= 4, got shapes {t.shape} and {x.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+            raise ValueError("t_s and x_m must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("t_s must be strictly increasing")
+        object.__setattr__(self, "t_s", t)
+        object.__setattr__(self, "x_m", x)
+        object.__setattr__(self, "_spline", CubicSpline(t - t[0], x, bc_type="not-a-knot"))
+
+    @classmethod
+    def from_velocity(cls, t_s: np.ndarray, v_mps: np.ndarray, x0_m: float = 0.0,
+                      label: str = "measured stroke") -> MeasuredStroke:
+        """From a measured stroke rate, integrated (trapezoidal) from ``x0_m``."""
+        t = np.asarray(t_s, dtype=float)
+        v = np.asarray(v_mps, dtype=float)
+        if t.shape != v.shape or t.ndim != 1:
+            raise ValueError(f"t_s and v_mps must be 1-D of equal length, got shapes {t.shape} and {v.shape}")
+        x = x0_m + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        return cls(t, x, label)
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t_s[-1] - self.t_s[0])
+
+    @property
+    def v_max(self) -> float:
+        """Peak stroke rate of the interpolated motion [m/s]."""
+        tt = np.linspace(0.0, self.duration_s, 8 * self.t_s.size)
+        return float(np.max(np.abs(self._spline(tt, 1))))
+
+    def rest_state(self, damper: Damper) -> np.ndarray:
+        """The damper at rest at the record's first stroke ``x0``: the gas holds ``V_g0 + A_rod x0``
+        (the rod volume, Eq. 2.154 at rest) at the adiabatic pressure of Eq. 2.164, both chambers at
+        that pressure, no flow."""
+        d = damper.params
+        x0 = float(self.x_m[0])
+        lo, hi = d.stroke_limits_m
+        if not lo < x0 < hi:
+            raise ValueError(f"the record starts at stroke x = {x0:.4g} m, outside the damper's stroke "
+                             f"({lo:.4g}, {hi:.4g}) m: check the displacement offset and sign")
+        v_g = d.gas.volume_m3 + d.rod_area_m2 * x0
+        p = d.gas.pressure_pa * (d.gas.volume_m3 / v_g) ** d.gas.ratio_of_specific_heats
+        y = damper.initial_state()
+        y[0] = y[1] = p
+        y[-1] = v_g
+        return y
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration_s)
+        held = np.asarray(t) >= self.duration_s
+        x = self._spline(t)
+        v = np.where(held, 0.0, self._spline(t, 1))
+        a = np.where(held, 0.0, self._spline(t, 2))
+        return np.stack([x, v, -a], axis=-1)
+
+
+Stroke = SineStroke | VelocitySeries | MeasuredStroke
 
 
 @dataclass(frozen=True)
@@ -288,7 +365,8 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
     damper
         The model (parameters and fidelity).
     stroke
-        ``SineStroke`` or ``VelocitySeries``.
+        ``SineStroke``, ``VelocitySeries`` or ``MeasuredStroke`` (started at rest at its first
+        position unless ``y0`` is given).
     solver
         ``"fast"`` (fixed-step ROS2, step ``dt_s``) or ``"reference"`` (``solve_ivp``, output
         every ``dt_s``; options such as ``rtol`` pass through).
@@ -306,6 +384,8 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
     u = damper.nominal_command() if command is None else np.asarray(command, dtype=float)
     if u.shape != (4,) or not np.all(np.isfinite(u)) or np.any(u < 0):
         raise ValueError(f"command = {command!r}: must be 4 finite values >= 0")
+    if isinstance(stroke, MeasuredStroke) and solver_options.get("y0") is None:
+        solver_options["y0"] = stroke.rest_state(damper)  # the record's first position, at rest
     states = solve(damper, t, stroke, u, solver=solver, **solver_options)
     inputs = stroke(t)
     return RigResult(damper, stroke, solver, t, inputs, states, damper.outputs(states, inputs, u), u)
