@@ -21,7 +21,7 @@ from typing import Literal
 import numpy as np
 
 from .damper import Damper, model
-from .solvers import SolverName, solve
+from .solvers import SolverError, SolverName, solve
 
 #: fixed step of the fast solver per fidelity [s]; see scripts/bench_damper.py for its accuracy
 DEFAULT_STEP_S = {"full": 2e-4, "reduced": 2e-4}
@@ -170,6 +170,15 @@ class MeasuredStroke:
     @property
     def duration_s(self) -> float:
         return float(self.t_s[-1] - self.t_s[0])
+
+    @property
+    def frequency_hz(self) -> float:
+        """Dominant stroke frequency (periodogram peak of the detrended stroke) [Hz]."""
+        from scipy import signal
+
+        fs = 1.0 / float(np.median(np.diff(self.t_s)))
+        f, pxx = signal.periodogram(signal.detrend(self.x_m), fs=fs, nfft=max(8 * self.x_m.size, 4096))
+        return float(f[int(np.argmax(pxx[1:])) + 1])
 
     @property
     def v_max(self) -> float:
@@ -356,9 +365,16 @@ class RigResult:
         }
 
 
+#: grid intervals per fast-solver segment of a long run. Each segment has its own time axis
+#: from 0, so its spacing stays uniform to rounding: one absolute axis of more than ~5e6 points
+#: (e.g. 2500 s at 2e-4 s) drifts by more than 1e-9 relative and the fast solver refuses it.
+SEGMENT_STEPS = 500_000
+
+
 def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s: float | None = None,
-            command: np.ndarray | None = None, **solver_options) -> RigResult:
-    """Stroke ``damper`` from rest and record the run.
+            command: np.ndarray | None = None, record_every: int = 1, **solver_options) -> RigResult:
+    """Stroke ``damper`` from rest and record the run (any duration: a long fast run is solved
+    in segments of ``SEGMENT_STEPS`` grid intervals, each continuing from the last state).
 
     Parameters
     ----------
@@ -375,20 +391,53 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
     command
         Valve command ``(P_bo reb, P_bo comp [Pa], bleed area reb, comp [m^2])``; default the
         parameter set's own setting.
+    record_every
+        Keep every ``record_every``-th grid point in the result (a long run at a fine step
+        with a coarse record; the reference solver simply outputs that often).
     """
     dt = DEFAULT_STEP_S[damper.fidelity] if dt_s is None else float(dt_s)
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt_s = {dt_s!r}: must be finite and > 0")
+    if not (isinstance(record_every, (int, np.integer)) and record_every >= 1):
+        raise ValueError(f"record_every = {record_every!r}: must be an integer >= 1")
     n = max(int(round(stroke.duration_s / dt)), 1)
-    t = np.arange(n + 1) * dt
+    k = int(record_every)
+    t = np.arange(0, n + 1, k) * dt
     u = damper.nominal_command() if command is None else np.asarray(command, dtype=float)
     if u.shape != (4,) or not np.all(np.isfinite(u)) or np.any(u < 0):
         raise ValueError(f"command = {command!r}: must be 4 finite values >= 0")
     if isinstance(stroke, MeasuredStroke) and solver_options.get("y0") is None:
         solver_options["y0"] = stroke.rest_state(damper)  # the record's first position, at rest
-    states = solve(damper, t, stroke, u, solver=solver, **solver_options)
+    if solver == "fast" and (k > 1 or n > SEGMENT_STEPS):
+        states = _solve_segments(damper, stroke, n, dt, k, u, **solver_options)
+    else:
+        states = solve(damper, t, stroke, u, solver=solver, **solver_options)
     inputs = stroke(t)
     return RigResult(damper, stroke, solver, t, inputs, states, damper.outputs(states, inputs, u), u)
+
+
+def _solve_segments(damper: Damper, stroke: Stroke, n: int, dt: float, k: int, u: np.ndarray,
+                    y0: np.ndarray | None = None, **options) -> np.ndarray:
+    """The fast solver over ``n`` grid intervals of ``dt`` in segments of at most
+    ``SEGMENT_STEPS`` (a multiple of ``k``), each on its own time axis from 0 with the stroke
+    shifted to it; the states at every ``k``-th grid point. A failure names the run's time."""
+    seg = max(k, SEGMENT_STEPS // k * k)
+    y = np.array(damper.initial_state() if y0 is None else y0, dtype=float)
+    parts = [y[None, :]]
+    start = 0
+    while start < n:
+        m = min(seg, n - start)
+        t0 = start * dt
+        try:
+            states = solve(damper, np.arange(m + 1) * dt, lambda t, t0=t0: stroke(t + t0), u, solver="fast",
+                           y0=y, **options)
+        except SolverError as e:
+            reason = str(e).split(" at t = ")[0]
+            raise SolverError(reason, e.t + t0, e.state, damper.state_names) from None
+        parts.append(states[k::k])
+        y = states[-1]
+        start += m
+    return np.concatenate(parts)
 
 
 def loop_width(result: RigResult, speed_mps: float, direction: Literal["rebound", "compression"] = "rebound",
