@@ -123,7 +123,7 @@ def _add_dyno(subparsers: argparse._SubParsersAction) -> None:
                       help="peak stroke velocity [m/s] (default 0.1)")
     size.add_argument("--xmax", type=_positive_float, nargs="+", metavar="X",
                       help="stroke amplitude [m]; the stroke spans 2X from rest (peak velocity 2 pi f X)")
-    p.add_argument("--freq", type=_positive_float, nargs="+", default=[5.0], metavar="F",
+    p.add_argument("--freq", type=_positive_float, nargs="+", default=None, metavar="F",
                    help="stroke frequency [Hz] (default 5)")
     p.add_argument("--cycles", type=_positive_float, default=1.0, metavar="N",
                    help="number of cycles, fractions allowed (default 1)")
@@ -143,6 +143,15 @@ def _add_dyno(subparsers: argparse._SubParsersAction) -> None:
                    help="CSV to write; with several cases one per case, suffixed (default dyno.csv)")
     p.add_argument("--plot", type=_output_path, default=Path("dyno.png"), metavar="OUT.png",
                    help="PNG to write; with several cases one overlay plot (default dyno.png)")
+    p.add_argument("--motion", type=Path, default=None, metavar="MOTION.csv",
+                   help="drive the rig with a measured motion instead of a sine (a dyno record's time and "
+                        "displacement columns, low-passed; the damper starts at rest at its first position)")
+    p.add_argument("--motion-format", type=Path, default=None, metavar="FORMAT.yaml",
+                   help="the motion file's columns, units and signs (the 'format' mapping of a fit spec; "
+                        "default: columns time [s] and displacement [m], extension positive)")
+    p.add_argument("--motion-cutoff", type=_positive_float, default=None, metavar="HZ",
+                   help="zero-phase low-pass of the measured displacement [Hz] (default 12 x its stroke "
+                        "frequency)")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=_run_dyno)
 
@@ -168,14 +177,18 @@ def _dyno_params(args: argparse.Namespace) -> DamperParams:
 
 
 def _dyno_cases(args: argparse.Namespace) -> list[_Case]:
-    """The product of amplitudes (velocity or displacement) and frequencies, in command-line order."""
+    """The product of amplitudes (velocity or displacement) and frequencies, in command-line order;
+    or the one measured motion of ``--motion``."""
     from .rig import SineStroke
+
+    if args.motion is not None:
+        return [_Case(_dyno_motion(args), "")]
 
     by_amplitude = args.xmax is not None
     sizes = args.xmax if by_amplitude else (args.vmax or [0.1])
     cases: list[_Case] = []
     seen: set[str] = set()
-    for size, freq in itertools.product(sizes, args.freq):
+    for size, freq in itertools.product(sizes, args.freq or [5.0]):
         kwargs = {"amplitude_m": size} if by_amplitude else {"peak_velocity_mps": size}
         try:
             stroke = SineStroke(freq, cycles=args.cycles, start=args.start, **kwargs)
@@ -188,6 +201,35 @@ def _dyno_cases(args: argparse.Namespace) -> list[_Case]:
         seen.add(unique)
         cases.append(_Case(stroke, unique))
     return cases
+
+
+def _dyno_motion(args: argparse.Namespace):
+    """The ``MeasuredStroke`` of ``--motion`` (``--motion-format``, ``--motion-cutoff``)."""
+    from .config import from_mapping, load_yaml_file
+    from .fit.io import RecordError, RecordFormat, read_record
+    from .fit.preprocess import prepare_motion
+
+    given = [flag for flag, value in (("--vmax", args.vmax), ("--xmax", args.xmax), ("--freq", args.freq))
+             if value is not None]
+    if given:
+        raise UsageError(f"argument --motion: not allowed with {', '.join(given)} (the motion is measured)")
+    fmt = RecordFormat()
+    if args.motion_format is not None:
+        try:
+            fmt = from_mapping(RecordFormat, load_yaml_file(args.motion_format))
+        except ConfigError as exc:
+            raise UsageError(f"argument --motion-format: {exc}") from None
+    try:
+        rec = read_record(args.motion, fmt, need_force=False)
+        if rec.x_m is None:
+            from .rig import MeasuredStroke
+
+            x = MeasuredStroke.from_velocity(rec.t_s, rec.v_mps).x_m
+        else:
+            x = rec.x_m
+        return prepare_motion(rec.t_s, x, cutoff_hz=args.motion_cutoff, label=f"{args.motion.name} (measured)")
+    except (RecordError, ValueError) as exc:
+        raise UsageError(f"argument --motion: {exc}") from None
 
 
 def _flags(rebound: bool, compression: bool, names: tuple[str, str]) -> str:
@@ -318,6 +360,87 @@ def _run_dyno(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- fit
+def _add_fit(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``shockenv fit`` (see ``shockenv.fit``)."""
+    p = subparsers.add_parser(
+        "fit", help="identify damper parameters from dyno records; write the parameter set, tables and plots",
+        description="Fit the damper model to one or more dyno records (CSV) as a fit spec describes them: "
+                    "columns, units and sign conventions, the parameters to fit (dotted keys, bounds, "
+                    "log/linear) and the known facts. The model is driven by each record's measured motion; "
+                    "shared physics, a tare per record; multi-start robust least squares. Writes "
+                    "<name>.yaml (with provenance), summary.md, records.csv, parameters.csv, correlation.csv, "
+                    "fit.json and force-velocity / force-displacement overlay plots into --out.",
+        epilog="example: shockenv fit --example --out fit_example")
+    p.add_argument("spec", nargs="?", type=Path, default=None, metavar="SPEC.yaml", help="the fit spec")
+    p.add_argument("--example", action="store_true",
+                   help="fit the shipped synthetic example (shockenv/configs/fit/example/spec.yaml)")
+    p.add_argument("--out", type=_output_dir, required=True, metavar="DIR",
+                   help="output directory (created, or replaced whole if written by shockenv)")
+    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="processes for the simulations (default: the spec's solver.workers)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress bar)")
+    p.set_defaults(func=_run_fit)
+
+
+def _run_fit(args: argparse.Namespace) -> int:
+    """Handler of ``shockenv fit``."""
+    from . import _output
+    from .fit import load_records
+    from .fit.io import RecordError
+    from .fit.spec import load_spec
+
+    if args.example == (args.spec is not None):
+        raise UsageError("shockenv fit: error: give a SPEC.yaml or --example (one of them)")
+    if args.example:
+        from .resources import config_dir
+
+        path = config_dir("fit") / "example" / "spec.yaml"
+    else:
+        path = args.spec
+        if not path.is_file():
+            raise UsageError(f"argument SPEC.yaml: no such file: {path}")
+    try:
+        spec = load_spec(path)
+        if args.workers is not None:
+            from dataclasses import replace
+
+            spec = replace(spec, solver=replace(spec.solver, workers=args.workers))
+        spec.base_params()
+        records = load_records(spec)
+    except (ConfigError, RecordError, FileNotFoundError) as exc:
+        raise UsageError(f"shockenv fit: {path}: {exc}") from None
+
+    import warnings
+
+    from .fit.engine import fit
+    from .fit.report import format_tables, write_outputs
+
+    def say(text: str) -> None:
+        if not args.quiet:
+            print(text, flush=True)
+
+    say(f"fitting {len(spec.parameters)} parameter(s) of {spec.base} to {len(records)} record(s) "
+        f"({spec.fidelity} fidelity, {spec.solver.starts} start(s), {spec.solver.workers} worker(s))")
+    with _output.lock(args.out, "--out"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # the fit's warnings are printed below
+        try:
+            result = fit(spec, records, progress=not args.quiet)
+        except ValueError as exc:
+            print(f"{PROG} fit: {exc}", file=sys.stderr)
+            return 1
+        files = write_outputs(result, args.out)
+    say("")
+    say(format_tables(result))
+    for text in result.warnings:
+        print(f"{PROG} fit: warning: {text}", file=sys.stderr)
+    say("")
+    say(f"fit took {result.wall_clock_s:.1f} s")
+    for name in files:
+        say(f"wrote {Path(args.out) / name}")
+    return 0
+
+
 # --------------------------------------------------------------------------- benchmark
 
 def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
@@ -360,6 +483,9 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
                    help="with --engine ray: address of a running Ray cluster (default: start a local one)")
     p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
                    help="damper model: 8-state full or 4-state reduced (default full)")
+    p.add_argument("--obs-mode", choices=("full", "sensors"), default=None,
+                   help="the env's observation (default full: true states, the 'oracle' signal); sensors: what a "
+                        "car measures, for a policy trained on it (the classic laws read info, not obs)")
     p.add_argument("--cache-dir", default=None, metavar="DIR",
                    help="where the passive front's per-road metrics are cached (default: $SHOCKENV_CACHE_DIR or "
                         "the user cache directory)")
@@ -418,7 +544,8 @@ def _run_benchmark(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     with lock(args.out, "argument --out"):  # a second run on the same --out is refused now, not after its run
         try:
-            result = run_benchmark(controllers, suite, env_kwargs={"fidelity": args.fidelity}, workers=args.workers,
+            env_kwargs = {"fidelity": args.fidelity, **({"obs_mode": args.obs_mode} if args.obs_mode else {})}
+            result = run_benchmark(controllers, suite, env_kwargs=env_kwargs, workers=args.workers,
                                    progress=not args.quiet, front=not args.no_front, cache_dir=args.cache_dir,
                                    use_cache=not args.no_cache, engine=args.engine, address=args.address)
         except SignalError as exc:  # the signals contract: a controller that reads more than it declares
@@ -470,7 +597,7 @@ def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
 
 
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_dyno, _add_benchmark, _add_train,
-                                                                    _add_evaluate]
+                                                                    _add_evaluate, _add_fit]
 
 
 def build_parser() -> argparse.ArgumentParser:

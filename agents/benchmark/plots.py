@@ -86,7 +86,7 @@ def plot_class_gains(result: Any, path: str | Path, split: str = "test") -> Path
     per = result.class_gains[split]
     classes = list(per)
     ctrls = [c for c in result.controllers if not c.startswith("passive_")]
-    fig = _figure(10.0, 5.0)
+    fig = _figure(12.0, 5.0)
     ax = fig.add_subplot()
     width = 0.8 / max(len(ctrls), 1)
     x = np.arange(len(classes))
@@ -97,13 +97,15 @@ def plot_class_gains(result: Any, path: str | Path, split: str = "test") -> Path
         hi = np.array([d["ci_hi"] if d["ci_hi"] is not None else np.nan for d in g], dtype=float)
         err = np.vstack([mean - lo, hi - mean])
         ax.bar(x - 0.4 + (i + 0.5) * width, mean, width, yerr=np.nan_to_num(err), capsize=2, color=colour,
-               label=_label(result, c), hatch="//" if result.signals[c]["signal_class"] == "oracle" else None)
+               error_kw={"ecolor": "0.25", "lw": 1.0}, label=f"{c}\n[{result.signals[c]['signal_class']}]",
+               hatch="//" if result.signals[c]["signal_class"] == "oracle" else None)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xticks(x, [f"class {k}\n({per[k][ctrls[0]]['n'] if ctrls else 0} roads)" for k in classes])
     ax.set_ylabel("a_w gain at equal tyre load vs passive front [pts]\n(+: better than the best passive damper)")
     ax.set_title(f"suite {result.suite.name}, {split} split: front-relative gain per ISO 8608 class (95 % CI)")
     ax.grid(axis="y", alpha=0.3)
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=min(len(ctrls), 4), fontsize="small")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper", fontsize="small", title="controller [signals]",
+               title_fontsize="small")
     path = Path(path)
     fig.savefig(path, format="png")
     return path

@@ -129,7 +129,7 @@ def front_table(result: Any, split: str) -> list[str]:
     for c in result.controllers:
         g = gains[c]
         a, t = g["aw_gain_pts"], g["tyre_gain_pts"]
-        flags = "; ".join(x for x in (_flags(a), _flags(t).replace("beyond the front's end", "")) if x).strip("; ")
+        flags = "; ".join(dict.fromkeys(f for f in (*_flags(a).split("; "), *_flags(t).split("; ")) if f))
         lines.append(f"| {_label(result, c)} | {result.signals[c]['signal_class']} | {_ci(a)} | {_ci(t)} "
                      f"| {_ci(a['travel_vs_compared_pct'], '+.0f')} | {flags} |")
     lines.append("")

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -66,7 +67,8 @@ def mean_ci(values: Sequence[float], *, seed: int = SEED, n_resamples: int = N_R
             confidence: float = CONFIDENCE, method: str = "BCa") -> Estimate:
     """Mean of ``values`` with a bootstrap interval (``scipy.stats.bootstrap``, BCa by default).
 
-    One value: its mean with no interval (NaN bounds); identical values: a zero-width interval."""
+    One value: its mean with no interval (NaN bounds); identical values: a zero-width interval; where
+    BCa is undefined (near-degenerate data, e.g. one non-zero count), the percentile interval."""
     from scipy import stats
 
     x = np.asarray(values, dtype=float)
@@ -78,10 +80,15 @@ def mean_ci(values: Sequence[float], *, seed: int = SEED, n_resamples: int = N_R
         return Estimate(mean, math.nan, math.nan, 1, confidence, method)
     if np.ptp(x) == 0.0:
         return Estimate(mean, mean, mean, int(x.size), confidence, method)
-    res = stats.bootstrap((x,), np.mean, n_resamples=n_resamples, confidence_level=confidence, method=method,
-                          vectorized=True, **{_rng_kw(): np.random.default_rng(seed)})
-    lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
-    return Estimate(mean, lo, hi, int(x.size), confidence, method)
+    for m in dict.fromkeys((method, "percentile")):  # BCa is undefined on near-degenerate data
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = stats.bootstrap((x,), np.mean, n_resamples=n_resamples, confidence_level=confidence, method=m,
+                                  vectorized=True, **{_rng_kw(): np.random.default_rng(seed)})
+        lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
+        if math.isfinite(lo) and math.isfinite(hi):
+            return Estimate(mean, lo, hi, int(x.size), confidence, m)
+    return Estimate(mean, math.nan, math.nan, int(x.size), confidence, method)
 
 
 def resample_indices(n: int, *, seed: int = SEED, n_resamples: int = N_RESAMPLES) -> np.ndarray:
