@@ -16,7 +16,9 @@ simulations of one Jacobian (records x parameters) run in parallel processes. Se
 guard against local minima; the best is kept.
 
 Uncertainty: the covariance of the transformed parameters is ``s^2 (J^T J)^-1`` at the
-solution, ``J`` the Jacobian of the plain residuals and ``s^2 = sum r^2 / (m - n)``; the 95 %
+solution, ``J`` the Jacobian of the plain residuals and ``s^2 = sum r^2 / (m - n)``, times
+``(1 + rho) / (1 - rho)`` for residuals correlated from sample to sample (lag-1 correlation
+``rho`` of the worst record: model error and noise in the measured motion are not white); the 95 %
 interval is ``z +- 1.96 sd`` mapped back (asymmetric for log parameters). A parameter is
 flagged unidentifiable when its interval spans more than a factor 2 (log) or more than its
 value (linear), when it barely moves the force, or when it is correlated above 0.98 with
@@ -335,6 +337,16 @@ def fit(spec: FitSpec, records: list[Prepared], *, progress: bool = True) -> Fit
     m, n = jac.shape
     dof = max(m - n, 1)
     s2 = float(r @ r) / dof
+    # residuals that are correlated in time (model error, noise in the measured motion) carry
+    # fewer independent samples than they have: inflate by the AR(1) factor (1 + rho) / (1 - rho)
+    # of the most correlated record (1 for white noise)
+    rho = 0.0
+    for k in range(prob.n_rec):
+        rk = r[prob.rows[k]:prob.rows[k + 1]]
+        if rk.size > 2 and np.std(rk) > 0:
+            rho = max(rho, float(np.corrcoef(rk[:-1], rk[1:])[0, 1]))
+    rho = min(max(rho, 0.0), 0.99)
+    s2 *= (1.0 + rho) / (1.0 - rho)
     jtj = jac.T @ jac
     cov = s2 * np.linalg.pinv(jtj, rcond=1e-12)
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))

@@ -75,9 +75,9 @@ EXAMPLE_RECORDS = (
 )
 
 
-def write_example(folder: str | Path, sample_rate_hz: float = 500.0) -> list[Path]:
+def write_example(folder: str | Path, sample_rate_hz: float = 1000.0) -> list[Path]:
     """(Re)write the example records into ``folder``: slider-crank strokes of the
-    ``EXAMPLE_TRUTH`` damper at 500 Hz with 0.5 N load-cell noise, 2 um displacement noise and
+    ``EXAMPLE_TRUTH`` damper at 1 kHz with 0.5 N load-cell noise, 2 um displacement noise and
     a tare, in a rig's own format (``time_s``, ``position_mm``, ``load_N``; see spec.yaml)."""
     import csv
 

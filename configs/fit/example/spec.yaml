@@ -5,7 +5,7 @@
 # rebound and compression valving (shockenv.fit.synthetic.EXAMPLE_TRUTH: P_bo 3.0e5 / 1.5e5 Pa,
 # bleed slots 5.0e-7 / 9.0e-7 m^2, open disc compliance 1.5e-7 / 7.0e-8 m/N), stroked by a
 # slider-crank rig (connecting rod 6 x crank: a 4 % second harmonic) at 1 Hz x 25 mm and
-# 2 Hz x 30 mm, sampled at 500 Hz with 0.5 N load-cell noise, 2 um displacement noise and a
+# 2 Hz x 30 mm, sampled at 1 kHz with 0.5 N load-cell noise, 2 um displacement noise and a
 # tare of +3 N and -2 N; the motor holds still for 0.1 s before and after.
 # The fit starts from the thesis values (P_bo 2e5 Pa, slots 7.22e-7 m^2, compliance 9.83e-8 m/N
 # in both directions) and should find the truth within its 95 % intervals.
