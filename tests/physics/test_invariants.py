@@ -41,17 +41,21 @@ def test_energy_balance_would_see_a_missing_term():
     assert ports > 0.05 * balance.dissipated_total_j  # dropping it would break the 1 % closure
 
 
+@pytest.mark.parametrize("mode", ["fixed", "adaptive"])
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
 @pytest.mark.parametrize("params,stroke", CASES)
-def test_fluid_volume_bookkeeping_closes(params, stroke, fidelity):
-    r = run_rig(Damper(params, fidelity), stroke, dt_s=5e-5)
+def test_fluid_volume_bookkeeping_closes(params, stroke, fidelity, mode):
+    r = run_rig(Damper(params, fidelity), stroke, dt_s=5e-5, mode=mode)
     vb = r.volume_balance()
     swept = float(np.sum(np.abs(np.diff(r.inputs[:, 0])))) * params.rod_side_area_m2
     # each chamber: volume taken up by compression (or lost to a vapour cavity) = net inflow
     assert vb["stored_r"] == pytest.approx(vb["net_inflow_r"], abs=1e-3 * swept)
     assert vb["stored_h"] == pytest.approx(vb["net_inflow_h"], abs=1e-3 * swept)
-    # whole damper: internal flows cancel; stored volume = gas growth - rod volume pushed in
-    assert vb["stored_total"] == pytest.approx(vb["gas_minus_rod"], abs=1e-5 * swept)
+    # whole damper: internal flows cancel; stored volume = gas growth - rod volume pushed in.
+    # The bookkeeping's trapezoid on the output grid matches one fixed step per sample (measured
+    # <= 2e-7 of the swept volume); error-controlled steps that split a sample leave it up to
+    # 1.5e-5 (1 m/s, 10 Hz, cavitating)
+    assert vb["stored_total"] == pytest.approx(vb["gas_minus_rod"], abs=(1e-5 if mode == "fixed" else 5e-5) * swept)
 
 
 def test_cavity_collapses_and_its_volume_is_accounted():
