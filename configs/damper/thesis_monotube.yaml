@@ -65,7 +65,7 @@ floating_piston:
   static_friction_n: 55.0        # Table 3.2
   dynamic_friction_n: 50.0       # Table 3.2
   friction_decay_speed_mps: 0.05 # Sect. 2.7.2 method (within 1 % of dynamic); speed assumed
-  viscous_friction_nspm: 300.0   # assumed: seal oil film; keeps sliding free of stick-slip chatter
+  viscous_friction_nspm: 100.0   # assumed (not in the thesis): seal oil film; smallest value that removes the ~1 kHz chatter (docs/model.md)
 
 atmospheric_pressure_pa: 101325.0
 gravity_mps2: 9.81

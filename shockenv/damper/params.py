@@ -177,10 +177,12 @@ class FloatingPistonParams:
     static_friction_n: float = 55.0
     dynamic_friction_n: float = 50.0
     friction_decay_speed_mps: float = 0.05  # friction within 1 % of dynamic at this speed (Sect. 2.7.2)
-    # Viscous drag of the seal's oil film, added to Eq. 2.150. It keeps the friction-speed
-    # slope positive, so sliding is steady rather than chattering at the ~1 kHz mode of the
-    # piston against the head-side oil.
-    viscous_friction_nspm: float = 300.0
+    # Viscous drag of the seal's oil film, added to Eq. 2.150 (not in the thesis). Without it
+    # the friction falling from static to dynamic acts as negative damping and the piston
+    # chatters at the ~1 kHz mode against the head-side oil. 100 N s/m is the smallest value
+    # measured to remove that chatter (docs/model.md, "Viscous seal term"); it reaches ~265 N
+    # and ~5 % of the dissipation at 75 Hz +-5 mm.
+    viscous_friction_nspm: float = 100.0
 
     def __post_init__(self) -> None:
         _plain(self)
