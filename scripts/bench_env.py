@@ -1,8 +1,9 @@
-"""Steps per second of MonoShock-v0: the single env and the batched vector env.
+"""Steps per second of MonoShock-v0 (single env, batched vector env) against MuJoCo's HalfCheetah-v5.
 
     python scripts/bench_env.py              # 5 s per measurement
     python scripts/bench_env.py --quick      # 1 s per measurement, shorter warm-up
     python scripts/bench_env.py --seconds 10 --sizes 1 16 64 256 1024
+    pip install -e ".[bench]"                # gymnasium[mujoco]: HalfCheetah-v5 in the same run
 
 or from Python: ``from bench_env import run; rows = run(seconds=2.0)``.
 
@@ -12,10 +13,19 @@ What is measured
   It runs in a **child process** with ``NUMBA_NUM_THREADS=1`` (and one BLAS/OpenMP thread), so
   it is a one-core figure even though the single env's kernel is serial anyway; the child is
   started before the vector part, so the two never compete for the cores.
+* ``halfcheetah``: ``gymnasium.make("HalfCheetah-v5")`` (MuJoCo, with the same wrappers) in
+  the same one-thread child right after the single envs, when ``mujoco`` is installed (the
+  ``bench`` extra); the reference of the ratios below.
 * ``vector``: ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, full
   fidelity, N cars stepped in one compiled call in parallel over all cores numba uses
   (``NUMBA_NUM_THREADS``, default: every core). Steps/s counts env steps (N per call); the
   autoreset steps (1 in 2001) are counted too.
+* ``import order``: the vector env at the largest N in child processes that import ``torch``
+  before ``shockenv`` and the other way round (alternating, best of ``--order-repeats``), when
+  torch is installed: the threading choice must not depend on it (``shockenv/__init__.py``).
+
+Ratios (same run): single full / HalfCheetah, vector N / HalfCheetah, reduced / full (single),
+torch-first / shockenv-first. The issue 11 targets are printed beside them.
 
 Each measurement creates its env, warms up (kernel compilation or cache load, first steps),
 then steps for a fixed wall time. Random actions are drawn before the timed loop; the single
@@ -23,9 +33,10 @@ env resets on truncation inside the timed loop, the vector env autoresets itself
 
 Shared machines: with numba's OpenMP layer (GNU libgomp) and its default spin-waiting, other
 processes on the cores slow the parallel vector env down by up to two orders of magnitude at
-small N (the worker threads spin while the main thread runs the Python part of the step);
-``import shockenv`` therefore sets ``OMP_WAIT_POLICY=PASSIVE`` unless it is already set. The
-footer prints the layer, the policy and the load average.
+small N, and ``OMP_WAIT_POLICY`` only reaches a runtime loaded after it is set (torch loads its
+own at import). ``import shockenv`` therefore prefers numba's ``tbb`` or ``workqueue`` layer
+(blocking idle workers, no OpenMP) unless ``NUMBA_THREADING_LAYER`` is set. The footer prints
+the layer, the policy and the load average; compare ratios, not absolute figures.
 """
 
 from __future__ import annotations
@@ -42,6 +53,8 @@ import numpy as np
 
 DEFAULT_SIZES = (1, 16, 64, 256)
 N_PREDRAWN = 4096  # actions drawn before the timed loop (cycled)
+#: EnvConfig overrides ("key=value") for every MonoShock-v0 measured (--override; children inherit them)
+OVERRIDES: list[str] = [o for o in os.environ.get("SHOCKENV_BENCH_OVERRIDES", "").split(";") if o]
 
 
 def _load() -> str:
@@ -58,13 +71,36 @@ def _threads_env() -> dict[str, str]:
     return env
 
 
+def has_mujoco() -> bool:
+    try:
+        import gymnasium.envs.mujoco  # noqa: F401  (needs mujoco and imageio)
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def has_torch() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("torch") is not None
+
+
 def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0) -> dict:
-    """Steps/s of one wrapped ``MonoShock-v0`` in this process."""
+    """Steps/s of one wrapped ``MonoShock-v0`` (``fidelity`` "full" or "reduced") or of
+    ``HalfCheetah-v5`` (``fidelity="halfcheetah"``) in this process."""
     import gymnasium as gym
 
     import shockenv  # noqa: F401
 
-    env = gym.make("MonoShock-v0", fidelity=fidelity)
+    if fidelity == "halfcheetah":
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # MuJoCo's deprecation notes on the model file
+            env = gym.make("HalfCheetah-v5")
+    else:
+        env = gym.make("MonoShock-v0", fidelity=fidelity, overrides=OVERRIDES)
     env.reset(seed=seed)
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (N_PREDRAWN, *env.action_space.shape)) \
         .astype(np.float32)
@@ -88,7 +124,8 @@ def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0
     loop(warmup_s)
     n, dt = loop(seconds)
     env.close()
-    return {"mode": "single", "fidelity": fidelity, "num_envs": 1, "steps": n, "seconds": dt,
+    mode = "mujoco" if fidelity == "halfcheetah" else "single"
+    return {"mode": mode, "fidelity": fidelity, "num_envs": 1, "steps": n, "seconds": dt,
             "steps_per_s": n / dt, "threads": 1}
 
 
@@ -100,7 +137,7 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
     import shockenv  # noqa: F401
 
     venv = gym.make_vec("MonoShock-v0", num_envs=num_envs, vectorization_mode="vector_entry_point",
-                        fidelity=fidelity)
+                        fidelity=fidelity, overrides=OVERRIDES)
     venv.reset(seed=seed)
     n_pre = max(16, min(N_PREDRAWN, (1 << 22) // (num_envs * venv.single_action_space.shape[0])))
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (n_pre, *venv.action_space.shape)).astype(np.float32)
@@ -129,6 +166,32 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
             "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS, "layer": layer}
 
 
+def _vector_in_child(num_envs: int, first: str, seconds: float, warmup_s: float) -> dict:
+    """The vector env in a child process that imports ``first`` ("torch" or "shockenv") first."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--_vector-worker", f"{num_envs},{first}",
+           "--seconds", repr(seconds), "--warmup", repr(warmup_s)]
+    env = dict(os.environ)
+    if env.get("NUMBA_THREADING_LAYER_PRIORITY") == "tbb workqueue omp":  # set by this process's shockenv:
+        del env["NUMBA_THREADING_LAYER_PRIORITY"]  # let the child's own import choose, in its order
+    res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    if res.returncode != 0:
+        raise RuntimeError(f"vector-env benchmark ({first} first) failed:\n{res.stderr}")
+    row = json.loads(res.stdout.strip().splitlines()[-1])
+    row["mode"] = f"{first}-first"
+    return row
+
+
+def import_order(num_envs: int, seconds: float, warmup_s: float, repeats: int = 2) -> list[dict]:
+    """Best-of-``repeats`` vector-env rows with torch imported first and shockenv first, alternating."""
+    best: dict[str, dict] = {}
+    for _ in range(repeats):
+        for first in ("shockenv", "torch"):
+            row = _vector_in_child(num_envs, first, seconds, warmup_s)
+            if first not in best or row["steps_per_s"] > best[first]["steps_per_s"]:
+                best[first] = row
+    return [best["shockenv"], best["torch"]]
+
+
 def _single_in_child(fidelities: Sequence[str], seconds: float, warmup_s: float) -> list[dict]:
     """The single-env measurements in a child process pinned to one numba thread."""
     cmd = [sys.executable, os.path.abspath(__file__), "--_single-worker", ",".join(fidelities),
@@ -140,14 +203,20 @@ def _single_in_child(fidelities: Sequence[str], seconds: float, warmup_s: float)
 
 
 def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: Sequence[str] = ("full", "reduced"),
-        warmup_s: float | None = None, single_in_subprocess: bool = True, verbose: bool = False) -> list[dict]:
+        warmup_s: float | None = None, single_in_subprocess: bool = True, verbose: bool = False,
+        halfcheetah: bool | None = None, order_repeats: int = 2) -> list[dict]:
     """All measurements, one dict each (mode, fidelity, num_envs, steps, seconds, steps_per_s, threads).
 
     The single env is measured first (in a one-thread child process unless
-    ``single_in_subprocess=False``, then in this process), the vector env afterwards.
+    ``single_in_subprocess=False``, then in this process), with HalfCheetah-v5 after it
+    (``halfcheetah``: default when mujoco is installed), the vector env afterwards, then the
+    import-order pair at the largest size (``order_repeats`` > 0 and torch installed).
     """
     if warmup_s is None:
         warmup_s = min(2.0, max(0.3, 0.3 * seconds))
+    if halfcheetah is None:
+        halfcheetah = has_mujoco()
+    fidelities = tuple(fidelities) + (("halfcheetah",) if halfcheetah else ())
     rows: list[dict] = []
     if fidelities:
         if single_in_subprocess:
@@ -156,19 +225,51 @@ def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: 
             rows += [measure_single(f, seconds, warmup_s) for f in fidelities]
         if verbose:
             for r in rows:
-                print(f"  single {r['fidelity']}: {r['steps_per_s']:.0f} steps/s", flush=True)
+                print(f"  {r['mode']} {r['fidelity']}: {r['steps_per_s']:.0f} steps/s", flush=True)
     for n in sizes:
         rows.append(measure_vector(int(n), seconds, warmup_s))
         if verbose:
             print(f"  vector N={n}: {rows[-1]['steps_per_s']:.0f} steps/s", flush=True)
+    if sizes and order_repeats > 0 and has_torch():
+        pair = import_order(int(max(sizes)), seconds, warmup_s, order_repeats)
+        rows += pair
+        if verbose:
+            for r in pair:
+                print(f"  vector N={r['num_envs']}, {r['mode']}: {r['steps_per_s']:.0f} steps/s", flush=True)
     return rows
 
 
+def ratios(rows: Sequence[dict]) -> list[tuple[str, float, str]]:
+    """(what, ratio, issue 11 target) of the rows of one run."""
+    single = {r["fidelity"]: r for r in rows if r["mode"] == "single"}
+    cheetah = next((r for r in rows if r["mode"] == "mujoco"), None)
+    vec = {r["num_envs"]: r for r in rows if r["mode"] == "vector"}
+    order = {r["mode"]: r for r in rows if r["mode"].endswith("-first")}
+    out = []
+    if cheetah is not None and "full" in single:
+        out.append(("single full / HalfCheetah-v5 (one core)", single["full"]["steps_per_s"] / cheetah["steps_per_s"],
+                    ">= 1.0"))
+    if cheetah is not None and "reduced" in single:
+        out.append(("single reduced / HalfCheetah-v5 (one core)",
+                    single["reduced"]["steps_per_s"] / cheetah["steps_per_s"], ""))
+    if cheetah is not None:
+        for n in sorted(vec):
+            out.append((f"vector N={n} ({vec[n]['threads']} threads) / HalfCheetah-v5 (one core)",
+                        vec[n]["steps_per_s"] / cheetah["steps_per_s"], ">= 5 at N=256, 2 cores" if n == 256 else ""))
+    if "full" in single and "reduced" in single:
+        out.append(("single reduced / single full", single["reduced"]["steps_per_s"] / single["full"]["steps_per_s"],
+                    ">= 1.5"))
+    if len(order) == 2:
+        out.append((f"vector N={order['torch-first']['num_envs']}: torch imported first / shockenv first",
+                    order["torch-first"]["steps_per_s"] / order["shockenv-first"]["steps_per_s"], "0.8 .. 1.25"))
+    return out
+
+
 def format_table(rows: Sequence[dict]) -> str:
-    lines = [f"{'env':<8}{'fidelity':<10}{'N':>6}{'threads':>9}{'steps/s':>12}{'us/step':>10}{'steps':>10}{'s':>7}",
-             "-" * 72]
+    lines = [f"{'env':<16}{'fidelity':<12}{'N':>6}{'threads':>9}{'steps/s':>12}{'us/step':>10}{'steps':>10}{'s':>7}",
+             "-" * 82]
     for r in rows:
-        lines.append(f"{r['mode']:<8}{r['fidelity']:<10}{r['num_envs']:>6}{r['threads']:>9}{r['steps_per_s']:>12,.0f}"
+        lines.append(f"{r['mode']:<16}{r['fidelity']:<12}{r['num_envs']:>6}{r['threads']:>9}{r['steps_per_s']:>12,.0f}"
                      f"{1e6 / r['steps_per_s']:>10.1f}{r['steps']:>10}{r['seconds']:>7.2f}")
     single = next((r for r in rows if r["mode"] == "single" and r["fidelity"] == "full"), None)
     vec = {r["num_envs"]: r for r in rows if r["mode"] == "vector"}
@@ -176,6 +277,11 @@ def format_table(rows: Sequence[dict]) -> str:
         lines.append("")
         for n in sorted(vec):
             lines.append(f"vector N={n} / single (full): {vec[n]['steps_per_s'] / single['steps_per_s']:.2f}x")
+    rat = ratios(rows)
+    if rat:
+        lines += ["", "ratios (this run; issue 11 targets on the right):"]
+        for what, value, target in rat:
+            lines.append(f"  {what:<62}{value:>7.2f}x   {target}")
     return "\n".join(lines)
 
 
@@ -188,14 +294,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--in-process", action="store_true",
                     help="measure the single env in this process (before the vector part) instead of a child")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON instead of a table")
+    ap.add_argument("--no-halfcheetah", action="store_true", help="skip HalfCheetah-v5 (default: run it if mujoco "
+                    "is installed)")
+    ap.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
+                    help="EnvConfig override for every MonoShock-v0 measured (repeatable), e.g. solver_mode=fixed")
+    ap.add_argument("--order-repeats", type=int, default=2,
+                    help="torch-first / shockenv-first vector runs per order (0: skip; needs torch)")
     ap.add_argument("--_single-worker", dest="single_worker", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--_vector-worker", dest="vector_worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     seconds = args.seconds if args.seconds is not None else (1.0 if args.quick else 5.0)
+    if args.override:
+        OVERRIDES[:] = args.override
+        os.environ["SHOCKENV_BENCH_OVERRIDES"] = ";".join(args.override)  # for the child processes
     warmup = args.warmup if args.warmup is not None else (0.3 if args.quick else None)
 
     if args.single_worker is not None:  # child: single-env measurements, JSON on the last line
         w = warmup if warmup is not None else min(2.0, max(0.3, 0.3 * seconds))
         print(json.dumps([measure_single(f, seconds, w) for f in args.single_worker.split(",")]))
+        return 0
+    if args.vector_worker is not None:  # child: one vector-env measurement after importing `first` first
+        n, first = args.vector_worker.split(",")
+        if first == "torch":
+            import torch  # noqa: F401
+        import shockenv  # noqa: F401
+        import torch  # noqa: F401,F811
+        w = warmup if warmup is not None else min(2.0, max(0.3, 0.3 * seconds))
+        print(json.dumps(measure_vector(int(n), seconds, w)))
         return 0
 
     import numba
@@ -203,9 +328,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"MonoShock-v0 benchmark: {seconds:g} s per measurement, {os.cpu_count()} cores, "
           f"numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads for the vector env), "
           f"single env {'in this process' if args.in_process else 'in a 1-thread child process'}; "
+          f"overrides {OVERRIDES or 'none'}; "
           f"load average {_load()}", flush=True)
     rows = run(seconds=seconds, sizes=args.sizes, warmup_s=warmup, single_in_subprocess=not args.in_process,
-               verbose=not args.json)
+               verbose=not args.json, halfcheetah=False if args.no_halfcheetah else None,
+               order_repeats=args.order_repeats)
     if args.json:
         print(json.dumps(rows, indent=1))
     else:

@@ -7,12 +7,34 @@
 """
 
 import os
+import sys
 
 __version__ = "0.1.0"
 
-# The batched env runs numba's parallel loops on the OpenMP layer, whose idle threads spin by
-# default; on a busy machine (the RL learner on the same cores) that stalls the env ~10x.
-# Passive waiting costs nothing measurable when the cores are free. Set before numba starts it.
+#: numba threading layers shockenv prefers, in order, unless the user chose one
+THREADING_LAYER_PRIORITY = ("tbb", "workqueue", "omp")
+
+
+def _choose_threading_layer() -> None:
+    """The batched env runs numba's parallel loops. On numba's OpenMP layer idle workers spin by
+    default, and ``OMP_WAIT_POLICY`` only counts if set before the OpenMP runtime loads, which
+    torch does at its own import: a policy set here depended on import order (torch first: the
+    env 4-12x slower on a busy machine). So shockenv prefers numba's own layers, ``tbb`` if
+    installed, else ``workqueue`` (idle workers block; no OpenMP runtime, no environment, no
+    import order), unless the user set ``NUMBA_THREADING_LAYER`` or
+    ``NUMBA_THREADING_LAYER_PRIORITY``. numba reads it at its first parallel launch; if numba
+    is already imported its config is set too. ``workqueue`` may not be entered by two threads at
+    once: shockenv serialises its own launches (``shockenv.envs.core``)."""
+    if os.environ.get("NUMBA_THREADING_LAYER") or os.environ.get("NUMBA_THREADING_LAYER_PRIORITY"):
+        return
+    os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = " ".join(THREADING_LAYER_PRIORITY)
+    numba = sys.modules.get("numba")
+    if numba is not None and getattr(numba.config, "THREADING_LAYER", "default") == "default":
+        numba.config.THREADING_LAYER_PRIORITY = list(THREADING_LAYER_PRIORITY)
+
+
+_choose_threading_layer()
+# OpenMP runtimes loaded after this import (torch's, when shockenv comes first) wait passively
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from . import _jit  # noqa: E402,F401  (numba's cache location, chosen before numba loads)

@@ -25,6 +25,8 @@ as they were before the step, ``failed[i]`` and ``failure_reasons[i]`` say what 
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from .. import road as roads
@@ -66,6 +68,16 @@ def command_map(config: EnvConfig) -> np.ndarray:
                 lo, hi = scale[0] * fixed[slot], scale[1] * fixed[slot]
             m[slot] = (chan, lo, hi, 1.0 if kind == "bleed" else 0.0, fixed[slot])
     return m
+
+
+#: numba's workqueue threading layer (shockenv's default, see shockenv/__init__.py) aborts if two
+#: threads launch parallel code at once: shockenv's parallel launches take turns
+_PARALLEL_LOCK = threading.Lock()
+
+
+def _advance_batch_locked(*args) -> None:
+    with _PARALLEL_LOCK:
+        kn.advance_batch(*args)
 
 
 def cars_of(active: np.ndarray) -> Cars:
@@ -260,7 +272,7 @@ class SimCore:
         if flag:
             for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
                 np.copyto(saved, now)
-        fn = kn.advance_batch if self.n > 1 else kn.advance_serial
+        fn = _advance_batch_locked if self.n > 1 else kn.advance_serial
         fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
            self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
            self.k2s, self.ytmps, self.reports, self.status, self.solver_tol, self.inps)
