@@ -102,7 +102,7 @@ floating_piston:
   static_friction_n: 55.0        # as the thesis set (Table 3.2)
   dynamic_friction_n: 50.0       # as the thesis set (Table 3.2)
   friction_decay_speed_mps: 0.05 # as the thesis set
-  viscous_friction_nspm: 300.0   # as the thesis set (docs/model.md, modelling choices)
+  viscous_friction_nspm: 100.0   # as the thesis set (docs/model.md, modelling choices)
 
 atmospheric_pressure_pa: 101325.0
 gravity_mps2: 9.81
