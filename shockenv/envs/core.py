@@ -240,14 +240,27 @@ class SimCore:
         whose physics fails raises ``SolverError`` (``failures="raise"``) or is flagged
         (``failed``), truncated, given reward 0 and left as before the step (``"flag"``)."""
         cars = cars_of(active)
-        self.targets[cars] = 0.5 * (actions[cars] + 1.0)
+        every = isinstance(cars, slice)  # all cars step (always in the single env): whole-array arithmetic
+        if every:
+            np.multiply(actions + 1.0, 0.5, out=self.targets)
+        else:
+            self.targets[cars] = 0.5 * (actions[cars] + 1.0)
         failed = self._advance_physics(active)
         if failed is not None:
             active = active & ~failed
             cars = cars_of(active)
-        self.steps += active
+            every = False
+        if every:
+            self.steps += 1
+            steps = self.steps
+        else:
+            self.steps += active
+            steps = self.steps[cars]
         self.observation_model.push(cars, self._measure(cars))
-        terms = self.reward_model.step(cars, self.reports, actions, self.last_action, self.steps[cars])
+        terms = self.reward_model.step(cars, self.reports, actions, self.last_action, steps)
+        if every:
+            np.copyto(self.last_action, actions)
+            return self.reward_model.total(terms), self.steps >= self.max_steps
         self.last_action[cars] = actions[cars]
         rewards = np.zeros(self.n)
         rewards[cars] = self.reward_model.total(terms)
