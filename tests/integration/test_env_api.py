@@ -954,3 +954,35 @@ def test_an_unhealthy_step_raises_in_the_single_env_naming_time_and_state():
     core.ys[0, -1] = -1e-9  # the kernel's first stage refuses it: a volume through zero
     with pytest.raises(SolverError, match=r"numerical blow-up: gas volume .* at t = 0.02 s, state: z_s="):
         env.step(np.zeros(2, np.float32))
+
+
+# --- threading layer (issue 11) ----------------------------------------------------------------
+_THREADS_SCRIPT = """
+import threading, numpy as np, gymnasium as gym, numba
+{first}
+import shockenv
+venvs = [gym.make_vec("MonoShock-v0", num_envs=4, vectorization_mode="vector_entry_point") for _ in range(3)]
+for v in venvs:
+    v.reset(seed=0)
+def run(v):
+    for _ in range(200):  # without the lock, workqueue aborts within ~100 concurrent steps here
+        v.step(np.zeros((4, 2), np.float32))
+threads = [threading.Thread(target=run, args=(v,)) for v in venvs]
+[t.start() for t in threads]
+[t.join() for t in threads]
+print(numba.threading_layer())
+"""
+
+
+@pytest.mark.parametrize("first", ["", "import numba", "import torch"])
+def test_threading_layer_is_chosen_whatever_the_import_order_and_threads_may_share_it(first):
+    """shockenv picks tbb or workqueue (no OpenMP wait policy to depend on) with numba or torch
+    imported first; three vector envs stepped from three threads at once do not abort (the
+    workqueue layer aborts the process on concurrent launches: shockenv's launches take turns)."""
+    if first == "import torch":
+        pytest.importorskip("torch")
+    env = {k: v for k, v in __import__("os").environ.items() if not k.startswith("NUMBA_THREADING_LAYER")}
+    res = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT.format(first=first)], capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.strip().splitlines()[-1] in ("tbb", "workqueue")
