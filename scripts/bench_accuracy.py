@@ -11,7 +11,7 @@ Prints, each against scipy's Radau at rtol 1e-9 on the same equations:
 * with ``--fixed-sweep``: the fixed-step mode's error on the dyno cases (0.1 m/s 5 Hz and
   0.5 m/s 10 Hz) over a range of steps, the measurement behind ``MAX_FIXED_STEP_S``.
 
-    python scripts/bench_accuracy.py              # rig + env (~10 min of Radau)
+    python scripts/bench_accuracy.py              # rig + env (~15 min of Radau)
     python scripts/bench_accuracy.py --quick      # fewer cases, shorter roads
     python scripts/bench_accuracy.py --fixed-sweep
 """
@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {r['case']:28s} {r['nrmse']:7.3%} {r['peak']:7.3%} {r['steps_per_s']:8.0f} "
                   f"{r['rejected_per_s']:7.0f} {r['energy']:11.2e}{'  (cavitates)' if r['cavitates'] else ''}")
     if not args.no_env:
-        duration = 0.25 if args.quick else 1.0
+        duration = 0.25 if args.quick else 0.5
         print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol 1e-2), damper force vs Radau "
               f"rtol 1e-9 on the same car and road, passive valves")
         for road_class, speed in (ROADS[::3] if args.quick else ROADS):

@@ -132,9 +132,9 @@ def _add_dyno(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fidelity", choices=("full", "reduced"), default="full",
                    help="damper model: 8-state full or 4-state reduced (default full)")
     p.add_argument("--solver", choices=("fast", "reference"), default="fast",
-                   help="fast: compiled fixed-step ROS2; reference: scipy Radau, slow (default fast)")
+                   help="fast: compiled error-controlled ROS2; reference: scipy Radau, slow (default fast)")
     p.add_argument("--dt", type=_positive_float, default=None, metavar="DT",
-                   help="fast-solver step / output spacing [s] (default 2e-4)")
+                   help="output spacing [s]; the fast solver's error-controlled steps land on it (default 2e-4)")
     p.add_argument("--config", type=Path, default=None, metavar="PATH",
                    help="damper parameter YAML (default: the built-in thesis_monotube set)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",

@@ -23,7 +23,8 @@ import numpy as np
 from .damper import Damper, model
 from .solvers import SolverError, SolverName, solve
 
-#: fixed step of the fast solver per fidelity [s]; see scripts/bench_damper.py for its accuracy
+#: output spacing per fidelity [s] (the fast solver's error-controlled steps land on it; with
+#: ``mode="fixed"`` it is the step); see scripts/bench_accuracy.py for the accuracy
 DEFAULT_STEP_S = {"full": 2e-4, "reduced": 2e-4}
 
 
@@ -384,10 +385,11 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
         ``SineStroke``, ``VelocitySeries`` or ``MeasuredStroke`` (started at rest at its first
         position unless ``y0`` is given).
     solver
-        ``"fast"`` (fixed-step ROS2, step ``dt_s``) or ``"reference"`` (``solve_ivp``, output
+        ``"fast"`` (ROS2, error-controlled by default; options ``mode="fixed"``, ``rtol``,
+        ``atol_scale``, ``counts``: ``shockenv.solvers.solve_fast``) or ``"reference"`` (``solve_ivp``, output
         every ``dt_s``; options such as ``rtol`` pass through).
     dt_s
-        Step of the fast solver / output spacing [s]; default ``DEFAULT_STEP_S[fidelity]``.
+        Output spacing [s] (the fixed step with ``mode="fixed"``); default ``DEFAULT_STEP_S[fidelity]``.
     command
         Valve command ``(P_bo reb, P_bo comp [Pa], bleed area reb, comp [m^2])``; default the
         parameter set's own setting.
