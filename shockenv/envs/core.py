@@ -239,8 +239,8 @@ class SimCore:
         car's reward (0 for inactive cars) and whether its episode is truncated now. A car
         whose physics fails raises ``SolverError`` (``failures="raise"``) or is flagged
         (``failed``), truncated, given reward 0 and left as before the step (``"flag"``)."""
-        cars = cars_of(active)
-        every = isinstance(cars, slice)  # all cars step (always in the single env): whole-array arithmetic
+        cars = slice(None) if self.n == 1 and active[0] else cars_of(active)
+        every = isinstance(cars, slice)  # all cars step: whole-array arithmetic
         if every:
             np.multiply(actions + 1.0, 0.5, out=self.targets)
         else:

@@ -986,3 +986,17 @@ def test_threading_layer_is_chosen_whatever_the_import_order_and_threads_may_sha
                          env=env, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.strip().splitlines()[-1] in ("tbb", "workqueue")
+
+
+def test_one_car_vector_env_autoresets_like_sync_vector_env():
+    kwargs = dict(episode_duration_s=3 / 200.0)
+    venv = gym.make_vec(ENV_ID, num_envs=1, vectorization_mode="vector_entry_point", **kwargs)
+    sync = gym.vector.SyncVectorEnv([lambda: make(**kwargs)])
+    out_v, out_s = [venv.reset(seed=1)], [sync.reset(seed=1)]
+    for a in actions_for(9, (1, 2), seed=3):
+        out_v.append(venv.step(a))
+        out_s.append(sync.step(a))
+    for k, (v, s) in enumerate(zip(out_v, out_s)):
+        assert_bitwise_equal(v, s, f"step {k}")
+    venv.close()
+    sync.close()
