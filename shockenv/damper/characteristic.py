@@ -42,8 +42,8 @@ def steady_force(params: DamperParams, velocity_mps: np.ndarray | float, command
 
     ``command`` is the valve command ``(P_bo reb, P_bo comp [Pa], bleed reb, bleed comp [m^2])``
     (default: the parameter set's own). ``include_gas=False`` returns the damping part
-    ``A_r (P_r - P_h)`` only. Leakage, compressibility and floating-piston friction are
-    neglected (steady state).
+    ``A_r (P_r - P_h)`` (plus the rod-guide seal, when the set has one) only. Leakage,
+    compressibility and floating-piston friction are neglected (steady state).
     """
     p = model.pack(params)
     u = model.nominal_command(params) if command is None else np.asarray(command, dtype=float)
@@ -59,4 +59,7 @@ def steady_force(params: DamperParams, velocity_mps: np.ndarray | float, command
         else:
             dp = -_drop_for_flow(-a_r * vi, p, model.COM, u[model.U_PBO_C], u[model.U_AK_C])
         out[i] = gas + a_r * dp
+    if p[model.I_SEAL_FC] != 0.0 or p[model.I_SEAL_C] != 0.0:  # the rod-guide seal resists the stroke
+        for i, vi in enumerate(v):
+            out[i] += model.rod_seal_force(vi, p)[0]
     return out if np.ndim(velocity_mps) else out[:1]

@@ -145,3 +145,14 @@ def gas_pressure(volume: float, p0: float, v0: float, gamma: float) -> tuple[flo
     """Adiabatic nitrogen, ``P = P0 (V0/V)^gamma`` (Eq. 2.164). Returns ``(P, dP/dV)``."""
     p = p0 * (v0 / volume) ** gamma
     return p, -gamma * p / volume
+
+
+def walther_viscosity_cst(temperature_c: float, nu_40c_cst: float, nu_100c_cst: float) -> float:
+    """Kinematic viscosity [mm^2/s = cSt] at ``temperature_c`` by the Walther equation (ASTM D341),
+    ``log10 log10(nu + 0.7) = A - B log10(T)`` with ``T`` in K, through the oil's data-sheet
+    viscosities at 40 and 100 degC. (Plain Python: evaluated once when the parameters are packed.)"""
+    t1, t2 = math.log10(313.15), math.log10(373.15)
+    w1, w2 = math.log10(math.log10(nu_40c_cst + 0.7)), math.log10(math.log10(nu_100c_cst + 0.7))
+    b = (w1 - w2) / (t2 - t1)
+    a = w1 + b * t1
+    return 10.0 ** (10.0 ** (a - b * math.log10(temperature_c + 273.15))) - 0.7

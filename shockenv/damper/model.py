@@ -52,7 +52,9 @@ REDUCED_STATE_UNITS = ("Pa", "Pa", "m/s", "m3")
  D_KOPEN, D_CIRC, D_DELB) = range(16)
 REB = 29
 COM = REB + 16
-N_PARAMS = COM + 16
+# rod-guide seal (RodSealParams): Coulomb level, smoothing speed, viscous coefficient
+I_SEAL_FC, I_SEAL_VS, I_SEAL_C = COM + 16, COM + 17, COM + 18
+N_PARAMS = COM + 19
 
 U_PBO_R, U_PBO_C, U_AK_R, U_AK_C = range(4)
 
@@ -133,11 +135,12 @@ def pack(params: DamperParams) -> np.ndarray:
         p[i_cav] = chamber_compliance(p[I_PVAP], p[i_vol], p[i_air], p[I_BETA_L], p[I_BETA_C],
                                       p[I_AIR_N], p[I_PATM], p[I_PFLOOR])[0]
     p[I_RHO] = fl.density_kgpm3
-    p[I_MU] = fl.viscosity_pas
+    mu = fl.dynamic_viscosity_pas  # viscosity_pas, or Walther's at fluid.temperature_c
+    p[I_MU] = mu
     di, g, lp = tube.inner_diameter_m, pist.radial_gap_m, pist.length_m
-    p[I_GLEAK] = math.pi * di * g**3 / (12.0 * fl.viscosity_pas * lp)  # 1/R_gp, Eq. 2.51
+    p[I_GLEAK] = math.pi * di * g**3 / (12.0 * mu * lp)  # 1/R_gp, Eq. 2.51
     p[I_AGX] = 0.5 * math.pi * di * g  # Eq. 2.46
-    p[I_RGX] = fl.viscosity_pas * math.pi * di * lp / g if g > 0 else 0.0  # Eq. 2.47
+    p[I_RGX] = mu * math.pi * di * lp / g if g > 0 else 0.0  # Eq. 2.47
     p[I_MFP] = fp.mass_kg
     p[I_FS] = fp.static_friction_n
     p[I_FD] = fp.dynamic_friction_n
@@ -150,9 +153,11 @@ def pack(params: DamperParams) -> np.ndarray:
     p[I_PG0] = gas.pressure_pa
     p[I_VG0] = gas.volume_m3
     p[I_GAMMA] = gas.ratio_of_specific_heats
-    _pack_direction(p, REB, params.rebound_port, params.rebound_valve, fl.density_kgpm3, fl.viscosity_pas)
-    _pack_direction(p, COM, params.compression_port, params.compression_valve, fl.density_kgpm3,
-                    fl.viscosity_pas)
+    _pack_direction(p, REB, params.rebound_port, params.rebound_valve, fl.density_kgpm3, mu)
+    _pack_direction(p, COM, params.compression_port, params.compression_valve, fl.density_kgpm3, mu)
+    seal = params.rod_seal
+    p[I_SEAL_FC], p[I_SEAL_VS], p[I_SEAL_C] = (seal.coulomb_friction_n, seal.smoothing_speed_mps,
+                                               seal.viscous_friction_nspm)
     return p
 
 
@@ -219,7 +224,20 @@ def rod_force(s_r: float, s_h: float, v: float, p: np.ndarray) -> tuple[float, f
     agx = p[I_AGX]
     f_tau_p = shear_force(pr, ph, v, p)  # Eq. 2.45
     f = ph * p[I_AH] - pr * p[I_AR] - p[I_PATM] * p[I_AROD] + f_tau_p
-    return f, -(p[I_AR] + agx) * dpr, (p[I_AH] + agx) * dph, -p[I_RGX]
+    df_dv = -p[I_RGX]
+    if p[I_SEAL_FC] != 0.0 or p[I_SEAL_C] != 0.0:  # rod-guide seal (off in the thesis set)
+        f_seal, df_seal = rod_seal_force(v, p)
+        f -= f_seal
+        df_dv -= df_seal
+    return f, -(p[I_AR] + agx) * dpr, (p[I_AH] + agx) * dph, df_dv
+
+
+@njit(cache=CACHE)
+def rod_seal_force(v: float, p: np.ndarray) -> tuple[float, float]:
+    """Rod-guide seal friction resisting the stroke rate ``v`` [N] (+ when ``v > 0``) and its
+    derivative: ``F_c tanh(v / v_s) + c v`` (``RodSealParams``; not in the thesis)."""
+    th = math.tanh(v / p[I_SEAL_VS])
+    return p[I_SEAL_FC] * th + p[I_SEAL_C] * v, p[I_SEAL_FC] * (1.0 - th * th) / p[I_SEAL_VS] + p[I_SEAL_C]
 
 
 @njit(cache=CACHE)
@@ -609,7 +627,9 @@ def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v
     # power absorbed by the piston gap: pressure-driven leakage and the sheared film
     out[O_WLEAK] = dp * q_leak
     out[O_WSHEAR] = -f_tau_p * v
-    out[O_WFRIC] = ff * v_fp
+    out[O_WFRIC] = ff * v_fp  # floating-piston seal
+    if p[I_SEAL_FC] != 0.0 or p[I_SEAL_C] != 0.0:
+        out[O_WFRIC] += rod_seal_force(v, p)[0] * v  # and the rod-guide seal
     m = p[I_MFP]
     out[O_WINERT] = -m * a_t * v_fp  # work of the tube's acceleration on the floating piston
     gam = p[I_GAMMA]

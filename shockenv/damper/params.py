@@ -62,6 +62,11 @@ class FluidParams:
     vapour_pressure_pa: float = 0.0
     entrained_air_fraction: float = 0.0  # volume fraction of air bubbles at atmospheric pressure
     air_polytropic_index: float = 1.4
+    # Oil temperature: None (the thesis set) uses viscosity_pas as given; a temperature sets the
+    # viscosity by the Walther equation (ASTM D341) through the oil's two data-sheet points.
+    temperature_c: float | None = None
+    kinematic_viscosity_40c_cst: float = 15.0  # data-sheet viscosity at 40 degC [mm^2/s]
+    kinematic_viscosity_100c_cst: float = 5.5  # data-sheet viscosity at 100 degC [mm^2/s]
 
     def __post_init__(self) -> None:
         _plain(self)
@@ -69,6 +74,24 @@ class FluidParams:
         _non_negative(self, "vapour_pressure_pa")
         _check(self, "entrained_air_fraction", 0.0 <= self.entrained_air_fraction < 0.5, "in [0, 0.5)")
         _check(self, "air_polytropic_index", 1.0 <= self.air_polytropic_index <= 1.67, "in [1, 1.67]")
+        _positive(self, "kinematic_viscosity_100c_cst")
+        _check(self, "kinematic_viscosity_40c_cst",
+               self.kinematic_viscosity_40c_cst > self.kinematic_viscosity_100c_cst,
+               "greater than kinematic_viscosity_100c_cst (oil thins as it warms)")
+        if self.temperature_c is not None:
+            _check(self, "temperature_c", -60.0 <= self.temperature_c <= 200.0, "None or in [-60, 200] degC")
+
+    @property
+    def dynamic_viscosity_pas(self) -> float:
+        """Dynamic viscosity the model uses [Pa s]: ``viscosity_pas``, or with ``temperature_c`` set
+        the Walther (ASTM D341) viscosity at that temperature times the density."""
+        if self.temperature_c is None:
+            return self.viscosity_pas
+        from .elements import walther_viscosity_cst
+
+        nu = walther_viscosity_cst(self.temperature_c, self.kinematic_viscosity_40c_cst,
+                                   self.kinematic_viscosity_100c_cst)
+        return nu * 1e-6 * self.density_kgpm3
 
 
 @dataclass(frozen=True)
@@ -193,6 +216,25 @@ class FloatingPistonParams:
 
 
 @dataclass(frozen=True)
+class RodSealParams:
+    """Rod-guide seal friction on the piston rod (not in the thesis; zero in the thesis set).
+
+    ``F = coulomb_friction_n * tanh(v / smoothing_speed_mps) + viscous_friction_nspm * v``,
+    resisting the stroke rate ``v``: a Coulomb level made smooth over a small speed (the seal's
+    pre-sliding), plus the oil film's viscous part.
+    """
+
+    coulomb_friction_n: float = 0.0
+    viscous_friction_nspm: float = 0.0
+    smoothing_speed_mps: float = 0.005
+
+    def __post_init__(self) -> None:
+        _plain(self)
+        _non_negative(self, "coulomb_friction_n", "viscous_friction_nspm")
+        _positive(self, "smoothing_speed_mps")
+
+
+@dataclass(frozen=True)
 class DamperParams:
     """The complete parameter set of the monotube damper model."""
 
@@ -208,6 +250,7 @@ class DamperParams:
     compression_valve: ValveParams = field(default_factory=ValveParams)
     gas: GasParams = field(default_factory=GasParams)
     floating_piston: FloatingPistonParams = field(default_factory=FloatingPistonParams)
+    rod_seal: RodSealParams = field(default_factory=RodSealParams)
     atmospheric_pressure_pa: float = 101325.0
     gravity_mps2: float = 9.81
 
@@ -216,7 +259,7 @@ class DamperParams:
         for name, cls in (("tube", TubeParams), ("fluid", FluidParams), ("chambers", ChamberParams),
                           ("piston", PistonParams), ("rebound_port", PortParams), ("compression_port", PortParams),
                           ("rebound_valve", ValveParams), ("compression_valve", ValveParams), ("gas", GasParams),
-                          ("floating_piston", FloatingPistonParams)):
+                          ("floating_piston", FloatingPistonParams), ("rod_seal", RodSealParams)):
             _check(self, name, isinstance(getattr(self, name), cls), f"a {cls.__name__}")
         _positive(self, "atmospheric_pressure_pa")
         _non_negative(self, "gravity_mps2")
