@@ -235,6 +235,7 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
     h = min(max(h_try, h_min), h_max, h_out)
     n_acc, n_rej = 0, 0
     last_rejected = False
+    b_now = branches(y, p, u)
     while True:
         remaining = h_out - t
         last = h >= remaining * (1.0 - 1e-12) or t + 1.05 * h >= h_out
@@ -245,9 +246,13 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
             inp0[i] = inp_a[i] + th0 * (inp_b[i] - inp_a[i])
             inp1[i] = inp_a[i] + th1 * (inp_b[i] - inp_a[i])
         st, err = ros2_trial(rhs, project, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol)
-        if st == OK and err <= 1.0 and branches(y, p, u) != branches(ytmp, p, u):
-            err *= SWITCH_GAIN  # a switch inside the step: hold it to tighter tolerances (see above)
+        b_new = b_now
         if st == OK and err <= 1.0:
+            b_new = branches(ytmp, p, u)
+            if b_new != b_now:
+                err *= SWITCH_GAIN  # a switch inside the step: hold it to tighter tolerances (see above)
+        if st == OK and err <= 1.0:
+            b_now = b_new
             for i in range(y.shape[0]):
                 y[i] = ytmp[i]
             n_acc += 1
