@@ -27,7 +27,10 @@ def load_records(spec) -> list:
     out = []
     for rec in spec.records:
         raw = read_record(spec.path(rec.file), spec.record_format(rec), name=rec.name)
-        out.append(prepare(raw, cutoff_hz=rec.cutoff_hz, max_cycles=rec.max_cycles))
+        temperature = None
+        if spec.temperature_from_records:
+            temperature = rec.temperature_c if rec.temperature_c is not None else "record"
+        out.append(prepare(raw, cutoff_hz=rec.cutoff_hz, max_cycles=rec.max_cycles, temperature=temperature))
     names = [p.name for p in out]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:

@@ -67,7 +67,10 @@ def simulate(params: DamperParams, rec: Prepared, fidelity: str, dt_s: float,
 
     ``mode="fixed"`` (fixed steps of ``dt_s``) makes the force a deterministic function of the
     parameters: the error-controlled mode's step choice would jitter it by up to its tolerance
-    (1 %), far above a load cell's noise, and spoil the finite differences."""
+    (1 %), far above a load cell's noise, and spoil the finite differences. A record with an oil
+    temperature runs at it (``fluid.temperature_c``, the Walther law of ``FluidParams``)."""
+    if rec.temperature_c is not None:
+        params = apply_overrides(params, {"fluid.temperature_c": rec.temperature_c})
     result = run_rig(Damper(params, fidelity), MeasuredStroke(rec.t_s, rec.x_m, rec.name), dt_s=dt_s, mode=mode)
     force = np.interp(rec.t_s, result.t_s, result.column("force_rig"))
     cav = (result.column("cavity_r") > 0) | (result.column("cavity_h") > 0)

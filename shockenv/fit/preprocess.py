@@ -44,6 +44,7 @@ class Prepared:
     zero_speed_force_n: float
     source: str = ""
     t0_s: float = 0.0  # time of the first kept sample in the file
+    temperature_c: float | None = None  # oil temperature the model runs at (fluid.temperature_c), if given
 
     @property
     def v_max(self) -> float:
@@ -83,8 +84,13 @@ def prepare_motion(t_s: np.ndarray, x_m: np.ndarray, *, cutoff_hz: float | None 
 
 
 def prepare(record: Record, *, cutoff_hz: float | None = None, cutoff_factor: float = 12.0,
-            amplitude_tolerance: float = 0.1, max_cycles: int | None = None, trim: bool = True) -> Prepared:
-    """Filter, differentiate and trim ``record`` to its steady whole cycles."""
+            amplitude_tolerance: float = 0.1, max_cycles: int | None = None, trim: bool = True,
+            temperature: str | float | None = None) -> Prepared:
+    """Filter, differentiate and trim ``record`` to its steady whole cycles.
+
+    ``temperature``: the oil temperature the model of this record runs at: a value [degC],
+    ``"record"`` for the mean of the record's temperature column over the kept cycles, or None
+    (the parameter set's own viscosity)."""
     t = record.t_s
     fs = record.sample_rate_hz
     if not np.allclose(np.diff(t), 1.0 / fs, rtol=1e-3, atol=0.0):
@@ -151,5 +157,13 @@ def prepare(record: Record, *, cutoff_hz: float | None = None, cutoff_factor: fl
     from .io import check_signs
 
     offset = check_signs(record.name, v_keep, f[sl])
+    temp_c: float | None = None
+    if temperature == "record":
+        if record.temperature_c is None:
+            raise RecordError(f"record {record.name!r}: temperature from the record asked for, but the format "
+                              f"maps no temperature column (format.columns.temperature)")
+        temp_c = float(np.mean(record.temperature_c[sl]))
+    elif temperature is not None:
+        temp_c = float(temperature)
     return Prepared(record.name, t[sl] - t[a], x_keep, v_keep, f[sl].copy(), freq, int(last - first), fc,
-                    max(noise, 1e-6), offset, record.source, float(t[a]))
+                    max(noise, 1e-6), offset, record.source, float(t[a]), temp_c)

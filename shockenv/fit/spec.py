@@ -69,6 +69,7 @@ class RecordSpec:
     cutoff_hz: float | None = None  # low-pass of the displacement; default 12 x the stroke frequency
     max_cycles: int | None = None
     weight: float = 1.0
+    temperature_c: float | None = None  # oil temperature of this record (needs the Walther law, see FitSpec)
 
     def __post_init__(self) -> None:
         if self.cutoff_hz is not None and not (math.isfinite(self.cutoff_hz) and self.cutoff_hz > 0):
@@ -123,6 +124,9 @@ class FitSpec:
     solver_mode: Literal["fixed", "adaptive"] = "fixed"  # fast solver: fixed steps keep the force smooth
     format: RecordFormat = field(default_factory=RecordFormat)
     tare: bool = True  # a per-record force offset (nuisance parameter)
+    #: run each record's model at its oil temperature (fluid.temperature_c, Walther law): its
+    #: RecordSpec.temperature_c, else the mean of its temperature column
+    temperature_from_records: bool = False
     warmup_cycles: float = 0.5  # cycles at the start of each record left out of the residual: the
     # model starts at rest, the damper on the rig in the middle of its hysteresis
     solver: SolverSpec = field(default_factory=SolverSpec)
@@ -145,6 +149,8 @@ class FitSpec:
             raise ValueError(f"FitSpec.solver_mode = {self.solver_mode!r}: must be 'fixed' or 'adaptive'")
         if self.solver_mode == "fixed" and self.dt_s > 2.5e-4:
             raise ValueError(f"FitSpec.dt_s = {self.dt_s!r}: fixed steps must be at most 2.5e-4 s")
+        if any(r.temperature_c is not None for r in self.records) and not self.temperature_from_records:
+            raise ValueError("FitSpec.records[].temperature_c is given: set temperature_from_records: true")
         if not (math.isfinite(self.warmup_cycles) and self.warmup_cycles >= 0):
             raise ValueError(f"FitSpec.warmup_cycles = {self.warmup_cycles!r}: must be >= 0")
 

@@ -144,3 +144,26 @@ def test_spec_is_strict(tmp_path):
     (tmp_path / "key.yaml").write_text(good.replace("blow_off_pressure_pa", "blow_off_pressure"))
     with pytest.raises(ConfigError, match="blow_off_pressure"):
         load_spec(tmp_path / "key.yaml").base_params()
+
+
+def test_a_record_runs_at_its_oil_temperature():
+    """``temperature_from_records``: the record's mean temperature sets fluid.temperature_c (Walther)."""
+    from shockenv.config import apply_overrides
+    from shockenv.damper import DamperParams
+    from shockenv.fit.engine import counted_samples, simulate
+    from shockenv.fit.io import Record
+    from shockenv.fit.synthetic import synthetic_record
+
+    d = DamperParams()
+    s = synthetic_record(apply_overrides(d, {"fluid.temperature_c": 60.0}), frequency_hz=2.0, amplitude_m=0.03,
+                         noise_n=0.0, x_noise_m=0.0)
+    rec = Record("r", s.t_s, s.force_n, s.x_m, temperature_c=np.full(s.t_s.size, 60.0))
+    warm, plain = prepare(rec, temperature="record"), prepare(rec)
+    assert warm.temperature_c == 60.0 and plain.temperature_c is None
+    i0 = int(round(warm.t0_s * 1000.0))
+    truth = s.force_true_n[i0:i0 + warm.t_s.size]
+    m = counted_samples(warm, 0.5)
+    rms = [float(np.sqrt(np.mean((simulate(d, p, "reduced", 2e-4)[0] - truth)[m] ** 2))) for p in (warm, plain)]
+    assert rms[0] < 0.1 < 1.0 < rms[1]  # at 60 degC the oil is thinner than the set's 0.013 Pa s
+    with pytest.raises(RecordError, match="no temperature column"):
+        prepare(Record("r", s.t_s, s.force_n, s.x_m), temperature="record")
