@@ -5,11 +5,11 @@ groundhook, hybrid, ADD, Mixed SH-ADD) read only what a car measures; force laws
 the damper model's own inverse force map.
 """
 
-from .base import Controller, Episode, rollout, sensors
+from .base import SIGNALS, Controller, Episode, SignalError, rollout, sensors
 from .controllers import ADD, CONTROLLERS, Groundhook, Hybrid, MixedSHADD, Passive, Skyhook, SkyhookOnOff
 from .estimators import VelocityEstimator
 from .inverse import ForceMap, firmness_action, force_map
 
-__all__ = ["ADD", "CONTROLLERS", "Controller", "Episode", "ForceMap", "Groundhook", "Hybrid", "MixedSHADD",
+__all__ = ["ADD", "CONTROLLERS", "SIGNALS", "Controller", "SignalError", "Episode", "ForceMap", "Groundhook", "Hybrid", "MixedSHADD",
            "Passive", "Skyhook", "SkyhookOnOff", "VelocityEstimator", "firmness_action", "force_map", "rollout",
            "sensors"]

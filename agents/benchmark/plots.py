@@ -123,7 +123,7 @@ def plot_bars(result: Any, path: str | Path, split: str = "test") -> Path:
     x = np.arange(len(KEY_METRICS))
     for i, (c, colour) in enumerate(zip(result.controllers, _colours(n_c))):
         ratio = [1.0 + agg[c]["mean_relative_pct"][k] / 100.0 for k in KEY_METRICS]
-        ax.bar(x - 0.4 + (i + 0.5) * width, ratio, width, label=c, color=colour)
+        ax.bar(x - 0.4 + (i + 0.5) * width, ratio, width, label=_label(result, c), color=colour)
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xticks(x, [labels[k] for k in KEY_METRICS])
     ax.set_ylabel(f"relative to {REFERENCE} [-]")
@@ -131,7 +131,7 @@ def plot_bars(result: Any, path: str | Path, split: str = "test") -> Path:
     ax.set_title(f"suite {result.suite.name}, {split} split ({n} scenarios): mean of per-scenario ratios "
                  f"to {REFERENCE} (secondary: see the Pareto plot)")
     ax.grid(axis="y", alpha=0.3)
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=min(n_c, 5), fontsize="small")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=min(n_c, 3), fontsize="small")
     path = Path(path)
     fig.savefig(path, format="png")
     return path
@@ -148,8 +148,8 @@ def plot_transmissibility(result: Any, scenario: str, path: str | Path) -> Path:
         if c not in data:
             continue
         d = data[c]
-        axes[0].loglog(d["f_hz"], d["acc_gain"], color=colour, label=c)
-        axes[1].loglog(d["f_hz"], d["tyre_gain"] * 1e-3, color=colour, label=c)
+        axes[0].loglog(d["f_hz"], d["acc_gain"], color=colour, label=_label(result, c))
+        axes[1].loglog(d["f_hz"], d["tyre_gain"] * 1e-3, color=colour, label=_label(result, c))
     for ax, ylabel in zip(axes, ("|a_s / z_r| [(m/s²)/m]", "|ΔF_t / z_r| [kN/m]")):
         ax.axvline(f_inv, color="k", ls="--", lw=0.9)
         ax.text(f_inv, 0.98, f"√(k_t/m_u)/2π = {f_inv:.1f} Hz ", transform=ax.get_xaxis_transform(),
@@ -161,7 +161,7 @@ def plot_transmissibility(result: Any, scenario: str, path: str | Path) -> Path:
     axes[0].set_title("sprung-mass acceleration")
     axes[1].set_title("dynamic tyre load")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 5), fontsize="small")
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 3), fontsize="small")
     mode = sc.amplitude_mode or "displacement"
     fig.suptitle(f"{scenario}: swept sine {sc.f_start_hz:g}-{sc.f_end_hz:g} Hz, {sc.amplitude_m * 1e3:g} mm "
                  f"(constant {mode}), {sc.speed_mps:g} m/s; Welch H1, 1/6-octave bands")
@@ -182,7 +182,7 @@ def plot_hump(result: Any, scenario: str, path: str | Path) -> Path:
             continue
         d = data[c]
         t = d["time_s"]
-        axes[0].plot(t, d["acc_sprung_mps2"], color=colour, lw=1.0, label=c)
+        axes[0].plot(t, d["acc_sprung_mps2"], color=colour, lw=1.0, label=_label(result, c))
         axes[1].plot(t, d["tyre_force_n"] / f_static - 1.0, color=colour, lw=1.0)
         axes[2].plot(t, d["travel_m"] * 1e3, color=colour, lw=1.0)
         axes[3].plot(t, d["valve_position"].mean(axis=1), color=colour, lw=1.0)
@@ -192,7 +192,7 @@ def plot_hump(result: Any, scenario: str, path: str | Path) -> Path:
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     axes[3].set_xlabel("time [s] (grey: tyre on the hump)")
-    axes[0].legend(ncol=3, fontsize="small")
+    axes[0].legend(ncol=2, fontsize="x-small")
     fig.suptitle(f"{scenario}: {sc.describe()}")
     path = Path(path)
     fig.savefig(path, format="png")
