@@ -443,18 +443,26 @@ def _run_fit(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------- benchmark
 
+def _wrap(text: str) -> str:
+    """A paragraph wrapped for a RawDescriptionHelpFormatter description."""
+    import textwrap
+
+    return textwrap.fill(text, 100)
+
+
 def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
     """Register ``shockenv benchmark``."""
     p = subparsers.add_parser(
         "benchmark", help="benchmark controllers against the passive Pareto front on a seeded suite; tables, plots",
-        description="Run every controller on every scenario of a fixed, seeded suite (ISO 8608 roads, speed "
+        description=_wrap("Run every controller on every scenario of a fixed, seeded suite (ISO 8608 roads, speed "
                     "humps, potholes, steps, swept sines), sweep fixed passive valve settings on the ISO roads "
                     "for the passive Pareto front (cached), and report each controller's a_w gain at equal tyre "
                     "load and tyre-load gain at equal a_w vs that front, its travel, and its changes vs "
                     "passive_nominal, with 95 % bootstrap intervals over the roads, per split (tuning, "
                     "validation, test; report test only). Writes results.json, results.csv, summary.md, "
                     "traces.npz and plots (Pareto plane, per-class gains, bars, transmissibility, hump traces) "
-                    "to --out. Gains come from configs/agents/<name>.yaml where that file exists.",
+                    "to --out. Gains come from configs/agents/<name>.yaml where that file exists. "
+                    "See docs/benchmark.md."),
         epilog="examples: shockenv benchmark  (quick suite, ~2 min on 2 cores)\n"
                "  shockenv benchmark --suite full --split test\n"
                "  shockenv benchmark --controller my_pkg.my_module:MyController --gains my_gains.yaml\n"
