@@ -92,3 +92,21 @@ def test_rod_seal_derivative_matches_finite_differences():
         f_plus = model.rod_force(s_r, s_h, v + h, p)[0]
         f_minus = model.rod_force(s_r, s_h, v - h, p)[0]
         assert model.rod_force(s_r, s_h, v, p)[3] == pytest.approx((f_plus - f_minus) / (2 * h), rel=1e-5)
+
+
+def test_rod_seal_acts_in_the_quarter_car():
+    """The car's damper force is ``rod_force`` (seal included): same road, same actions, the seal
+    changes the force on the body."""
+    from shockenv.envs import MonoShockEnv
+
+    forces = []
+    for overrides in ([], ["damper.rod_seal.coulomb_friction_n=30.0"]):
+        env = MonoShockEnv(fidelity="reduced", episode_duration_s=0.3, overrides=overrides)
+        env.reset(seed=2)
+        f = []
+        for _ in range(60):
+            *_, info = env.step(np.zeros(env.action_space.shape))
+            f.append(info["damper_force_n"])
+        forces.append(np.array(f))
+        env.close()
+    assert 10.0 < np.max(np.abs(forces[1] - forces[0])) < 200.0
