@@ -46,6 +46,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Sequence
 
@@ -196,7 +197,9 @@ def _single_in_child(fidelities: Sequence[str], seconds: float, warmup_s: float)
     """The single-env measurements in a child process pinned to one numba thread."""
     cmd = [sys.executable, os.path.abspath(__file__), "--_single-worker", ",".join(fidelities),
            "--seconds", repr(seconds), "--warmup", repr(warmup_s)]
-    res = subprocess.run(cmd, env=_threads_env(), capture_output=True, text=True, check=False)
+    # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working folder: keep it out of the checkout
+    res = subprocess.run(cmd, env=_threads_env(), capture_output=True, text=True, check=False,
+                         cwd=tempfile.gettempdir())
     if res.returncode != 0:
         raise RuntimeError(f"single-env benchmark failed:\n{res.stderr}")
     return json.loads(res.stdout.strip().splitlines()[-1])
