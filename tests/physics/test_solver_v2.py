@@ -21,7 +21,7 @@ from shockenv.solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S, solve
 ROOT = Path(__file__).resolve().parents[2]
 DYNO = [pytest.param(SineStroke(5.0, peak_velocity_mps=0.1), id="100mmps-5Hz"),
         pytest.param(SineStroke(10.0, peak_velocity_mps=0.5), id="500mmps-10Hz")]
-REF_DT = 1e-4  # the reference is recorded on this grid; every step tested is a multiple of it
+REF_DT = 1e-5  # the reference is recorded on this grid and interpolated onto the tested ones
 
 
 def nrmse(a, b):
@@ -32,12 +32,12 @@ def nrmse(a, b):
 def reference():
     cache = {}
 
-    def get(fidelity, stroke, dt):
+    def get(fidelity, stroke, t):
         key = (fidelity, stroke)
         if key not in cache:
-            cache[key] = run_rig(Damper(DamperParams(), fidelity), stroke, solver="reference", dt_s=REF_DT,
-                                 rtol=1e-8).column("force_rig")
-        return cache[key][::int(round(dt / REF_DT))]
+            ref = run_rig(Damper(DamperParams(), fidelity), stroke, solver="reference", dt_s=REF_DT, rtol=1e-8)
+            cache[key] = (ref.t_s, ref.column("force_rig"))
+        return np.interp(t, *cache[key])
 
     return get
 
@@ -56,11 +56,12 @@ def _accepted_fixed_steps(fidelity):
 @pytest.mark.parametrize("stroke", DYNO)
 def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity, stroke):
     damper = Damper(DamperParams(), fidelity)
-    for dt in _accepted_fixed_steps(fidelity):
-        if abs(dt / REF_DT - round(dt / REF_DT)) > 1e-9:
-            continue  # only steps on the reference grid can be compared sample by sample
-        f = run_rig(damper, stroke, dt_s=dt, mode="fixed").column("force_rig")
-        err = nrmse(f, reference(fidelity, stroke, dt))
+    steps = _accepted_fixed_steps(fidelity)
+    assert len(steps) >= 10 and max(steps) == MAX_FIXED_STEP_S[fidelity]
+    for dt in steps:
+        r = run_rig(damper, stroke, dt_s=dt, mode="fixed")
+        f = r.column("force_rig")
+        err = nrmse(f, reference(fidelity, stroke, r.t_s))
         assert err <= 0.02, (fidelity, dt, err)
         assert np.abs(f).max() < 3000.0  # no spike (the truth stays within about +-1.6 kN)
 
@@ -71,8 +72,8 @@ def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity,
 def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, stroke, rtol):
     damper = Damper(DamperParams(), fidelity)
     for dt in (2e-4, 1e-3):  # the rig's default output spacing and the env's largest physics step
-        f = run_rig(damper, stroke, dt_s=dt, rtol=rtol).column("force_rig")
-        err = nrmse(f, reference(fidelity, stroke, dt))
+        r = run_rig(damper, stroke, dt_s=dt, rtol=rtol)
+        err = nrmse(r.column("force_rig"), reference(fidelity, stroke, r.t_s))
         assert err <= 0.02, (fidelity, dt, rtol, err)
 
 
