@@ -105,10 +105,7 @@ def prepare(record: Record, *, cutoff_hz: float | None = None, cutoff_factor: fl
     if not (np.isfinite(fc) and fc > freq):
         raise RecordError(f"record {record.name!r}: cutoff_hz = {fc!r} must be above the stroke frequency "
                           f"{freq:.4g} Hz")
-    x = _lowpass(x_raw, fc, fs)
-    v = np.gradient(x, t)
-    if record.x_m is None:  # a velocity record keeps its own (filtered) velocity
-        v = _lowpass(record.v_mps, fc, fs)
+    x = _lowpass(x_raw, fc, fs)  # for finding the turning points
     # turning points at full extension: maxima of x one period apart
     period_n = fs / freq
     peaks, _ = signal.find_peaks(x, distance=max(int(0.6 * period_n), 1))
@@ -126,7 +123,7 @@ def prepare(record: Record, *, cutoff_hz: float | None = None, cutoff_factor: fl
         good = ((np.abs(ranges / np.median(ranges) - 1.0) <= amplitude_tolerance)
                 & (np.abs(periods / period_n - 1.0) <= amplitude_tolerance))
         # the longest run of consecutive good cycles (motor start and stop trimmed)
-        best, start, run_start = (0, 0), None, None
+        best, run_start = (0, 0), None
         for k, g in enumerate(np.append(good, False)):
             if g and run_start is None:
                 run_start = k
@@ -137,7 +134,6 @@ def prepare(record: Record, *, cutoff_hz: float | None = None, cutoff_factor: fl
         if best[1] == best[0]:
             raise RecordError(f"record {record.name!r}: no steady whole cycle (stroke ranges {np.round(ranges, 4)})")
         first, last = best
-        del start
     else:
         first, last = 0, peaks.size - 1
     if max_cycles is not None:
