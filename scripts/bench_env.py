@@ -123,11 +123,13 @@ def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0
                 return n, t - t0
 
     loop(warmup_s)
+    c0 = time.process_time()
     n, dt = loop(seconds)
+    cpu = time.process_time() - c0
     env.close()
     mode = "mujoco" if fidelity == "halfcheetah" else "single"
     return {"mode": mode, "fidelity": fidelity, "num_envs": 1, "steps": n, "seconds": dt,
-            "steps_per_s": n / dt, "threads": 1}
+            "steps_per_s": n / dt, "threads": 1, "cpu_s": cpu, "steps_per_cpu_s": n / cpu}
 
 
 def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str = "full", seed: int = 0) -> dict:
@@ -157,14 +159,17 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
                 return calls, t - t0
 
     loop(warmup_s)
+    c0 = time.process_time()
     calls, dt = loop(seconds)
+    cpu = time.process_time() - c0
     venv.close()
     try:
         layer = numba.threading_layer()
     except ValueError:  # no parallel launch yet (N = 1 runs the serial kernel)
         layer = "-"
     return {"mode": "vector", "fidelity": fidelity, "num_envs": num_envs, "steps": calls * num_envs, "seconds": dt,
-            "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS, "layer": layer}
+            "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS, "layer": layer,
+            "cpu_s": cpu, "steps_per_cpu_s": calls * num_envs / cpu}
 
 
 def _vector_in_child(num_envs: int, first: str, seconds: float, warmup_s: float) -> dict:
@@ -242,8 +247,14 @@ def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: 
     return rows
 
 
-def ratios(rows: Sequence[dict]) -> list[tuple[str, float, str]]:
-    """(what, ratio, issue 11 target) of the rows of one run."""
+def ratios(rows: Sequence[dict], cpu: bool = False) -> list[tuple[str, float, str]]:
+    """(what, ratio, issue 11 target) of the rows of one run. ``cpu``: on the CPU-time basis
+    (steps per CPU second of the process, all its threads; a vector env's figure times its
+    threads), which other processes on the cores distort far less than wall time; a spinning
+    worker still counts, as CPU time."""
+    key = "steps_per_cpu_s" if cpu else "steps_per_s"
+    rows = [dict(r, steps_per_s=r[key] * (r["threads"] if cpu and r["mode"] != "single" and r["mode"] != "mujoco"
+                                          else 1)) for r in rows]
     single = {r["fidelity"]: r for r in rows if r["mode"] == "single"}
     cheetah = next((r for r in rows if r["mode"] == "mujoco"), None)
     vec = {r["num_envs"]: r for r in rows if r["mode"] == "vector"}
@@ -280,11 +291,13 @@ def format_table(rows: Sequence[dict]) -> str:
         lines.append("")
         for n in sorted(vec):
             lines.append(f"vector N={n} / single (full): {vec[n]['steps_per_s'] / single['steps_per_s']:.2f}x")
-    rat = ratios(rows)
+    rat, rat_cpu = ratios(rows), ratios(rows, cpu=True)
     if rat:
-        lines += ["", "ratios (this run; issue 11 targets on the right):"]
-        for what, value, target in rat:
-            lines.append(f"  {what:<62}{value:>7.2f}x   {target}")
+        lines += ["", f"ratios (this run): {'wall time':>50}{'CPU time':>11}   issue 11 target"]
+        for (what, value, target), (_, value_cpu, _) in zip(rat, rat_cpu):
+            lines.append(f"  {what:<62}{value:>7.2f}x{value_cpu:>10.2f}x   {target}")
+        lines.append("  (CPU time: steps per CPU second of the process, a vector env's times its threads; "
+                     "robust to a busy machine)")
     return "\n".join(lines)
 
 
