@@ -1,7 +1,10 @@
-# hybrid: gains tuned by scripts/tune_baselines.py on the tuning split only
-# (ISO 8608 A-D at 10, 20, 30 m/s, road seed 1; default vehicle and damper).
-# Objective: both relative to passive nominal; grid: {'c_nspm': [1500.0, 2500.0], 'alpha': [0.5, 0.7, 0.9], 'min_firmness': [0.0, 0.3]}.
-# Tuning result: Wk r.m.s. -29.1%, tyre-load r.m.s. +10.4%.
+# hybrid: written by scripts/tune_baselines.py (suite full; default vehicle, damper, env).
+# Splits: gains fitted on 'tuning' only; structure chosen on 'validation' only; 'test' never read.
+# Tuning: coarse grid {'c_nspm': [1500.0, 2500.0, 4000.0], 'alpha': [0.5, 0.7, 0.9], 'min_firmness': [0.0, 0.3]},
+#   then the fine points [{'c_nspm': 2500.0, 'alpha': 0.7, 'min_firmness': 0.0}, {'c_nspm': 1940.0, 'alpha': 0.7, 'min_firmness': 0.0}, {'c_nspm': 3160.0, 'alpha': 0.7, 'min_firmness': 0.0}, {'c_nspm': 2500.0, 'alpha': 0.6, 'min_firmness': 0.0}, {'c_nspm': 2500.0, 'alpha': 0.8, 'min_firmness': 0.0}, {'c_nspm': 2500.0, 'alpha': 0.7, 'min_firmness': 0.15}]:
+#   objective form 'nominal': both relative to passive nominal.
+# Validation: objective form chosen among ('nominal', 'front') by the front-relative a_w gain (-5.81% on validation).
+# Result vs passive nominal: tuning a_w -29.0%, tyre load +8.0%; validation a_w -28.5%, tyre load +8.2%.
 name: hybrid
 c_nspm: 2500.0
 alpha: 0.7

@@ -1,6 +1,7 @@
 """Checks of the baseline controllers on the default car, ISO 8608 class C at 20 m/s.
 
-Held-out roads (seeds 2-4; the gains were tuned on seed 1 only, scripts/tune_baselines.py).
+Roads of seeds 2-4, none of them a road the gains were tuned on (scripts/tune_baselines.py tunes
+on the tuning split of configs/benchmark/full.yaml, seeds 10000 and up).
 Measured margins are quoted next to each assertion.
 """
 
@@ -76,3 +77,38 @@ def test_velocity_estimator_tracks_a_sine_without_drift():
     err = vs - v_true[t > 10]
     assert np.max(np.abs(err - err.mean())) < 0.12  # phase error ~ atan(0.1/1.5) ~ 4 deg
     assert abs(err.mean()) < 0.1  # the offset leaks away instead of integrating up
+
+
+def _tune_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "scripts" / "tune_baselines.py"
+    spec = importlib.util.spec_from_file_location("tune_baselines", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_tuning_script_reads_tuning_and_validation_only_and_its_fine_stage_brackets_the_optimum():
+    tb = _tune_script()
+    tuning, validation = tb.split_scenarios("tuning"), tb.split_scenarios("validation")
+    assert {s.split for s in tuning} == {"tuning"} and {s.split for s in validation} == {"validation"}
+    assert not {s.road_seed for s in tuning if s.road_seed is not None} & {
+        s.road_seed for s in validation if s.road_seed is not None}
+    pts = tb.fine_points({"c_nspm": [1500.0, 2500.0, 4000.0], "min_firmness": [0.0, 0.3]},
+                         {"c_nspm": 2500.0, "min_firmness": 0.0})
+    assert pts[0] == {"c_nspm": 2500.0, "min_firmness": 0.0}
+    mids = {float(f"{np.sqrt(1500 * 2500):.3g}"), float(f"{np.sqrt(2500 * 4000):.3g}")}  # geometric midpoints
+    assert {p["c_nspm"] for p in pts} == {2500.0, *mids}
+    assert {p["min_firmness"] for p in pts} == {0.0, 0.15}  # 0 is the axis end: no point below it
+    assert len(pts) == 4  # one axis at a time
+
+
+def test_front_gain_interpolates_the_passive_front():
+    tb = _tune_script()
+    ev = tb.Evaluator.__new__(tb.Evaluator)  # no pool: only the front arithmetic
+    ev.front = {"x": np.array([[0.0, -0.10], [0.10, -0.30]])}  # (tyre ratio - 1, a_w ratio - 1)
+    assert ev.front_gain(-0.20, 0.05, "x") == pytest.approx(0.8 / 0.8 - 1.0)  # on the front: no gain
+    assert ev.front_gain(-0.28, 0.05, "x") == pytest.approx(0.72 / 0.8 - 1.0)  # 10 % better than the front
+    assert ev.front_gain(-0.35, 0.20, "x") == pytest.approx(0.65 / 0.7 - 1.0)  # beyond its end: the end point
