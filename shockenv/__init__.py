@@ -33,7 +33,22 @@ def _choose_threading_layer() -> None:
         numba.config.THREADING_LAYER_PRIORITY = list(THREADING_LAYER_PRIORITY)
 
 
+def _warn_if_torch_spins() -> None:
+    """torch loads its own OpenMP runtime at import, which reads ``OMP_WAIT_POLICY`` then: imported
+    before shockenv with the variable unset, its idle threads spin and starve a vector env and the
+    learner sharing the cores (measured: learner + 256-car vector env on two cores, 1.4k against
+    10.5k steps/s). Nothing set now reaches that runtime, so say how to avoid it."""
+    if "torch" in sys.modules and "OMP_WAIT_POLICY" not in os.environ:
+        import warnings
+
+        warnings.warn("torch was imported before shockenv with OMP_WAIT_POLICY unset: torch's OpenMP threads "
+                      "spin while idle, which slows a learner and a vector env sharing the cores several-fold; "
+                      "set OMP_WAIT_POLICY=PASSIVE in the environment (or import shockenv first)", RuntimeWarning,
+                      stacklevel=3)
+
+
 _choose_threading_layer()
+_warn_if_torch_spins()
 # OpenMP runtimes loaded after this import (torch's, when shockenv comes first) wait passively
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
