@@ -132,8 +132,34 @@ def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0
             "steps_per_s": n / dt, "threads": 1, "cpu_s": cpu, "steps_per_cpu_s": n / cpu}
 
 
-def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str = "full", seed: int = 0) -> dict:
-    """Env steps/s of ``MonoShockVectorEnv`` with ``num_envs`` cars in this process."""
+def _learner(num_envs: int, n_obs: int):
+    """A PPO-sized torch learner sharing the process: a policy forward on the batch of
+    observations after every env step, a training step on 2048 samples every 4th (``learner``)."""
+    import torch
+
+    net = torch.nn.Sequential(torch.nn.Linear(n_obs, 256), torch.nn.Tanh(), torch.nn.Linear(256, 256),
+                              torch.nn.Tanh(), torch.nn.Linear(256, 2))
+    opt = torch.optim.Adam(net.parameters())
+    batch, obs = torch.randn(2048, n_obs), torch.zeros(num_envs, n_obs)
+    count = [0]
+
+    def work() -> None:
+        with torch.no_grad():
+            net(obs)
+        count[0] += 1
+        if count[0] % 4 == 0:
+            loss = net(batch).pow(2).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    return work
+
+
+def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str = "full", seed: int = 0,
+                   learner: bool = False) -> dict:
+    """Env steps/s of ``MonoShockVectorEnv`` with ``num_envs`` cars in this process; with
+    ``learner`` a torch learner runs between the steps (``_learner``) and only the env steps'
+    own time counts (the learner's share: ``wall_steps_per_s``)."""
     import gymnasium as gym
     import numba
 
@@ -145,23 +171,32 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
     n_pre = max(16, min(N_PREDRAWN, (1 << 22) // (num_envs * venv.single_action_space.shape[0])))
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (n_pre, *venv.action_space.shape)).astype(np.float32)
     step = venv.step
+    work = _learner(num_envs, venv.single_observation_space.shape[0]) if learner else None
+    env_time = [0.0]
 
     def loop(duration: float) -> tuple[int, float]:
         calls, k = 0, 0
         t0 = time.perf_counter()
         deadline = t0 + duration
+        env_time[0] = 0.0
         while True:
+            ts = time.perf_counter()
             step(actions[k])
+            t = time.perf_counter()
+            env_time[0] += t - ts
             k = k + 1 if k + 1 < n_pre else 0
             calls += 1
-            t = time.perf_counter()
+            if work is not None:
+                work()
+                t = time.perf_counter()
             if t >= deadline:
                 return calls, t - t0
 
     loop(warmup_s)
     c0 = time.process_time()
-    calls, dt = loop(seconds)
+    calls, wall = loop(seconds)
     cpu = time.process_time() - c0
+    dt = env_time[0] if learner else wall
     venv.close()
     try:
         layer = numba.threading_layer()
@@ -169,13 +204,13 @@ def measure_vector(num_envs: int, seconds: float, warmup_s: float, fidelity: str
         layer = "-"
     return {"mode": "vector", "fidelity": fidelity, "num_envs": num_envs, "steps": calls * num_envs, "seconds": dt,
             "steps_per_s": calls * num_envs / dt, "threads": numba.config.NUMBA_NUM_THREADS, "layer": layer,
-            "cpu_s": cpu, "steps_per_cpu_s": calls * num_envs / cpu}
+            "cpu_s": cpu, "steps_per_cpu_s": calls * num_envs / cpu, "wall_steps_per_s": calls * num_envs / wall}
 
 
-def _vector_in_child(num_envs: int, first: str, seconds: float, warmup_s: float) -> dict:
+def _vector_in_child(num_envs: int, first: str, seconds: float, warmup_s: float, learner: bool = False) -> dict:
     """The vector env in a child process that imports ``first`` ("torch" or "shockenv") first."""
     cmd = [sys.executable, os.path.abspath(__file__), "--_vector-worker", f"{num_envs},{first}",
-           "--seconds", repr(seconds), "--warmup", repr(warmup_s)]
+           "--seconds", repr(seconds), "--warmup", repr(warmup_s)] + (["--learner"] if learner else [])
     env = dict(os.environ)
     if env.get("NUMBA_THREADING_LAYER_PRIORITY") == "tbb workqueue omp":  # set by this process's shockenv:
         del env["NUMBA_THREADING_LAYER_PRIORITY"]  # let the child's own import choose, in its order
@@ -187,12 +222,12 @@ def _vector_in_child(num_envs: int, first: str, seconds: float, warmup_s: float)
     return row
 
 
-def import_order(num_envs: int, seconds: float, warmup_s: float, repeats: int = 2) -> list[dict]:
+def import_order(num_envs: int, seconds: float, warmup_s: float, repeats: int = 2, learner: bool = False) -> list[dict]:
     """Best-of-``repeats`` vector-env rows with torch imported first and shockenv first, alternating."""
     best: dict[str, dict] = {}
     for _ in range(repeats):
         for first in ("shockenv", "torch"):
-            row = _vector_in_child(num_envs, first, seconds, warmup_s)
+            row = _vector_in_child(num_envs, first, seconds, warmup_s, learner)
             if first not in best or row["steps_per_s"] > best[first]["steps_per_s"]:
                 best[first] = row
     return [best["shockenv"], best["torch"]]
@@ -212,7 +247,7 @@ def _single_in_child(fidelities: Sequence[str], seconds: float, warmup_s: float)
 
 def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: Sequence[str] = ("full", "reduced"),
         warmup_s: float | None = None, single_in_subprocess: bool = True, verbose: bool = False,
-        halfcheetah: bool | None = None, order_repeats: int = 2) -> list[dict]:
+        halfcheetah: bool | None = None, order_repeats: int = 2, learner: bool = False) -> list[dict]:
     """All measurements, one dict each (mode, fidelity, num_envs, steps, seconds, steps_per_s, threads).
 
     The single env is measured first (in a one-thread child process unless
@@ -239,11 +274,12 @@ def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: 
         if verbose:
             print(f"  vector N={n}: {rows[-1]['steps_per_s']:.0f} steps/s", flush=True)
     if sizes and order_repeats > 0 and has_torch():
-        pair = import_order(int(max(sizes)), seconds, warmup_s, order_repeats)
+        pair = import_order(int(max(sizes)), seconds, warmup_s, order_repeats, learner)
         rows += pair
         if verbose:
             for r in pair:
-                print(f"  vector N={r['num_envs']}, {r['mode']}: {r['steps_per_s']:.0f} steps/s", flush=True)
+                extra = f" (with the learner: {r['wall_steps_per_s']:.0f} steps/s wall)" if learner else ""
+                print(f"  vector N={r['num_envs']}, {r['mode']}: {r['steps_per_s']:.0f} steps/s{extra}", flush=True)
     return rows
 
 
@@ -317,6 +353,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--order-repeats", type=int, default=2,
                     help="torch-first / shockenv-first vector runs per order (0: skip; needs torch)")
     ap.add_argument("--_single-worker", dest="single_worker", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--learner", action="store_true", help="in the import-order pair, run a torch learner "
+                    "between the env steps (env steps/s counts the env's own time; the wall figure is printed)")
     ap.add_argument("--_vector-worker", dest="vector_worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     seconds = args.seconds if args.seconds is not None else (1.0 if args.quick else 5.0)
@@ -336,7 +374,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         import shockenv  # noqa: F401
         import torch  # noqa: F401,F811
         w = warmup if warmup is not None else min(2.0, max(0.3, 0.3 * seconds))
-        print(json.dumps(measure_vector(int(n), seconds, w)))
+        print(json.dumps(measure_vector(int(n), seconds, w, learner=args.learner)))
         return 0
 
     import numba
@@ -348,7 +386,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"load average {_load()}", flush=True)
     rows = run(seconds=seconds, sizes=args.sizes, warmup_s=warmup, single_in_subprocess=not args.in_process,
                verbose=not args.json, halfcheetah=False if args.no_halfcheetah else None,
-               order_repeats=args.order_repeats)
+               order_repeats=args.order_repeats, learner=args.learner)
     if args.json:
         print(json.dumps(rows, indent=1))
     else:
