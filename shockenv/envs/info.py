@@ -64,7 +64,8 @@ KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", 
 
 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
-    """The info of car ``i``: Python scalars and the ``valve_position`` array."""
+    """The info of car ``i``: Python scalars, the ``valve_position`` array and the
+    ``failure_reason`` string, gathered from the report row in one pass."""
     row = core.reports[i, _REPORT_COLUMNS].tolist()
     values = [float(core.ks[i]) * core.h]
     values += row[:_N_FLOATS]
