@@ -271,7 +271,8 @@ class SimCore:
         return rewards, truncated
 
     def _measure(self, cars: Cars) -> np.ndarray:
-        x_m = self.speeds[cars] * self.ks[cars] * self.h
+        # the road position is only read for the preview (three array operations saved otherwise)
+        x_m = self.speeds[cars] * self.ks[cars] * self.h if self.observation_model.preview_m.size else None
         return self.observation_model.measure(cars, self.reports, self.cs, x_m, self.profiles, self.steps[cars])
 
     def _advance_physics(self, active: np.ndarray, whose: str = "") -> np.ndarray | None:
