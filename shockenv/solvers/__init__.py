@@ -36,11 +36,13 @@ DEFAULT_RTOL = 1e-2
 DEFAULT_ATOL_SCALE = 1.0
 #: error scales of the fast solver's states: ``atol = rtol * scale``, and whether the relative part
 #: applies. The chamber pressures ride on the 2 MPa gas charge, so only an absolute error means
-#: anything (1e5 Pa: ~0.1 N of force per 1e-3 rtol); the gas volume likewise (1e-6 m^3, ~50 kPa
-#: of gas pressure per unit); the floating piston at 0.1 m/s (its ~1 kHz ringing barely moves
-#: the force); flows and valve pressures relative to their own size.
-ERROR_SCALES = {"full": np.array([1e5, 1e5, 1e-5, 1e-5, 1e5, 1e5, 1e-1, 1e-6]),
-                "reduced": np.array([1e5, 1e5, 1e-1, 1e-6])}
+#: anything (2e5 Pa: ~2 N of force at rtol 1e-2); the gas volume likewise (1e-6 m^3, ~50 kPa of
+#: gas pressure per unit); the floating piston at 0.3 m/s (its ~1 kHz ringing barely moves the
+#: force); flows and valve pressures also relative to their own size. Tuned on the rig and road
+#: cases of scripts/bench_accuracy.py: tighter scales cost ~15 % more steps on ISO roads for no
+#: gain against the 0.5 % bar.
+ERROR_SCALES = {"full": np.array([2e5, 2e5, 3e-5, 3e-5, 1e5, 1e5, 3e-1, 1e-6]),
+                "reduced": np.array([2e5, 2e5, 3e-1, 1e-6])}
 ERROR_RELATIVE = {"full": np.array([0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]),
                   "reduced": np.array([0.0, 0.0, 1.0, 0.0])}
 #: largest fixed step [s] per fidelity that keeps the dyno cases (0.1 m/s 5 Hz, 0.5 m/s 10 Hz)

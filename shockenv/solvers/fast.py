@@ -198,13 +198,17 @@ def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np
     for i in range(n):
         k2[i] = f[i] - 2.0 * k1[i]
     lu_solve(w, piv, k2)
-    err = 0.0
     for i in range(n):
         yi = y[i] + h * (1.5 * k1[i] + 0.5 * k2[i])
         if not math.isfinite(yi):
             return NON_FINITE, math.inf
         ytmp[i] = yi
-        e = abs(0.5 * h * (k1[i] + k2[i])) / (tol[N_TOL_HEAD + i] + tol[N_TOL_HEAD + n + i] * max(abs(y[i]), abs(yi)))
+        # the estimate, kept in k2. (Filtering it through W^-1, Shampine's remedy for stiff
+        # components, was measured to hide cavitation errors: 2.9 % force NRMSE at 75 Hz.)
+        k2[i] = 0.5 * h * (k1[i] + k2[i])
+    err = 0.0
+    for i in range(n):
+        e = abs(k2[i]) / (tol[N_TOL_HEAD + i] + tol[N_TOL_HEAD + n + i] * max(abs(y[i]), abs(ytmp[i])))
         if e > err:
             err = e
     project(y, ytmp)

@@ -64,7 +64,9 @@ def test_fast_solver_converges_at_second_order():
     damper = Damper(DamperParams(), "reduced")
     fine = run_rig(damper, stroke, dt_s=1e-5, mode="fixed").column("force_rig")
     errors = []
-    for dt in (4e-4, 2e-4, 1e-4):
+    # in the asymptotic range: with the 100 N s/m seal term the reduced model's ~1 kHz floating-
+    # piston mode is lightly damped, and 4e-4 s (2.5 steps per period) is not yet in it
+    for dt in (2e-4, 1e-4, 5e-5):
         coarse = run_rig(damper, stroke, dt_s=dt, mode="fixed").column("force_rig")
         errors.append(nrmse(coarse, fine[:: int(round(dt / 1e-5))]))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
