@@ -169,8 +169,6 @@ CONTROLLERS = {
 }
 #: the oracle bounds: shown beside the controllers, never counted as a baseline to beat
 ORACLE_CONTROLLERS: tuple[str, ...] = ("oracle", "oracle_ideal_valve")
-#: controllers whose gains file is another's: the ideal-valve row is the same law, same weights
-GAINS_FROM: dict[str, str] = {"oracle_ideal_valve": "oracle"}
 
 
 #: where tuned gains live, one YAML per controller (scripts/tune_baselines.py writes them)
@@ -223,7 +221,7 @@ def controller_gains(name: str, agents_dir: str | Path | None = None, *, require
     cls, _ = _controller_class(name)
     if name in PASSIVE_SETTINGS or cls is Passive:
         return {}
-    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{GAINS_FROM.get(name, name)}.yaml"
+    path = Path(AGENT_DIR if agents_dir is None else agents_dir) / f"{name}.yaml"
     if not path.is_file():
         if required:
             raise ConfigError(f"controller {name!r}: no gains file {path} (write it with "

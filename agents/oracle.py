@@ -33,7 +33,9 @@ applications", Automatica 33(10), sections 3-4):
 ``OracleIdealValve`` is the same law with an instant valve; it needs an env built with
 :data:`IDEAL_VALVE_OVERRIDES` (the env's smallest time constant and largest rate limit, so
 the valve reaches its command within the first physics substep) and refuses any other env,
-so a row labelled "ideal valve" can never silently run the 10 ms actuator.
+so a row labelled "ideal valve" can never silently run the 10 ms actuator. Its weights are
+tuned by the same procedure under the same tyre-load cap (scripts/tune_baselines.py), so the
+two rows sit at the same tyre load and their comfort differs by what the actuator costs.
 """
 
 from __future__ import annotations

@@ -21,7 +21,8 @@ on the same road, averaged over the split's scenarios.
 
 * **Structure (validation split)**: for each classic law, which objective form; the one whose
   tuned gains give the larger front-relative a_w gain on validation is written.
-* **Oracle** (agents/oracle.py): weights (q_tyre, r) on tuning, minimising a_w with the tyre
+* **Oracle** (agents/oracle.py), and the same for ``oracle_ideal_valve`` (instant valve; the
+  oracle's structure): weights (q_tyre, r) on tuning, minimising a_w with the tyre
   load at most that of the tuned hybrid law on the same split (steep penalty beyond; then a
   bisection of q_tyre towards that tyre load); the Wk realisation order and the lag
   compensation on validation at those weights, by the front-relative a_w gain (the structures
@@ -73,6 +74,8 @@ COARSE = {
     "mixed_sh_add": {"alpha_s": [0.05, 0.2], "max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.35]},
     "oracle": {"q_tyre_m2ps4": [10.0, 30.0, 100.0], "r_force_pkg2": [1e-7, 1e-6, 1e-5]},
 }
+COARSE["oracle_ideal_valve"] = COARSE["oracle"]
+ORACLES = ("oracle", "oracle_ideal_valve")
 #: grid axes searched geometrically in the fine stage (the others arithmetically)
 LOG_AXES = {"c_sky_nspm", "c_gnd_nspm", "c_nspm", "q_tyre_m2ps4", "r_force_pkg2", "alpha_s"}
 BOUNDS = {"min_firmness": (0.0, 1.0), "max_firmness": (0.0, 1.0), "alpha": (0.0, 1.0)}
@@ -92,19 +95,23 @@ def split_scenarios(split: str, suite: str = SUITE) -> list[Scenario]:
 
 
 _ENV: Any = None
+_ENV_IDEAL: Any = None
 _ROADS: dict = {}
 
 
 def _init(duration_s: float) -> None:
-    global _ENV
+    global _ENV, _ENV_IDEAL
+    from shockenv.agents.oracle import IDEAL_VALVE_OVERRIDES
     from shockenv.envs import MonoShockEnv
     _ENV = MonoShockEnv(episode_duration_s=duration_s)
+    # the ideal-valve row runs on an instant valve (agents/oracle.py IDEAL_VALVE_OVERRIDES)
+    _ENV_IDEAL = MonoShockEnv(episode_duration_s=duration_s, overrides=list(IDEAL_VALVE_OVERRIDES))
 
 
 def _score(job: tuple[str, dict, Scenario]) -> tuple[float, float]:
     """(a_w [m/s^2], tyre load r.m.s. [1]) of one controller on one scenario."""
     name, gains, sc = job
-    env = _ENV
+    env = _ENV_IDEAL if name == "oracle_ideal_valve" else _ENV
     if sc not in _ROADS:
         cfg = env.config
         _ROADS[sc] = sc.road_profile(n_min_cycles_per_m=cfg.road.n_min_cycles_per_m,
@@ -172,7 +179,7 @@ class Evaluator:
 
 def objective(form: str, name: str, rel_wk: float, rel_tyre: float, ev: Evaluator, split: str,
               tyre_cap: float | None = None) -> float:
-    if name in ("oracle", "oracle_ideal_valve"):
+    if name in ORACLES:
         return rel_wk + PENALTY * max(rel_tyre - tyre_cap, 0.0)
     if form == "front":
         return ev.front_gain(rel_wk, rel_tyre, split)
@@ -243,49 +250,59 @@ def tune_classic(name: str, ev: Evaluator, log=print) -> dict:
     return b
 
 
-def tune_oracle(ev: Evaluator, best: dict, log=print) -> dict:
-    """Weights on tuning under the hybrid law's tyre load; structure on validation."""
+def tune_oracle(ev: Evaluator, best: dict, log=print, name: str = "oracle") -> dict:
+    """Weights on tuning under the hybrid law's tyre load; structure on validation.
+
+    ``oracle_ideal_valve``: the same procedure for the weights on the instant valve, with the
+    structure the oracle's validation chose (its lag compensation unused: the valve has no lag),
+    so the two rows meet the same tyre-load cap and differ by the actuator alone."""
     if "hybrid" in best:  # the tyre-load cap: the hybrid law as tuned now, or as configs/agents has it
         cap = {sp: best["hybrid"][sp][1] for sp in ("tuning", "validation")}
     else:
         g = {k: v for k, v in controller_gains("hybrid").items() if k != "name"}
         cap = {sp: ev.many([("hybrid", g)], sp)[0][1] for sp in ("tuning", "validation")}
-    tuned = tune("oracle", ev, "capped", extra=ORACLE_STRUCTURE[0], tyre_cap=cap["tuning"], log=log)
-    weights = refine_tyre_weight(ev, tuned, cap["tuning"], log)
+    if name == "oracle":
+        structures = ORACLE_STRUCTURE
+    else:
+        chosen = best["oracle"]["gains"] if "oracle" in best else controller_gains("oracle")
+        structures = [{"wk_order": int(chosen["wk_order"]), "lag_compensation_s": 0.0}]
+    tuned = tune(name, ev, "capped", extra=structures[0], tyre_cap=cap["tuning"], log=log)
+    weights = refine_tyre_weight(ev, tuned, cap["tuning"], log, name=name)
     cands = []
-    for extra in ORACLE_STRUCTURE:  # the structures at the tuned weights, judged on validation
+    for extra in structures:  # the structures at the tuned weights, judged on validation
         g = {**weights, **extra}
-        w, t = ev.many([("oracle", g)], "validation")[0]
-        c = {**tuned, "gains": g, "validation": (w, t), "tyre_cap": cap,
+        w, t = ev.many([(name, g)], "validation")[0]
+        c = {**tuned, "gains": g, "validation": (w, t), "tyre_cap": cap, "structures": structures,
              "validation_front_gain": ev.front_gain(w, t, "validation")}
-        if extra != ORACLE_STRUCTURE[0]:
-            c["tuning"] = ev.many([("oracle", g)], "tuning")[0]
-        log(f"  oracle {extra} validation: a_w {w:+.1%} tyre {t:+.1%} (hybrid's tyre {cap['validation']:+.1%}) "
+        if extra != structures[0]:
+            c["tuning"] = ev.many([(name, g)], "tuning")[0]
+        log(f"  {name} {extra} validation: a_w {w:+.1%} tyre {t:+.1%} (hybrid's tyre {cap['validation']:+.1%}) "
             f"front gain {c['validation_front_gain']:+.2%}")
         cands.append(c)
     b = min(cands, key=lambda c: c["validation_front_gain"])
-    log(f"best oracle: {b['gains']}")
+    log(f"best {name}: {b['gains']}")
     return b
 
 
-def refine_tyre_weight(ev: Evaluator, tuned: dict, cap: float, log=print, iterations: int = 4) -> dict:
+def refine_tyre_weight(ev: Evaluator, tuned: dict, cap: float, log=print, iterations: int = 4,
+                       name: str = "oracle") -> dict:
     """Bisection of log q_tyre (tuning split) towards tyre load = cap: the best comfort the tyre
     cap allows lies on it (comfort improves as q_tyre falls, and the tyre load grows)."""
     g = dict(tuned["gains"])
-    best = (objective("capped", "oracle", *tuned["tuning"], ev, "tuning", cap), g, tuned["tuning"])
+    best = (objective("capped", name, *tuned["tuning"], ev, "tuning", cap), g, tuned["tuning"])
     lo, hi = np.log(g["q_tyre_m2ps4"] / 3.0), np.log(g["q_tyre_m2ps4"] * 3.0)
     for _ in range(iterations):
         q = float(f"{np.exp(0.5 * (lo + hi)):.3g}")
         cand = {**g, "q_tyre_m2ps4": q}
-        w, t = ev.many([("oracle", cand)], "tuning")[0]
-        obj = objective("capped", "oracle", w, t, ev, "tuning", cap)
-        log(f"  oracle q_tyre {q:g}: tuning a_w {w:+.1%} tyre {t:+.1%} (cap {cap:+.1%}) objective {obj:+.4f}")
+        w, t = ev.many([(name, cand)], "tuning")[0]
+        obj = objective("capped", name, w, t, ev, "tuning", cap)
+        log(f"  {name} q_tyre {q:g}: tuning a_w {w:+.1%} tyre {t:+.1%} (cap {cap:+.1%}) objective {obj:+.4f}")
         if obj < best[0]:
             best = (obj, cand, (w, t))
         lo, hi = (np.log(q), hi) if t > cap else (lo, np.log(q))
     tuned["gains"], tuned["tuning"] = best[1], best[2]
     tuned["fine"] = [*tuned["fine"], "then bisection of q_tyre_m2ps4 towards the tyre cap"]
-    return {k: v for k, v in best[1].items() if k in COARSE["oracle"]}
+    return {k: v for k, v in best[1].items() if k in COARSE[name]}
 
 
 def run(names: list[str], *, workers: int = 2, log=print, on_done=None, cache_path: Path | None = None
@@ -305,8 +322,8 @@ def run(names: list[str], *, workers: int = 2, log=print, on_done=None, cache_pa
                 f"({t:+.1%}, {w:+.1%})" for t, w in ev.front[sp]))
         best: dict[str, dict] = {}
         # the hybrid law first: the oracle's tyre-load cap is the tuned hybrid law's
-        for name in dict.fromkeys(n for n in ("hybrid", "oracle", *CLASSIC) if n in names):
-            best[name] = tune_oracle(ev, best, log) if name == "oracle" else tune_classic(name, ev, log)
+        for name in dict.fromkeys(n for n in ("hybrid", *ORACLES, *CLASSIC) if n in names):
+            best[name] = tune_oracle(ev, best, log, name) if name in ORACLES else tune_classic(name, ev, log)
             if on_done is not None:
                 on_done(name, best[name])
         best = {n: b for n, b in best.items() if n in names}
@@ -328,15 +345,17 @@ def write_configs(best: dict, folder: Path = ROOT / "configs" / "agents") -> Non
                  "# Splits: gains fitted on 'tuning' only; structure chosen on 'validation' only; 'test' never read.",
                  f"# Tuning: coarse grid {b['coarse']} on half the tuning roads (2 of 4 per ISO cell, all events),",
                  f"#   then on all tuning roads the fine points {b['fine']}:"]
-        if name == "oracle":
+        if name in ORACLES:
             cap = b["tyre_cap"]
             lines += [f"#   weights minimise a_w with tyre load <= the tuned hybrid law's ({cap['tuning']:+.1%} "
                       f"vs passive nominal on tuning).",
-                      f"# Validation: structure (wk_order, lag_compensation_s) among {ORACLE_STRUCTURE}",
-                      "#   at those weights,",
+                      f"# Validation: structure (wk_order, lag_compensation_s) among {b['structures']}",
+                      "#   at those weights," if name == "oracle" else
+                      "#   (the oracle's validation choice; an instant valve needs no lag compensation),",
                       f"#   by the front-relative a_w gain ({b['validation_front_gain']:+.2%} on validation; hybrid's "
-                      f"tyre load there {cap['validation']:+.1%}).",
-                      "# oracle_ideal_valve reads this file too (the same law; agents/controllers.py GAINS_FROM)."]
+                      f"tyre load there {cap['validation']:+.1%})."]
+            if name == "oracle_ideal_valve":
+                lines.append("# Env: agents/oracle.py IDEAL_VALVE_OVERRIDES (instant valve, no rate limit).")
         else:
             kind = NOMINAL_OBJECTIVE.get(name, "comfort")
             nominal = HEADER["nominal"].format(objective=kind, allowance=f" (tyre load within +{TYRE_ALLOWANCE:.0%})"
@@ -354,7 +373,7 @@ def write_configs(best: dict, folder: Path = ROOT / "configs" / "agents") -> Non
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", nargs="+", choices=[*CLASSIC, "oracle"], default=[*CLASSIC, "oracle"])
+    ap.add_argument("--controllers", nargs="+", choices=[*CLASSIC, *ORACLES], default=[*CLASSIC, *ORACLES])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dry-run", action="store_true", help="do not write configs/agents/")
     ap.add_argument("--cache", type=Path, default=None,

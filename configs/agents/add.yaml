@@ -1,7 +1,10 @@
-# add: gains tuned by scripts/tune_baselines.py on the tuning split only
-# (ISO 8608 A-D at 10, 20, 30 m/s, road seed 1; default vehicle and damper).
-# Objective: comfort relative to passive nominal (tyre load within +5%); grid: {'max_firmness': [0.6, 1.0], 'min_firmness': [0.0, 0.2, 0.35]}.
-# Tuning result: Wk r.m.s. -21.0%, tyre-load r.m.s. +4.8%.
+# add: written by scripts/tune_baselines.py (suite full; default vehicle, damper, env).
+# Splits: gains fitted on 'tuning' only; structure chosen on 'validation' only; 'test' never read.
+# Tuning: coarse grid {'max_firmness': [0.6, 1.0], 'min_firmness': [0.0, 0.2, 0.35]} on half the tuning roads (2 of 4 per ISO cell, all events),
+#   then on all tuning roads the fine points [{'max_firmness': 0.6, 'min_firmness': 0.0}, {'max_firmness': 0.8, 'min_firmness': 0.0}, {'max_firmness': 0.6, 'min_firmness': 0.1}]:
+#   objective form 'front': the a_w gain at equal tyre load vs the passive front (firmness sweep 0..1, 6 points).
+# Validation: objective form chosen among ('nominal', 'front') by the front-relative a_w gain (-4.34% on validation).
+# Result vs passive nominal: tuning a_w -35.1%, tyre load +20.7%; validation a_w -34.1%, tyre load +21.1%.
 name: add
-max_firmness: 1.0
-min_firmness: 0.35
+max_firmness: 0.6
+min_firmness: 0.0

@@ -1,7 +1,10 @@
-# groundhook: gains tuned by scripts/tune_baselines.py on the tuning split only
-# (ISO 8608 A-D at 10, 20, 30 m/s, road seed 1; default vehicle and damper).
-# Objective: tyre relative to passive nominal; grid: {'c_gnd_nspm': [500.0, 800.0, 1200.0, 1800.0], 'min_firmness': [0.35, 0.45, 0.55]}.
-# Tuning result: Wk r.m.s. -10.7%, tyre-load r.m.s. -0.0%.
+# groundhook: written by scripts/tune_baselines.py (suite full; default vehicle, damper, env).
+# Splits: gains fitted on 'tuning' only; structure chosen on 'validation' only; 'test' never read.
+# Tuning: coarse grid {'c_gnd_nspm': [500.0, 1000.0, 2000.0], 'min_firmness': [0.3, 0.55]} on half the tuning roads (2 of 4 per ISO cell, all events),
+#   then on all tuning roads the fine points [{'c_gnd_nspm': 500.0, 'min_firmness': 0.55}, {'c_gnd_nspm': 707.0, 'min_firmness': 0.55}, {'c_gnd_nspm': 500.0, 'min_firmness': 0.425}]:
+#   objective form 'nominal': tyre relative to passive nominal.
+# Validation: objective form chosen among ('nominal', 'front') by the front-relative a_w gain (-1.81% on validation).
+# Result vs passive nominal: tuning a_w -10.5%, tyre load -0.2%; validation a_w -10.5%, tyre load -0.1%.
 name: groundhook
 c_gnd_nspm: 500.0
 min_firmness: 0.55

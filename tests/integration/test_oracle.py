@@ -116,8 +116,9 @@ def test_make_controller_loads_both_oracle_rows():
     oi = make_controller("oracle_ideal_valve")
     assert isinstance(o, Oracle) and type(oi) is OracleIdealValve
     assert o.signals == oi.signals == ("oracle",) and o.is_bound and oi.is_bound
-    gains = {k: v for k, v in controller_gains("oracle").items() if k != "name"}
-    assert gains and all(getattr(oi, k) == v for k, v in gains.items())  # the same law, same weights
+    for row, ctrl in (("oracle", o), ("oracle_ideal_valve", oi)):  # each row has its own tuned weights
+        gains = {k: v for k, v in controller_gains(row).items() if k != "name"}
+        assert gains and all(getattr(ctrl, k) == v for k, v in gains.items())
     assert set(ORACLE_CONTROLLERS) <= set(CONTROLLERS) and not set(ORACLE_CONTROLLERS) & set(DEFAULT_CONTROLLERS)
     with pytest.raises(ValueError, match="r_force_pkg2"):
         Oracle(r_force_pkg2=-1.0)
