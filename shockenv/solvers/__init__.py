@@ -46,11 +46,13 @@ ERROR_SCALES = {"full": np.array([2e5, 2e5, 3e-5, 3e-5, 1e5, 1e5, 3e-1, 1e-6]),
 ERROR_RELATIVE = {"full": np.array([0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]),
                   "reduced": np.array([0.0, 0.0, 1.0, 0.0])}
 #: largest fixed step [s] per fidelity that keeps the dyno cases (0.1 m/s 5 Hz, 0.5 m/s 10 Hz)
-#: within 2 % force NRMSE of the reference (scripts/bench_accuracy.py --fixed-sweep). Measured
-#: (full): 0.28 / 0.75 % at 5e-4 s, 0.54 / 1.20 % at 6.25e-4, 0.95 / 1.45 % at 8e-4, 3.7 / 2.3 %
-#: at 1e-3; (reduced): 0.91 / 0.55 % at 5e-4, 1.7 / 1.0 % at 6.25e-4, 10 / 1.2 % at 8e-4. The
-#: bound keeps a margin below the first failure, since the error is not monotone in the step.
-MAX_FIXED_STEP_S = {"full": 5e-4, "reduced": 5e-4}
+#: within 2 % force NRMSE and peaks of the reference (scripts/bench_accuracy.py --fixed-sweep).
+#: Measured, NRMSE / peak error at 5 Hz and 10 Hz (full): 0.20 / 0.01 % and 0.48 / 0.03 % at
+#: 4e-4 s; 0.28 / 0.02 % and 1.10 / 4.1 % at 5e-4 s (the floating piston's lightly damped 1 kHz
+#: mode sits at the Nyquist rate of 2 kHz); 8.5 / 62 % at 10 Hz, 7.5e-4 s; (reduced) 0.74 % and
+#: 0.42 % at 4e-4 s, 1.12 % and 0.55 % at 5e-4 s, 2.4 % at 7.5e-4 s. The error is not monotone
+#: in the step, so the bound stays below the first step with any sign of trouble.
+MAX_FIXED_STEP_S = {"full": 4e-4, "reduced": 4e-4}
 
 
 class SolverError(RuntimeError):

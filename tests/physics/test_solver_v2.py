@@ -46,7 +46,7 @@ def reference():
 
 def _accepted_fixed_steps(fidelity):
     """The env's accepted fixed steps at its default 200 Hz (whole substeps per control period)
-    up to the bound, and the bound itself (the rig takes any step below it)."""
+    up to the bound, and the bound itself (the rig takes any step below it; 250 Hz control)."""
     bound = MAX_FIXED_STEP_S[fidelity]
     steps = [5e-3 / n for n in range(1, 60) if 5e-3 / n <= bound * (1 + 1e-9) and 5e-3 / n >= 2e-4]
     return sorted({round(s, 12) for s in steps} | {bound})
@@ -61,9 +61,11 @@ def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity,
     for dt in steps:
         r = run_rig(damper, stroke, dt_s=dt, mode="fixed")
         f = r.column("force_rig")
-        err = nrmse(f, reference(fidelity, stroke, r.t_s))
+        ref = reference(fidelity, stroke, r.t_s)
+        err = nrmse(f, ref)
         assert err <= 0.02, (fidelity, dt, err)
-        assert np.abs(f).max() < 3000.0  # no spike (the truth stays within about +-1.6 kN)
+        # no spike: the extremes stay within 2 % of the truth's
+        assert f.max() == pytest.approx(ref.max(), rel=0.02) and f.min() == pytest.approx(ref.min(), rel=0.02)
 
 
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
@@ -82,10 +84,11 @@ def test_unsafe_fixed_steps_are_refused():
     too_big = 2.0 * MAX_FIXED_STEP_S["full"]
     with pytest.raises(ValueError, match="at most"):
         run_rig(Damper(), stroke, dt_s=too_big, mode="fixed")
-    with pytest.raises(ValueError, match=r"physics_step_s = 0.001: must be at most 0.0005 s with solver_mode 'fixed'"):
-        EnvConfig(physics_step_s=1e-3, solver_mode="fixed")
+    with pytest.raises(ValueError, match=r"physics_step_s = 0.0005: must be at most 0.0004 s with solver_mode 'fixed'"):
+        EnvConfig(physics_step_s=5e-4, solver_mode="fixed")  # 1.1 % NRMSE but a 4 % peak error
     EnvConfig(physics_step_s=1e-3)  # error-controlled: any physics step the env accepts
-    EnvConfig(physics_step_s=MAX_FIXED_STEP_S["full"], solver_mode="fixed")
+    EnvConfig(physics_step_s=2.5e-4, solver_mode="fixed")
+    EnvConfig(physics_step_s=4e-4, control_rate_hz=250.0, solver_mode="fixed")
     with pytest.raises(ValueError, match="solver_rtol"):
         EnvConfig(solver_rtol=0.1)
     with pytest.raises(ValueError, match="solver_mode"):
