@@ -67,8 +67,9 @@ FRONT_FIRMNESS = tuple(np.round(np.linspace(0.0, 1.0, 6), 2))  # (the benchmark'
 #: coarse grids (tuning split); the fine stage tries the midpoints around the coarse optimum, axis by axis
 COARSE = {
     "skyhook_on_off": {"max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.2, 0.35]},
-    "skyhook": {"c_sky_nspm": [1500.0, 2500.0, 4000.0], "min_firmness": [0.0, 0.35]},
-    "groundhook": {"c_gnd_nspm": [500.0, 1000.0, 2000.0], "min_firmness": [0.3, 0.55]},
+    # (skyhook and groundhook extended after a first run found their optima on the grid's edge)
+    "skyhook": {"c_sky_nspm": [800.0, 1500.0, 2500.0, 4000.0], "min_firmness": [0.0, 0.35]},
+    "groundhook": {"c_gnd_nspm": [250.0, 500.0, 1000.0, 2000.0], "min_firmness": [0.3, 0.55, 0.8]},
     "hybrid": {"c_nspm": [1500.0, 2500.0, 4000.0], "alpha": [0.5, 0.7, 0.9], "min_firmness": [0.0, 0.3]},
     "add": {"max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.2, 0.35]},
     "mixed_sh_add": {"alpha_s": [0.05, 0.2], "max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.35]},
