@@ -29,8 +29,8 @@ on the same road, averaged over the split's scenarios.
   land at different tyre loads, which the front comparison puts on one footing).
 
     python scripts/tune_baselines.py --cache tune_cache.pkl   # writes configs/agents/*.yaml
-    # (about 35 min on 2 cores shared with other jobs; a rerun with the same --cache, code and env
-    #  is instant and only rewrites the files)
+    # (43 min measured on 2 cores shared with other jobs, ~13 000 episodes; a rerun with the same
+    #  --cache, code and env only runs what changed, e.g. 3 min for two extended grids)
     python scripts/tune_baselines.py --dry-run       # print only
     python scripts/tune_baselines.py --controllers hybrid oracle
 """
