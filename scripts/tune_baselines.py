@@ -29,7 +29,7 @@ on the same road, averaged over the split's scenarios.
   land at different tyre loads, which the front comparison puts on one footing).
 
     python scripts/tune_baselines.py --cache tune_cache.pkl   # writes configs/agents/*.yaml
-    # (43 min measured on 2 cores shared with other jobs, ~13 000 episodes; a rerun with the same
+    # (43 min measured on 2 cores shared with other jobs, ~6 500 episodes; a rerun with the same
     #  --cache, code and env only runs what changed, e.g. 3 min for two extended grids)
     python scripts/tune_baselines.py --dry-run       # print only
     python scripts/tune_baselines.py --controllers hybrid oracle
