@@ -99,7 +99,8 @@ def test_unsafe_fixed_steps_are_refused():
 
 def test_error_controlled_rig_matches_reference_where_fixed_steps_fail():
     """At 75 Hz +-5 mm (2.36 m/s, cavitating) the default fixed step of 2.5e-4 s misses the 2 %
-    bar (measured 2.8 %); the error-controlled solver meets it at the same output spacing."""
+    bar (measured 3.6 % NRMSE, 4.4 % on the peaks); the error-controlled solver meets it at the same
+    output spacing (0.04 %)."""
     stroke = SineStroke(75.0, amplitude_m=0.005)
     damper = Damper()
     ref = run_rig(damper, stroke, solver="reference", dt_s=2.5e-4, rtol=1e-8).column("force_rig")
