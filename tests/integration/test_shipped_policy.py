@@ -4,6 +4,7 @@ and re-driving held-out scenarios reproduces the benchmark results shipped with 
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -32,19 +33,30 @@ def shipped():
     return load_run(POLICY)
 
 
+#: what changed in the default physics since the shipped policy was trained: the floating-piston
+#: seal term went from 300 to 100 N s/m (solver v2, issue 11). The run directory keeps the damper
+#: it was trained on; it will be retrained on the current default (issue 13).
+TRAINED_SEAL_NSPM = 300.0
+
+
 def test_shipped_policy_is_the_shipped_config(shipped):
-    """Same hyperparameters and env as configs/train/ppo.yaml (only the seed is the run's)."""
+    """Same hyperparameters and env as configs/train/ppo.yaml (only the seed is the run's), but
+    for the seal term of the damper it was trained on, which the run directory records."""
     train_cfg = shipped.train_config
     assert train_cfg == load_train_config(algo="ppo", seed=train_cfg.seed)
-    assert shipped.env_config == train_cfg.env_config()
+    expected = train_cfg.env_config()
+    damper = expected.damper
+    trained = replace(damper, floating_piston=replace(damper.floating_piston, viscous_friction_nspm=TRAINED_SEAL_NSPM))
+    assert shipped.env_config.damper.floating_piston.viscous_friction_nspm == TRAINED_SEAL_NSPM
+    assert shipped.env_config == replace(expected, damper=trained)
 
 
 @pytest.mark.parametrize("scenario", ["iso_C_20mps_s2", "pothole_30kmh"])
 def test_shipped_results_are_reproduced(shipped, scenario):
-    """The shipped benchmark (full fidelity, agents/policies/ppo/benchmark/) holds what the policy
-    does now, to 1e-6."""
+    """The shipped benchmark (full fidelity, agents/policies/ppo/benchmark/, re-recorded with
+    solver v2) holds what the policy does now, to 1e-6."""
     results = json.loads((POLICY / "benchmark" / "results.json").read_text())
-    name = f"sb3_ppo_s{shipped.train_config.seed}"  # the seeds' benchmark: one policy per seed
+    name = "sb3_ppo"  # `shockenv evaluate ppo --suite v1 --split test --fidelity full`
     expected = results["metrics"][name][scenario]
     sc = load_suite("v1")[scenario]  # the suite the record was made on
     env = MonoShockEnv(config=make_config(shipped.env_config, fidelity="full", episode_duration_s=sc.duration_s,
