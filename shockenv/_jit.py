@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import MutableMapping
 from pathlib import Path
 
 __all__ = ["CACHE", "configure_cache"]
@@ -27,25 +28,28 @@ def _writable(folder: Path) -> bool:
         return False
 
 
-def configure_cache(package_dir: Path | None = None) -> bool:
-    """Set ``NUMBA_CACHE_DIR`` where numba's own locations are not writable; True if kernels
-    can be cached. A ``NUMBA_CACHE_DIR`` the user set is respected."""
+def configure_cache(package_dir: Path | None = None, environ: MutableMapping[str, str] | None = None,
+                    temp_dir: str | None = None) -> bool:
+    """Set ``NUMBA_CACHE_DIR`` in ``environ`` (default ``os.environ``) where numba's own
+    locations are not writable; True if kernels can be cached. A ``NUMBA_CACHE_DIR`` the user
+    set is respected. ``temp_dir`` defaults to :func:`tempfile.gettempdir`."""
+    environ = os.environ if environ is None else environ
     package_dir = Path(__file__).resolve().parent if package_dir is None else package_dir
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return _writable(Path(os.environ["NUMBA_CACHE_DIR"]))
+    if environ.get("NUMBA_CACHE_DIR"):
+        return _writable(Path(environ["NUMBA_CACHE_DIR"]))
     if _writable(package_dir / "__pycache__"):
         return True  # numba's in-tree locator works
     candidates = []
-    if os.environ.get("XDG_CACHE_HOME"):
-        candidates.append(Path(os.environ["XDG_CACHE_HOME"]) / "shockenv" / "numba")
-    home = Path(os.path.expanduser("~"))
+    if environ.get("XDG_CACHE_HOME"):
+        candidates.append(Path(environ["XDG_CACHE_HOME"]) / "shockenv" / "numba")
+    home = Path(environ["HOME"]) if environ.get("HOME") else Path(os.path.expanduser("~"))
     if home.is_absolute() and home != Path("/"):
         candidates.append(home / ".cache" / "shockenv" / "numba")
     uid = os.getuid() if hasattr(os, "getuid") else os.getpid()
-    candidates.append(Path(tempfile.gettempdir()) / f"shockenv-numba-{uid}")
+    candidates.append(Path(temp_dir or tempfile.gettempdir()) / f"shockenv-numba-{uid}")
     for folder in candidates:
         if _writable(folder):
-            os.environ["NUMBA_CACHE_DIR"] = str(folder)
+            environ["NUMBA_CACHE_DIR"] = str(folder)
             return True
     return False
 

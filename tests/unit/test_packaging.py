@@ -3,10 +3,8 @@ and numba's cache location chosen so that a read-only install with no writable H
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -48,30 +46,31 @@ def _unwritable(tmp_path: Path, name: str) -> Path:
     return blocker / name
 
 
-@pytest.fixture
-def clean_env(monkeypatch: pytest.MonkeyPatch):
-    for var in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME"):
-        monkeypatch.delenv(var, raising=False)
-    yield monkeypatch
+# The cache choice is tested on its own environment mapping: changing numba's variables in this
+# process's os.environ would make numba reload its configuration mid-session.
+def test_numba_cache_stays_in_tree_when_writable(tmp_path: Path) -> None:
+    environ: dict[str, str] = {"HOME": str(tmp_path / "home")}
+    assert _jit.configure_cache(tmp_path / "pkg", environ)
+    assert "NUMBA_CACHE_DIR" not in environ
 
 
-def test_numba_cache_stays_in_tree_when_writable(clean_env, tmp_path: Path) -> None:
-    assert _jit.configure_cache(tmp_path / "pkg")
-    assert "NUMBA_CACHE_DIR" not in os.environ
+def test_numba_cache_falls_back_to_a_temporary_folder(tmp_path: Path) -> None:
+    environ = {"HOME": str(_unwritable(tmp_path, "home"))}
+    assert _jit.configure_cache(_unwritable(tmp_path, "pkg"), environ, temp_dir=str(tmp_path / "tmp"))
+    assert Path(environ["NUMBA_CACHE_DIR"]).parent == tmp_path / "tmp"
 
 
-def test_numba_cache_falls_back_to_a_temporary_folder(clean_env, tmp_path: Path) -> None:
-    clean_env.setenv("HOME", str(_unwritable(tmp_path, "home")))
-    clean_env.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
-    assert _jit.configure_cache(_unwritable(tmp_path, "pkg"))
-    assert Path(os.environ["NUMBA_CACHE_DIR"]).parent == tmp_path / "tmp"
+def test_numba_cache_prefers_the_users_cache_folder(tmp_path: Path) -> None:
+    environ = {"HOME": str(tmp_path / "home")}
+    assert _jit.configure_cache(_unwritable(tmp_path, "pkg"), environ, temp_dir=str(tmp_path / "tmp"))
+    assert Path(environ["NUMBA_CACHE_DIR"]) == tmp_path / "home" / ".cache" / "shockenv" / "numba"
 
 
-def test_numba_cache_is_off_when_nothing_is_writable(clean_env, tmp_path: Path) -> None:
-    clean_env.setenv("HOME", str(_unwritable(tmp_path, "home")))
-    clean_env.setattr(tempfile, "tempdir", str(_unwritable(tmp_path, "tmp")))
-    assert not _jit.configure_cache(_unwritable(tmp_path, "pkg"))
-    assert "NUMBA_CACHE_DIR" not in os.environ
+def test_numba_cache_is_off_when_nothing_is_writable(tmp_path: Path) -> None:
+    environ = {"HOME": str(_unwritable(tmp_path, "home"))}
+    assert not _jit.configure_cache(_unwritable(tmp_path, "pkg"), environ,
+                                    temp_dir=str(_unwritable(tmp_path, "tmp")))
+    assert "NUMBA_CACHE_DIR" not in environ
 
 
 def test_every_subpackage_is_listed_for_the_wheel() -> None:
