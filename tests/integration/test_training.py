@@ -115,12 +115,14 @@ def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained)
     ev = json.loads((run_dir / "eval.json").read_text())
     from shockenv.agents.training import episode_summary
 
-    # not bitwise: the vector env and the controller normalise float32 observations apart
+    # not bitwise: the vector env and the controller normalise float32 observations apart, and
+    # the error-controlled solver's step sequence follows those last-digit action differences
+    # (measured up to ~1e-5 relative)
     for j, sc in enumerate(scenarios):
         got = episode_summary(rollout(env, best, seed=sc.seed, options=sc.options),
                               env.config.vehicle.static_tyre_force_n)
-        assert metrics["wk_rms_mps2"][best_row, j] == pytest.approx(got["wk_rms_mps2"], rel=1e-6)
-        assert metrics["tyre_load_rms_rel"][best_row, j] == pytest.approx(got["tyre_load_rms_rel"], rel=1e-6)
+        assert metrics["wk_rms_mps2"][best_row, j] == pytest.approx(got["wk_rms_mps2"], rel=1e-4)
+        assert metrics["tyre_load_rms_rel"][best_row, j] == pytest.approx(got["tyre_load_rms_rel"], rel=1e-4)
         ref = ev["controllers"]["passive_nominal"]["per_scenario"][sc.name]["wk_rms_mps2"]
         assert metrics["reference_wk_rms_mps2"][j] == pytest.approx(ref, rel=1e-12)
     env.close()
