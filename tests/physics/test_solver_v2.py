@@ -8,6 +8,7 @@ reference, or refuse / raise; above ``MAX_FIXED_STEP_S`` a fixed step is refused
 
 import dataclasses
 import importlib.util
+import os
 from pathlib import Path
 
 import numpy as np
@@ -123,9 +124,17 @@ def test_error_control_converges_with_tolerance():
 # --- the env kernel's car against Radau on the same car ODE --------------------------------
 
 def _bench_accuracy():
+    """The accuracy script as a module. It pins NUMBA_NUM_THREADS=1 for its own runs: the test
+    session's environment is restored, or numba would reload its configuration mid-session and
+    refuse the changed thread count."""
     spec = importlib.util.spec_from_file_location("bench_accuracy", ROOT / "scripts" / "bench_accuracy.py")
     mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    saved = dict(os.environ)
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
     return mod
 
 
