@@ -67,16 +67,30 @@ class Worker:
     """One environment and a road cache; runs jobs one after the other."""
 
     def __init__(self, env_kwargs: Mapping[str, Any]) -> None:
-        from shockenv.envs import MonoShockEnv
-
-        self.env = MonoShockEnv(**dict(env_kwargs))
+        self._env_kwargs = dict(env_kwargs)
+        self._envs: dict[tuple[str, ...], Any] = {}
+        self.env = self.env_for(())
         self._roads: dict[Scenario, Any] = {}
+
+    def env_for(self, overrides: tuple[str, ...]):
+        """The benchmark's env, or that env with a controller's own ``env_overrides`` on top (the
+        oracle's instant valve): the same roads and car, only what the controller says differs."""
+        if overrides not in self._envs:
+            from shockenv.envs import MonoShockEnv
+
+            from shockenv.config import parse_overrides
+
+            kwargs = dict(self._env_kwargs)
+            if overrides:  # the controller's overrides last, so they win
+                kwargs["overrides"] = dict([*parse_overrides(kwargs.get("overrides")), *parse_overrides(overrides)])
+            self._envs[overrides] = MonoShockEnv(**kwargs)
+        return self._envs[overrides]
 
     def run(self, job: Job) -> Outcome:
         from shockenv.solvers import SolverError
 
         started = time.perf_counter()
-        env, sc = self.env, job.scenario
+        env, sc = self.env_for(tuple(getattr(job.controller, "env_overrides", ()))), job.scenario
         cfg = env.config
         if sc not in self._roads:
             if len(self._roads) > 64:

@@ -153,3 +153,20 @@ def test_design_matches_scipy_lqr_convention(design):
     j = stationary_cost(car, k, R)
     assert j == pytest.approx(float(np.trace(car.g.T @ p @ car.g)), rel=1e-6)
     assert sla.norm(k) > 0
+
+
+def test_the_ideal_valve_row_runs_in_the_benchmark_on_its_own_env() -> None:
+    """The benchmark builds the ideal-valve row's env from its env_overrides (the same car and
+    roads, an instant valve), so both oracle rows run in one benchmark."""
+    from shockenv.agents.benchmark import runner
+    from shockenv.agents.controllers import make_controller
+    from shockenv.agents.oracle import IDEAL_VALVE_OVERRIDES
+
+    worker = runner.Worker({"fidelity": "reduced"})
+    ideal = make_controller("oracle_ideal_valve")
+    env = worker.env_for(tuple(ideal.env_overrides))
+    assert env is not worker.env and worker.env_for(()) is worker.env
+    assert env.config.action.time_constant_firming_s == pytest.approx(1e-9)
+    assert worker.env.config.action.time_constant_firming_s != env.config.action.time_constant_firming_s
+    assert env.config.vehicle == worker.env.config.vehicle and env.config.damper == worker.env.config.damper
+    assert tuple(IDEAL_VALVE_OVERRIDES) == tuple(ideal.env_overrides)
