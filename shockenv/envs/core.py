@@ -115,7 +115,12 @@ class SimCore:
         lookahead_m = float(self.observation_model.preview_m.max(initial=0.0))
         self.scenario_source = ScenarioSource(config, self.n_road, lookahead_m)
         n, ns = self.n, self.n_states
-        self.ys = np.tile(self.y0, (n, 1))  # every car at rest until its first reset
+        # per car: packed parameters, command map and rest state, the configured car's unless a
+        # reset gives a car its own (the kernel reads row i for car i)
+        self.ps = np.tile(self.p, (n, 1))
+        self.cmd_maps = np.tile(self.cmd_map, (n, 1, 1))
+        self.y0s = np.tile(self.y0, (n, 1))
+        self.ys = self.y0s.copy()  # every car at rest until its first reset
         self.ks = np.zeros(n, dtype=np.int64)
         self.roads = np.zeros((n, self.n_road, 2))
         self.targets = np.zeros((n, self.n_act))
@@ -173,7 +178,7 @@ class SimCore:
         self.profiles[i] = road.profile
         self.scenarios[i] = sc
         self.speeds[i] = sc.speed_mps
-        self.ys[i] = self.y0
+        self.ys[i] = self.y0s[i]
         self.ks[i] = 0
         self.steps[i] = 0
         self.wk_zs[i] = 0.0
@@ -195,7 +200,8 @@ class SimCore:
             self._shadow = SimCore(self.config, 1)
         sh = self._shadow
         sh.roads[0] = self.roads[i]
-        sh.ys[0], sh.ks[0], sh.wk_zs[0] = self.y0, 0, 0.0
+        sh.ps[0], sh.cmd_maps[0], sh.y0s[0] = self.ps[i], self.cmd_maps[i], self.y0s[i]  # the same car
+        sh.ys[0], sh.ks[0], sh.wk_zs[0] = self.y0s[i], 0, 0.0
         sh.cs[0] = sh.targets[0] = self.nominal_normalised()
         key = self.reward_model.comfort_column
         active = np.ones(1, dtype=bool)
@@ -229,7 +235,7 @@ class SimCore:
         r[kn.R_FD] = qc.static_damper_force(d)
         r[kn.R_FT] = self.config.vehicle.static_tyre_force_n
         u = np.zeros(4)
-        kn._command(self.cs[i], self.cmd_map, u)
+        kn._command(self.cs[i], self.cmd_maps[i], u)
         r[kn.R_U0:kn.R_U3 + 1] = u
 
     # --- step ---------------------------------------------------------------------------
@@ -287,10 +293,10 @@ class SimCore:
             for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
                 np.copyto(saved, now)
         fn = _advance_batch_locked if self.n > 1 else kn.advance_serial
-        fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.p, self.targets, self.cs,
-           self.act, self.cmd_map, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
+        fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.ps, self.targets, self.cs,
+           self.act, self.cmd_maps, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
            self.k2s, self.ytmps, self.reports, self.status, self.solver_tol, self.inps)
-        if kn.check_health(active, self.ys, self.reports, self.p, self.status):
+        if kn.check_health(active, self.ys, self.reports, self.ps, self.status):
             bad = np.flatnonzero(active & (self.status != 0))
             if not flag:
                 raise self.solver_error(int(bad[0]), whose)
@@ -324,11 +330,11 @@ class SimCore:
         st = int(self.status[i])
         if st == fast_solver.BAD_VOLUME:  # the solver leaves y at the substep's start, ytmp at its stage
             y = self.ys[i]
-            if kn.car_health(y, self.reports[i], self.p) == kn.H_VOLUME:
-                return self._volume_reason(y, "the start of a substep")
-            return self._volume_reason(self.ytmps[i], "a stage of a substep")
+            if kn.car_health(y, self.reports[i], self.ps[i]) == kn.H_VOLUME:
+                return self._volume_reason(i, y, "the start of a substep")
+            return self._volume_reason(i, self.ytmps[i], "a stage of a substep")
         if st == kn.H_VOLUME:
-            return self._volume_reason(self.ys[i], "the step's end")
+            return self._volume_reason(i, self.ys[i], "the step's end")
         if st == kn.H_PRESSURE:
             r, d = self.reports[i], self.config.damper
             p = max(r[kn.R_PEAK_P], r[kn.R_PR], r[kn.R_PH], r[kn.R_PG], r[kn.R_POR], r[kn.R_POC])
@@ -346,10 +352,10 @@ class SimCore:
             return "step rejected: the error control needed a step below its minimum"
         return f"solver status {st}"
 
-    def _volume_reason(self, y: np.ndarray, where: str) -> str:
-        """A chamber or the gas at zero volume in state ``y``: the stroke limit if the stroke is
-        outside the damper's travel, a numerical blow-up inside it otherwise."""
-        pd = self.p[qc.N_VEHICLE:]
+    def _volume_reason(self, i: int, y: np.ndarray, where: str) -> str:
+        """A chamber or the gas at zero volume in car ``i``'s state ``y``: the stroke limit if the
+        stroke is outside the damper's travel, a numerical blow-up inside it otherwise."""
+        pd = self.ps[i, qc.N_VEHICLE:]
         x, v_g = y[0] - y[2], y[-1]
         lo, hi = self.config.damper.stroke_limits_m
         if not lo < x < hi:

@@ -196,31 +196,32 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
 
 @njit(cache=CACHE, parallel=True)
 def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
-                  roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
-                  cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
+                  roads: np.ndarray, ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
+                  cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                   jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
                   tol: np.ndarray, inps: np.ndarray) -> None:
-    """``advance_one`` for every active car, in parallel over the cores (``inps``: a pair of
-    scratch rows per car; each car keeps its own step size)."""
+    """``advance_one`` for every active car, in parallel over the cores: each car with its own
+    packed parameters ``ps[i]`` and command map ``cmd_maps[i]`` (``inps``: a pair of scratch rows
+    per car; each car keeps its own step size)."""
     for i in prange(ys.shape[0]):
         if active[i]:
-            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
+            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], ps[i], targets[i], cs[i], act, cmd_maps[i], sos,
                                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
                                     reports[i], tol, inps[i])
 
 
 @njit(cache=CACHE)
 def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
-                   roads: np.ndarray, p: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
-                   cmd_map: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
+                   roads: np.ndarray, ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
+                   cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                    jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
                    ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
                    tol: np.ndarray, inps: np.ndarray) -> None:
     """``advance_batch`` on one core (no thread start-up: the single environment's path)."""
     for i in range(ys.shape[0]):
         if active[i]:
-            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], p, targets[i], cs[i], act, cmd_map, sos,
+            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], ps[i], targets[i], cs[i], act, cmd_maps[i], sos,
                                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
                                     reports[i], tol, inps[i])
 
@@ -258,7 +259,7 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
 
 
 @njit(cache=CACHE)
-def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, p: np.ndarray,
+def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, ps: np.ndarray,
                  status: np.ndarray) -> bool:
     """``car_health`` of every active car whose step the solver accepted, into ``status``;
     True if any active car failed (solver or health)."""
@@ -266,7 +267,7 @@ def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, p: np.
     for i in range(ys.shape[0]):
         if active[i]:
             if status[i] == OK:
-                status[i] = car_health(ys[i], reports[i], p)
+                status[i] = car_health(ys[i], reports[i], ps[i])
             if status[i] != OK:
                 bad = True
     return bad
