@@ -409,6 +409,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _Parser(prog="shockenv train", description=__doc__.split("\n\n")[0],
                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--engine", choices=("sb3", "rllib"), default="sb3",
+                   help="sb3 (default): Stable-Baselines3, this parser; rllib: Ray RLlib, see "
+                        "`shockenv train --engine rllib --help` (agents/rllib/train.py)")
     p.add_argument("--algo", choices=ALGOS, required=True)
     p.add_argument("--config", type=Path, default=None, help="RL Zoo-format YAML (default configs/train/<algo>.yaml)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -438,6 +441,12 @@ def _main(argv: Sequence[str] | None = None) -> int:
     from shockenv import _output
     from shockenv.cli import UsageError
 
+    from shockenv.cli import _train_engine
+
+    if _train_engine(list(sys.argv[1:] if argv is None else argv)) == "rllib":  # scripts/train.py --engine rllib
+        from shockenv.agents.rllib.train import _main as rllib_main
+
+        return rllib_main(argv)
     args = build_parser().parse_args(argv)
     config = load_train_config(args.config, algo=args.algo, overrides=args.overrides, seed=args.seed,
                                n_envs=args.n_envs, total_timesteps=args.total_timesteps, fidelity=args.fidelity)

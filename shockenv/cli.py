@@ -594,9 +594,34 @@ def _add_forwarded(subparsers: argparse._SubParsersAction, name: str, module: st
     p.set_defaults(func=handler)
 
 
+def _train_engine(argv: Sequence[str]) -> str:
+    """The value of ``--engine`` in ``shockenv train``'s arguments (``sb3`` if absent)."""
+    for i, arg in enumerate(argv):
+        if arg == "--engine" and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith("--engine="):
+            return arg.partition("=")[2]
+    return "sb3"
+
+
 def _add_train(subparsers: argparse._SubParsersAction) -> None:
-    """Register ``shockenv train`` (see ``agents/train.py``)."""
-    _add_forwarded(subparsers, "train", "shockenv.agents.train", "train a damping policy with PPO or SAC (SB3)")
+    """Register ``shockenv train`` (see ``agents/train.py``; ``--engine rllib``: ``agents/rllib/train.py``,
+    chosen here, before SB3 is imported: the rllib extra's venv has no SB3)."""
+    p = subparsers.add_parser("train", help="train a damping policy with PPO or SAC (SB3, or Ray RLlib with "
+                                            "--engine rllib)", add_help=False, prefix_chars="\0")
+    p.add_argument("args", nargs=argparse.REMAINDER)
+
+    def handler(args: argparse.Namespace) -> int:
+        import importlib
+        rllib = _train_engine(args.args) == "rllib"
+        module, extra = ("shockenv.agents.rllib.train", "rllib") if rllib else ("shockenv.agents.train", "train")
+        try:
+            entry = importlib.import_module(module).main
+        except ImportError as exc:
+            raise UsageError(f"train needs the {extra} extra (pip install \"shockenv[{extra}]\"): {exc}") from None
+        return entry(args.args)
+
+    p.set_defaults(func=handler)
 
 
 def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
