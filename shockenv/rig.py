@@ -197,11 +197,19 @@ class MeasuredStroke:
         if not lo < x0 < hi:
             raise ValueError(f"the record starts at stroke x = {x0:.4g} m, outside the damper's stroke "
                              f"({lo:.4g}, {hi:.4g}) m: check the displacement offset and sign")
-        v_g = d.gas.volume_m3 + d.rod_area_m2 * x0
-        p = d.gas.pressure_pa * (d.gas.volume_m3 / v_g) ** d.gas.ratio_of_specific_heats
         y = damper.initial_state()
+        x_d, delta = x0, 0.0
+        for _ in range(1 if d.mount.rigid else 4):  # behind a mount: its deflection under the rest force
+            v_g = d.gas.volume_m3 + d.rod_area_m2 * x_d
+            p = d.gas.pressure_pa * (d.gas.volume_m3 / v_g) ** d.gas.ratio_of_specific_heats
+            if not d.mount.rigid:  # F_0 - k delta = F_d(rest at x_d), MountParams; converges in a few passes
+                f_rest = model.rod_force(p, p, 0.0, damper.packed)[0]
+                delta = (damper.packed[model.I_MOUNT_F0] - f_rest) / d.mount.stiffness_npm
+                x_d = x0 - delta
         y[0] = y[1] = p
-        y[-1] = v_g
+        y[damper.gas_index] = v_g
+        if not d.mount.rigid:
+            y[-1] = delta
         return y
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
@@ -257,6 +265,13 @@ class RigResult:
     states: np.ndarray
     outputs: dict[str, np.ndarray] = field(repr=False)
     command: np.ndarray = field(repr=False)
+    #: oil temperature per sample [degC] when ``DamperParams.thermal`` is on (held over each segment)
+    oil_temperature_c: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def damper_inputs(self) -> np.ndarray:
+        """The damper's own ``(x, v, a_tube)`` per sample: ``inputs`` net of a mount's deflection."""
+        return self.damper.damper_inputs(self.states, self.inputs)
 
     def column(self, name: str) -> np.ndarray:
         """One recorded quantity by name (see ``units``)."""
@@ -277,6 +292,12 @@ class RigResult:
             cols[f"state_{name}"] = (self.states[:, i], unit)
         for name, unit in model.OUTPUTS:
             cols[name] = (self.outputs[name], unit)
+        if self.damper.mounted:  # force_rig is the force through the mount
+            di = self.damper_inputs
+            cols["x_damper"] = (di[:, 0], "m")
+            cols["v_damper"] = (di[:, 1], "m/s")
+        if self.oil_temperature_c is not None:
+            cols["oil_temperature"] = (self.oil_temperature_c, "degC")
         return cols
 
     @property
@@ -313,13 +334,19 @@ class RigResult:
         plus the tube's inertial load on the floating piston equals the dissipation (ports
         with their check-valve preloads, bleed and blow-off orifices, gap leakage, film shear,
         seal friction) plus the change of stored energy (oil, air and tube compliance, gas,
-        disk valves, kinetic energy of port oil and floating piston, piston weight).
+        disk valves, kinetic energy of port oil and floating piston, piston weight). Behind a
+        mount the rig's force works on the whole strut's stroke and the atmosphere on the rod's
+        (the damper's) stroke; the mount adds its damping's dissipation and its spring's energy.
         """
         m = self.window(t_start, t_end)
         t, o = self.t_s[m], {k: v[m] for k, v in self.outputs.items()}
         p = self.damper.packed
         v = self.inputs[m, 1]
-        work = _trapezoid((o["force_rig"] - p[model.I_PATM] * p[model.I_AROD]) * v + o["power_inertial"], t)
+        if self.damper.mounted:
+            v_d = self.damper_inputs[m, 1]
+            work = _trapezoid(o["force_rig"] * v - p[model.I_PATM] * p[model.I_AROD] * v_d + o["power_inertial"], t)
+        else:
+            work = _trapezoid((o["force_rig"] - p[model.I_PATM] * p[model.I_AROD]) * v + o["power_inertial"], t)
         dissipated = {
             "ports": _trapezoid(o["power_port"], t),
             "valves": _trapezoid(o["power_valve"], t),
@@ -336,6 +363,14 @@ class RigResult:
         for key, name in (("gas", "energy_gas"), ("valves", "energy_valve"), ("kinetic", "energy_kinetic"),
                           ("potential", "energy_potential")):
             stored[key] = float(o[name][-1] - o[name][0])
+        if self.damper.mounted:
+            k, c, f0 = p[model.I_MOUNT_K], p[model.I_MOUNT_C], p[model.I_MOUNT_F0]
+            rate = v - v_d  # d(delta)/dt
+            dissipated["mount"] = _trapezoid(c * rate * rate, t)
+            delta = self.states[m, -1]
+            # tension through the mount is -F_0 + k delta + c d(delta)/dt: its spring's energy
+            energy = -f0 * delta + 0.5 * k * delta * delta
+            stored["mount"] = float(energy[-1] - energy[0])
         return EnergyBalance(work, dissipated, stored)
 
     def volume_balance(self, t_start: float | None = None, t_end: float | None = None) -> dict[str, float]:
@@ -349,8 +384,9 @@ class RigResult:
         m = self.window(t_start, t_end)
         t, o = self.t_s[m], {k: v[m] for k, v in self.outputs.items()}
         p = self.damper.packed
-        v = self.inputs[m, 1]
-        x = self.inputs[m, 0]
+        kin = self.damper_inputs if self.damper.mounted else self.inputs  # the damper's own stroke
+        v = kin[m, 1]
+        x = kin[m, 0]
         stored = {}
         for key, i_state, comp in (("r", 0, o["c_r"]), ("h", 1, o["c_h"])):
             s = self.states[m, i_state]
@@ -410,12 +446,74 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
         raise ValueError(f"command = {command!r}: must be 4 finite values >= 0")
     if isinstance(stroke, MeasuredStroke) and solver_options.get("y0") is None:
         solver_options["y0"] = stroke.rest_state(damper)  # the record's first position, at rest
+    if damper.params.thermal.enabled:
+        return _run_thermal(damper, stroke, n, dt, k, u, solver, t, **solver_options)
     if solver == "fast" and (k > 1 or n > SEGMENT_STEPS):
         states = _solve_segments(damper, stroke, n, dt, k, u, **solver_options)
     else:
         states = solve(damper, t, stroke, u, solver=solver, **solver_options)
     inputs = stroke(t)
     return RigResult(damper, stroke, solver, t, inputs, states, damper.outputs(states, inputs, u), u)
+
+
+#: interval [s] at which a rig run with the oil temperature as a state (``DamperParams.thermal``)
+#: steps the temperature: the run is solved in segments this long, each at the temperature its start
+#: had, which then moves by the heat its dissipation put in (``shockenv.damper.thermal`` says why
+#: outside the solver). 0.1 s is under 1e-3 of a typical time constant C/G (~10 min).
+THERMAL_SEGMENT_S = 0.1
+#: the dissipation terms that heat the oil and tube (the mount's rubber heats itself, not the oil)
+HEAT_TERMS = ("power_port", "power_valve", "power_leak", "power_shear", "power_friction")
+
+
+def _run_thermal(damper: Damper, stroke: Stroke, n: int, dt: float, k: int, u: np.ndarray, solver: SolverName,
+                 t: np.ndarray, y0: np.ndarray | None = None, **options) -> RigResult:
+    """``run_rig`` with the oil temperature as a slow state: segments of ``THERMAL_SEGMENT_S`` (a
+    multiple of ``k`` grid intervals), each solved with the viscosity of the temperature at its
+    start, its dissipated heat (``HEAT_TERMS``) then stepping the temperature
+    (``thermal.oil_temperature_step``). Outputs are each segment's own (its viscosity)."""
+    from dataclasses import replace
+
+    from .damper import thermal
+
+    params = damper.params
+    seg = max(k, int(round(THERMAL_SEGMENT_S / dt)) // k * k)
+    y = np.array(damper.initial_state() if y0 is None else y0, dtype=float)
+    temp = float(params.fluid.temperature_c)
+    seg_damper = damper
+    first = damper.outputs(y[None, :], stroke(np.array([0.0])), u)
+    states_parts, temp_parts = [y[None, :]], [np.array([temp])]
+    out_parts = {name: [first[name]] for name in first}
+    start = 0
+    while start < n:
+        m = min(seg, n - start)
+        t0 = start * dt
+        tt = np.arange(m + 1) * dt
+
+        def shifted(tq, t0=t0):
+            return stroke(tq + t0)
+
+        try:
+            states = solve(seg_damper, tt, shifted, u, solver=solver, y0=y, **options)
+        except SolverError as e:
+            reason = str(e).split(" at t = ")[0]
+            raise SolverError(reason, e.t + t0, e.state, damper.state_names) from None
+        out = seg_damper.outputs(states, shifted(tt), u)
+        heat = _trapezoid(sum(out[name] for name in HEAT_TERMS), tt)
+        states_parts.append(states[k::k])
+        for name in out_parts:
+            out_parts[name].append(out[name][k::k])
+        temp_parts.append(np.full(states[k::k].shape[0], temp))
+        y = states[-1]
+        start += m
+        temp = thermal.oil_temperature_step(temp, heat, m * dt, params.thermal)
+        if start < n:
+            if not -60.0 <= temp <= 200.0:
+                raise ValueError(f"oil temperature {temp:.4g} degC at t = {start * dt:.6g} s: outside the Walther "
+                                 f"law's range [-60, 200] degC (check DamperParams.thermal)")
+            seg_damper = Damper(replace(params, fluid=replace(params.fluid, temperature_c=temp)), damper.fidelity)
+    states = np.concatenate(states_parts)
+    outputs = {name: np.concatenate(parts) for name, parts in out_parts.items()}
+    return RigResult(damper, stroke, solver, t, stroke(t), states, outputs, u, np.concatenate(temp_parts))
 
 
 def _solve_segments(damper: Damper, stroke: Stroke, n: int, dt: float, k: int, u: np.ndarray,

@@ -51,12 +51,18 @@ class Damper:
         return self.fidelity == "full"
 
     @property
+    def mounted(self) -> bool:
+        """Whether a mount bushing sits in series with the rod (``DamperParams.mount``): its
+        deflection is then the last state and the kinematic input is the whole strut's."""
+        return not self.params.mount.rigid
+
+    @property
     def state_names(self) -> tuple[str, ...]:
-        return model.FULL_STATES if self.full else model.REDUCED_STATES
+        return model.state_names(self.params, self.fidelity)
 
     @property
     def state_units(self) -> tuple[str, ...]:
-        return model.FULL_STATE_UNITS if self.full else model.REDUCED_STATE_UNITS
+        return model.state_units(self.params, self.fidelity)
 
     @property
     def n_states(self) -> int:
@@ -65,6 +71,8 @@ class Damper:
     @property
     def rhs(self):
         """The compiled right-hand side ``rhs(y, inp, p, u, f, jac, want_jac) -> status``."""
+        if self.mounted:
+            return model.full_mount_rhs if self.full else model.reduced_mount_rhs
         return model.full_rhs if self.full else model.reduced_rhs
 
     @property
@@ -78,9 +86,30 @@ class Damper:
         return 6 if self.full else 2
 
     @property
+    def gas_index(self) -> int:
+        """Index of the gas volume in the state vector."""
+        return model.GAS_INDEX[self.fidelity]
+
+    @property
     def state_scales(self) -> np.ndarray:
-        """Typical magnitudes of the states, for tolerances and finite differences."""
-        return _STATE_SCALES[self.fidelity].copy()
+        """Typical magnitudes of the states, for tolerances and finite differences. The mount's
+        deflection counts at 200 N of force through it, as the chamber pressures' 2e5 Pa scale
+        counts at ~200 N on the piston."""
+        scales = _STATE_SCALES[self.fidelity].copy()
+        if self.mounted:
+            scales = np.append(scales, 200.0 / self.params.mount.stiffness_npm)
+        return scales
+
+    def damper_inputs(self, states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+        """The damper's own kinematic input ``(x, v, a_tube)`` along a trajectory: the strut's
+        input itself when rigid; behind a mount, the stroke and rate net of its deflection."""
+        states = np.ascontiguousarray(np.atleast_2d(states), dtype=float)
+        inputs = np.ascontiguousarray(np.atleast_2d(inputs), dtype=float)
+        if not self.mounted:
+            return inputs
+        out = np.empty_like(inputs)
+        model.damper_inputs(states, inputs, self.packed, out)
+        return out
 
     def initial_state(self) -> np.ndarray:
         return model.initial_state(self.params, self.fidelity)
@@ -99,9 +128,12 @@ class Damper:
         return f, jac
 
     def outputs(self, states: np.ndarray, inputs: np.ndarray, u: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Every quantity of ``model.OUTPUTS`` along a trajectory (one row per sample)."""
+        """Every quantity of ``model.OUTPUTS`` along a trajectory (one row per sample); ``inputs``
+        is the strut's motion (behind a mount the outputs are the damper's, at ``damper_inputs``)."""
         states = np.ascontiguousarray(np.atleast_2d(states), dtype=float)
         inputs = np.ascontiguousarray(np.atleast_2d(inputs), dtype=float)
+        if self.mounted:
+            inputs = self.damper_inputs(states, inputs)
         n = states.shape[0]
         u = self.nominal_command() if u is None else np.asarray(u, dtype=float)
         u = np.ascontiguousarray(np.broadcast_to(u, (n, 4)), dtype=float)

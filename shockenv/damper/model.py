@@ -54,7 +54,17 @@ REB = 29
 COM = REB + 16
 # rod-guide seal (RodSealParams): Coulomb level, smoothing speed, viscous coefficient
 I_SEAL_FC, I_SEAL_VS, I_SEAL_C = COM + 16, COM + 17, COM + 18
-N_PARAMS = COM + 19
+# mount bushing (MountParams): stiffness (0 = rigid, the flag every mounted path branches on),
+# damping, and the rod force it carries at rest (its static installed length holds it)
+I_MOUNT_K, I_MOUNT_C, I_MOUNT_F0 = COM + 19, COM + 20, COM + 21
+N_PARAMS = COM + 22
+#: the packed entries that depend on the oil's viscosity (``set_viscosity`` rewrites them)
+VISCOUS_ENTRIES = (I_MU, I_GLEAK, I_RGX, REB + D_CLAM, COM + D_CLAM)
+
+#: damper-local state indices of the gas volume per fidelity; with a mount the deflection
+#: ``delta_mount`` follows as the last state (``mount_index``)
+GAS_INDEX = {"full": 7, "reduced": 3}
+MOUNT_STATE, MOUNT_STATE_UNIT = "delta_mount", "m"
 
 U_PBO_R, U_PBO_C, U_AK_R, U_AK_C = range(4)
 
@@ -97,7 +107,6 @@ def _pack_direction(out: np.ndarray, base: int, port: PortParams, valve: ValvePa
     a_port = math.pi / 4.0 * d * d
     out[base + D_NP] = port.count
     out[base + D_AP] = a_port
-    out[base + D_CLAM] = port.length_to_diameter * mu / (rho * d)
     out[base + D_KIN], out[base + D_KBL] = (1.5, 0.75) if port.inlet == "sharp" else (1.0, 1.25)
     out[base + D_INERT] = rho * port.length_to_diameter * d / a_port  # I = rho L / A, Eq. 2.81
     out[base + D_PSET] = port.check_valve_preload_pa
@@ -136,11 +145,7 @@ def pack(params: DamperParams) -> np.ndarray:
                                       p[I_AIR_N], p[I_PATM], p[I_PFLOOR])[0]
     p[I_RHO] = fl.density_kgpm3
     mu = fl.dynamic_viscosity_pas  # viscosity_pas, or Walther's at fluid.temperature_c
-    p[I_MU] = mu
-    di, g, lp = tube.inner_diameter_m, pist.radial_gap_m, pist.length_m
-    p[I_GLEAK] = math.pi * di * g**3 / (12.0 * mu * lp)  # 1/R_gp, Eq. 2.51
-    p[I_AGX] = 0.5 * math.pi * di * g  # Eq. 2.46
-    p[I_RGX] = mu * math.pi * di * lp / g if g > 0 else 0.0  # Eq. 2.47
+    p[I_AGX] = 0.5 * math.pi * tube.inner_diameter_m * pist.radial_gap_m  # Eq. 2.46
     p[I_MFP] = fp.mass_kg
     p[I_FS] = fp.static_friction_n
     p[I_FD] = fp.dynamic_friction_n
@@ -158,7 +163,35 @@ def pack(params: DamperParams) -> np.ndarray:
     seal = params.rod_seal
     p[I_SEAL_FC], p[I_SEAL_VS], p[I_SEAL_C] = (seal.coulomb_friction_n, seal.smoothing_speed_mps,
                                                seal.viscous_friction_nspm)
+    _pack_viscous(p, params, mu)
+    if not params.mount.rigid:
+        p[I_MOUNT_K], p[I_MOUNT_C] = params.mount.stiffness_npm, params.mount.damping_nspm
+        p[I_MOUNT_F0] = static_rod_force(params)
     return p
+
+
+def _pack_viscous(p: np.ndarray, params: DamperParams, mu: float) -> None:
+    """The packed entries that depend on the dynamic viscosity ``mu`` [Pa s] (``VISCOUS_ENTRIES``),
+    written here only: by ``pack`` and, as the oil temperature changes, by ``set_viscosity``."""
+    di, g, lp = params.tube.inner_diameter_m, params.piston.radial_gap_m, params.piston.length_m
+    p[I_MU] = mu
+    p[I_GLEAK] = math.pi * di * g**3 / (12.0 * mu * lp)  # 1/R_gp, Eq. 2.51
+    p[I_RGX] = mu * math.pi * di * lp / g if g > 0 else 0.0  # Eq. 2.47
+    rho = params.fluid.density_kgpm3
+    for base, port in ((REB, params.rebound_port), (COM, params.compression_port)):
+        p[base + D_CLAM] = port.length_to_diameter * mu / (rho * port.diameter_m)  # Bender's z V, Eq. 2.79
+
+
+def set_viscosity(p: np.ndarray, params: DamperParams, temperature_c: float) -> float:
+    """Rewrite, in place, the viscosity-dependent entries of the packed damper vector ``p`` (of
+    ``params``) for the oil at ``temperature_c`` (Walther law of ``params.fluid``); the oil
+    temperature state of ``ThermalParams`` moves the viscosity this way. Returns the viscosity [Pa s]."""
+    from dataclasses import replace
+
+    fluid = replace(params.fluid, temperature_c=float(temperature_c))  # validates the range
+    mu = fluid.dynamic_viscosity_pas
+    _pack_viscous(p, params, mu)
+    return mu
 
 
 def nominal_command(params: DamperParams) -> np.ndarray:
@@ -171,10 +204,32 @@ def initial_state(params: DamperParams, fidelity: Fidelity = "full") -> np.ndarr
     """Rest at mid-stroke: both chambers at the gas charge pressure, no flow."""
     p0, v0 = params.gas.pressure_pa, params.gas.volume_m3
     if fidelity == "full":
-        return np.array([p0, p0, 0.0, 0.0, 0.0, 0.0, 0.0, v0])
-    if fidelity == "reduced":
-        return np.array([p0, p0, 0.0, v0])
-    raise ValueError(f"fidelity = {fidelity!r}: must be 'full' or 'reduced'")
+        y = [p0, p0, 0.0, 0.0, 0.0, 0.0, 0.0, v0]
+    elif fidelity == "reduced":
+        y = [p0, p0, 0.0, v0]
+    else:
+        raise ValueError(f"fidelity = {fidelity!r}: must be 'full' or 'reduced'")
+    if not params.mount.rigid:
+        y.append(0.0)  # the mount at its static installed length (it carries the rest force)
+    return np.array(y)
+
+
+def state_names(params: DamperParams, fidelity: Fidelity) -> tuple[str, ...]:
+    """The damper's state names: the fidelity's, then the mount deflection if there is a mount."""
+    names = FULL_STATES if fidelity == "full" else REDUCED_STATES
+    return names if params.mount.rigid else names + (MOUNT_STATE,)
+
+
+def state_units(params: DamperParams, fidelity: Fidelity) -> tuple[str, ...]:
+    units = FULL_STATE_UNITS if fidelity == "full" else REDUCED_STATE_UNITS
+    return units if params.mount.rigid else units + (MOUNT_STATE_UNIT,)
+
+
+@njit(cache=CACHE)
+def gas_index(n_damper_states: int, p: np.ndarray) -> int:
+    """Index of the gas volume among ``n_damper_states`` damper states (the last one, or the one
+    before the mount deflection)."""
+    return n_damper_states - 2 if p[I_MOUNT_K] > 0.0 else n_damper_states - 1
 
 
 # --- shared pieces -----------------------------------------------------------------------
@@ -238,6 +293,122 @@ def rod_seal_force(v: float, p: np.ndarray) -> tuple[float, float]:
     derivative: ``F_c tanh(v / v_s) + c v`` (``RodSealParams``; not in the thesis)."""
     th = math.tanh(v / p[I_SEAL_VS])
     return p[I_SEAL_FC] * th + p[I_SEAL_C] * v, p[I_SEAL_FC] * (1.0 - th * th) / p[I_SEAL_VS] + p[I_SEAL_C]
+
+
+# --- mount bushing in series with the rod (MountParams; not in the thesis) ----------------------
+
+@njit(cache=CACHE)
+def mount_stroke_rate(s_r: float, s_h: float, delta: float, v: float,
+                      p: np.ndarray) -> tuple[float, float, float, float, float]:
+    """Damper-side stroke rate ``v_d`` behind a mount of deflection ``delta`` [m] when the whole
+    strut strokes at ``v`` [m/s], and its partial derivatives.
+
+    The mount and the damper carry one force (massless rod and bushing, in series):
+    ``F_0 - k delta - c (v - v_d) = F_d(s_r, s_h, v_d)`` with ``F_d`` the force on the rod
+    (``rod_force``, + = extension) and ``F_0`` its value at rest, which the mount's installed length
+    holds. ``F_d`` falls with ``v_d`` (film shear, rod seal), so the residual
+    ``g(v_d) = k delta + c (v - v_d) + F_d(v_d) - F_0`` falls strictly (slope <= -c) and has one
+    root: a safeguarded Newton iteration (exact in one step without the seal's Coulomb level, whose
+    bounded ``tanh`` brackets the root within ``+-F_c / (c + dF/dv)``). Returns
+    ``(v_d, dv_d/ds_r, dv_d/ds_h, dv_d/ddelta, dv_d/dv)`` by the implicit function theorem.
+    """
+    k, c = p[I_MOUNT_K], p[I_MOUNT_C]
+    a = k * delta + c * v - p[I_MOUNT_F0]
+    w = v
+    f, dfr, dfh, dfv = rod_force(s_r, s_h, w, p)
+    g = a - c * w + f
+    dg = dfv - c
+    # bracket: the seal's tanh part is at most F_c, the rest of g is affine in v_d
+    slope = c + p[I_RGX] + p[I_SEAL_C]
+    f_lin = g + (c + p[I_RGX] + p[I_SEAL_C]) * w  # g + slope w, the value of the affine part at v_d = 0
+    if p[I_SEAL_FC] != 0.0:
+        f_lin += p[I_SEAL_FC] * math.tanh(w / p[I_SEAL_VS])
+    lo, hi = (f_lin - p[I_SEAL_FC]) / slope, (f_lin + p[I_SEAL_FC]) / slope
+    for _ in range(60):
+        step = g / dg
+        nxt = w - step
+        if p[I_SEAL_FC] == 0.0:  # affine: the Newton step is exact
+            w = nxt
+            f, dfr, dfh, dfv = rod_force(s_r, s_h, w, p)
+            dg = dfv - c
+            break
+        if g > 0.0:  # g falls: the root lies above w
+            lo = max(lo, w)
+        else:
+            hi = min(hi, w)
+        w_new = nxt if lo <= nxt <= hi else 0.5 * (lo + hi)
+        done = abs(w_new - w) <= 1e-14 * max(abs(w_new), abs(v)) + 1e-15
+        w = w_new
+        f, dfr, dfh, dfv = rod_force(s_r, s_h, w, p)
+        g = a - c * w + f
+        dg = dfv - c
+        if done or g == 0.0:
+            break
+    inv = -1.0 / dg
+    return w, dfr * inv, dfh * inv, k * inv, c * inv
+
+
+@njit(cache=CACHE)
+def mounted_rhs_xva(full: bool, y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray,
+                    f: np.ndarray, jac: np.ndarray, want_jac: bool) -> tuple[int, float, float, float, float, float]:
+    """The damper behind a mount: its rates (``full_rhs_xva`` / ``reduced_rhs_xva``) at the damper-side
+    stroke ``x - delta`` and rate ``v_d`` (``mount_stroke_rate``), and the mount's
+    ``d(delta)/dt = v - v_d``; ``delta`` is the last state of ``y``. The Jacobian adds the chain
+    rule through ``v_d`` (chambers, Eqs. 2.54-2.55, see ``stroke_rate_partials``, and the
+    deflection's own row); like the rigid model's stroke, the deflection's small effect on the
+    chamber volumes stays out of it (ROS2 is a W-method: a Jacobian approximation costs no order).
+    Returns ``(status, v_d, dv_d/ds_r, dv_d/ds_h, dv_d/ddelta, dv_d/dv)`` for the caller (the
+    quarter car) to chain the rod force and the stroke rate.
+    """
+    i_m = y.shape[0] - 1
+    delta = y[i_m]
+    vd, dr, dh, dd, dv = mount_stroke_rate(y[0], y[1], delta, v, p)
+    xd = x - delta
+    if full:
+        st = full_rhs_xva(y, xd, vd, a_t, p, u, f, jac, want_jac)
+        i_g = 7
+    else:
+        st = reduced_rhs_xva(y, xd, vd, a_t, p, u, f, jac, want_jac)
+        i_g = 3
+    f[i_m] = v - vd
+    if want_jac and st == OK:
+        gr, gh = stroke_rate_partials(y[0], y[1], xd, y[i_g], p)
+        jac[0, 0] += gr * dr
+        jac[0, 1] += gr * dh
+        jac[0, i_m] += gr * dd
+        jac[1, 0] += gh * dr
+        jac[1, 1] += gh * dh
+        jac[1, i_m] += gh * dd
+        jac[i_m, 0] = -dr
+        jac[i_m, 1] = -dh
+        jac[i_m, i_m] = -dd
+    return st, vd, dr, dh, dd, dv
+
+
+@njit(cache=CACHE)
+def full_mount_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray,
+                   jac: np.ndarray, want_jac: bool) -> int:
+    """``full_rhs`` of the damper behind a mount (9 states: the 8 and ``delta_mount``); ``inp`` is
+    the whole strut's stroke, rate and tube acceleration (the rig's motion)."""
+    return mounted_rhs_xva(True, y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)[0]
+
+
+@njit(cache=CACHE)
+def reduced_mount_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray,
+                      jac: np.ndarray, want_jac: bool) -> int:
+    """``reduced_rhs`` of the damper behind a mount (5 states)."""
+    return mounted_rhs_xva(False, y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)[0]
+
+
+@njit(cache=CACHE)
+def damper_inputs(states: np.ndarray, inputs: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """The damper-side kinematic input ``(x - delta, v_d, a_tube)`` of each row of a mounted
+    trajectory (``states`` with ``delta`` last, ``inputs`` the strut's ``(x, v, a_tube)``)."""
+    i_m = states.shape[1] - 1
+    for k in range(states.shape[0]):
+        out[k, 0] = inputs[k, 0] - states[k, i_m]
+        out[k, 1] = mount_stroke_rate(states[k, 0], states[k, 1], states[k, i_m], inputs[k, 1], p)[0]
+        out[k, 2] = inputs[k, 2]
 
 
 @njit(cache=CACHE)

@@ -235,6 +235,67 @@ class RodSealParams:
 
 
 @dataclass(frozen=True)
+class MountParams:
+    """Series compliance between the piston rod and the body or rig: the rubber mount bushing
+    (not in the thesis; off in the thesis set).
+
+    ``stiffness_npm = None`` is a rigid mount (the thesis's assumption): no extra state. A
+    stiffness adds the mount's deflection ``delta`` [m] (+ = stretched, from its static installed
+    length, which already carries the damper's gas force at rest) as a state: the damper strokes by
+    ``x - delta`` and the force through the mount is ``F_rest + k delta + c d(delta)/dt``, with
+    ``damping_nspm`` the rubber's own parallel damping. It must be > 0: it gives the damper-side
+    stroke rate by force balance (otherwise only the tiny piston-gap shear would, a near-index-2
+    problem). Typical bushings: 1e5..1e6 N/m; the damping as a loss factor ``eta = c w / k``
+    (0.016 at 10 Hz for 4e5 N/m with the default 100 N s/m; rubber reaches 0.1..0.2).
+    """
+
+    stiffness_npm: float | None = None
+    damping_nspm: float = 100.0
+
+    def __post_init__(self) -> None:
+        _plain(self)
+        if self.stiffness_npm is not None:
+            _check(self, "stiffness_npm", math.isfinite(self.stiffness_npm) and self.stiffness_npm > 0,
+                   "None (rigid) or finite and > 0")
+        _check(self, "damping_nspm", math.isfinite(self.damping_nspm) and self.damping_nspm > 0,
+               "finite and > 0 (it sets the damper-side stroke rate by force balance)")
+
+    @property
+    def rigid(self) -> bool:
+        return self.stiffness_npm is None
+
+
+@dataclass(frozen=True)
+class ThermalParams:
+    """Oil temperature as a state heated by the damper's dissipation (not in the thesis; off by
+    default): one lumped heat capacity (oil and tube) losing heat to ambient air through one
+    conductance, ``C dT/dt = P_diss - G (T - T_amb)``. The temperature sets the viscosity through
+    the Walther law of ``FluidParams``, starting from ``FluidParams.temperature_c``.
+
+    ``heat_capacity_jpk = None`` is off. Typical passenger-car damper: ~0.3 l of oil (~500 J/K)
+    plus ~1.5 kg of steel tube (~700 J/K); ``conductance_wpk`` 1..3 W/K in still air (a rig),
+    5..15 W/K in the airflow under a moving car, so the time constant ``C/G`` is minutes.
+    """
+
+    heat_capacity_jpk: float | None = None
+    conductance_wpk: float = 2.0
+    ambient_temperature_c: float = 20.0
+
+    def __post_init__(self) -> None:
+        _plain(self)
+        if self.heat_capacity_jpk is not None:
+            _check(self, "heat_capacity_jpk", math.isfinite(self.heat_capacity_jpk) and self.heat_capacity_jpk > 0,
+                   "None (off) or finite and > 0")
+        _check(self, "conductance_wpk", math.isfinite(self.conductance_wpk) and self.conductance_wpk >= 0,
+               "finite and >= 0")
+        _check(self, "ambient_temperature_c", -60.0 <= self.ambient_temperature_c <= 200.0, "in [-60, 200] degC")
+
+    @property
+    def enabled(self) -> bool:
+        return self.heat_capacity_jpk is not None
+
+
+@dataclass(frozen=True)
 class DamperParams:
     """The complete parameter set of the monotube damper model."""
 
@@ -251,6 +312,8 @@ class DamperParams:
     gas: GasParams = field(default_factory=GasParams)
     floating_piston: FloatingPistonParams = field(default_factory=FloatingPistonParams)
     rod_seal: RodSealParams = field(default_factory=RodSealParams)
+    mount: MountParams = field(default_factory=MountParams)
+    thermal: ThermalParams = field(default_factory=ThermalParams)
     atmospheric_pressure_pa: float = 101325.0
     gravity_mps2: float = 9.81
 
@@ -259,12 +322,17 @@ class DamperParams:
         for name, cls in (("tube", TubeParams), ("fluid", FluidParams), ("chambers", ChamberParams),
                           ("piston", PistonParams), ("rebound_port", PortParams), ("compression_port", PortParams),
                           ("rebound_valve", ValveParams), ("compression_valve", ValveParams), ("gas", GasParams),
-                          ("floating_piston", FloatingPistonParams), ("rod_seal", RodSealParams)):
+                          ("floating_piston", FloatingPistonParams), ("rod_seal", RodSealParams),
+                          ("mount", MountParams), ("thermal", ThermalParams)):
             _check(self, name, isinstance(getattr(self, name), cls), f"a {cls.__name__}")
         _positive(self, "atmospheric_pressure_pa")
         _non_negative(self, "gravity_mps2")
         _check(self, "gas", self.gas.pressure_pa > self.atmospheric_pressure_pa,
                "charged above atmospheric_pressure_pa")
+        if self.thermal.enabled and self.fluid.temperature_c is None:
+            self._fail("thermal.heat_capacity_jpk", self.thermal.heat_capacity_jpk,
+                       "None while fluid.temperature_c is None (the oil temperature state starts at "
+                       "fluid.temperature_c and sets the viscosity by its Walther law)")
         self._check_geometry()
 
     def _check_geometry(self) -> None:

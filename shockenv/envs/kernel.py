@@ -153,7 +153,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
             any_lift = 1.0
         x = y[0] - y[2]
         v_rel = y[1] - y[3]
-        fd_j, _, _, _ = dm.rod_force(y[qc.N_CAR], y[qc.N_CAR + 1], v_rel, pd)
+        fd_j, _ = qc.strut_force(y, p)  # through the mount, if any
         e_diss -= fd_j * v_rel * h  # work the car does on the damper (its gas part nets out)
         d = qc.bump_stop_penetration(x, pv)
         if d > 0.0:
@@ -174,9 +174,9 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     kb = min(k0 + n_sub, n_last)
     x, v = y[0] - y[2], y[1] - y[3]
     s_r, s_h = y[qc.N_CAR], y[qc.N_CAR + 1]
-    fd, _, _, _ = dm.rod_force(s_r, s_h, v, pd)  # on the body, + up (= -Eq. 2.173)
+    fd, _ = qc.strut_force(y, p)  # on the body, + up (= -Eq. 2.173; through the mount, if any)
     ft, _, _ = qc.tyre_force(y[2], y[3], road[kb, 0], road[kb, 1], pv)
-    v_g = y[y.shape[0] - 1]
+    v_g = qc.gas_volume(y, p)  # the last state, or the one before a mount's deflection
     report[R_ZS], report[R_VS], report[R_ZU], report[R_VU] = y[0], y[1], y[2], y[3]
     report[R_X], report[R_V], report[R_AS], report[R_AU] = x, v, acc_s, acc_u
     report[R_PR], report[R_PH] = dm.chamber_pressure(s_r, pd)[0], dm.chamber_pressure(s_h, pd)[0]
@@ -243,7 +243,7 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
         if not math.isfinite(y[i]):
             return H_NON_FINITE
     pd = p[qc.N_VEHICLE:]
-    x, v_g = y[0] - y[2], y[y.shape[0] - 1]
+    x, v_g = qc.damper_stroke(y, p), qc.gas_volume(y, p)
     vol_r = pd[dm.I_VR0] - pd[dm.I_AR] * x
     vol_h = pd[dm.I_VH0] + pd[dm.I_AH] * x - (v_g - pd[dm.I_VG0])
     if not (vol_r > 0.0 and vol_h > 0.0 and v_g > 0.0):

@@ -90,6 +90,9 @@ def fast_tolerances(damper: Damper, rtol: float = DEFAULT_RTOL, atol_scale: floa
     if not (isinstance(atol_scale, (int, float)) and atol_scale > 0):
         raise ValueError(f"atol_scale = {atol_scale!r}: must be > 0")
     own, rel = ERROR_SCALES[damper.fidelity], ERROR_RELATIVE[damper.fidelity]
+    if damper.n_states > own.size:  # a mount's deflection follows the damper's states (Damper.state_scales)
+        extra = damper.state_scales[own.size:]
+        own, rel = np.concatenate([own, extra]), np.concatenate([rel, np.ones(extra.size)])
     if car_scales is not None:
         own, rel = np.concatenate([car_scales, own]), np.concatenate([np.ones(len(car_scales)), rel])
     return fast.tolerances(float(rtol), atol_scale * rtol * own, rel)

@@ -37,7 +37,7 @@ def solve(damper, t: np.ndarray, inputs, u: np.ndarray, y0: np.ndarray | None, e
     p, rhs, i_fp = damper.packed, damper.rhs, damper.fp_index
     # a system that carries the damper (the quarter car) names where the damper's head-side
     # pressure sits, its own packed damper parameters and the tube's acceleration (its states)
-    i_gas, i_head = n - 1, getattr(damper, "head_index", 1)
+    i_gas, i_head = getattr(damper, "gas_index", n - 1), getattr(damper, "head_index", 1)
     pd = getattr(damper, "damper_packed", p)
     tube_acceleration = getattr(damper, "tube_acceleration", None)
     f_static = damper.params.floating_piston.static_friction_n

@@ -1,7 +1,8 @@
 """Quarter car with the monotube damper: one stiff system for the fast solver.
 
 States: ``z_s, zdot_s, z_u, zdot_u`` (sprung and unsprung vertical positions from static
-equilibrium [m] and velocities [m/s]) followed by the damper's states (full: 8, reduced: 4).
+equilibrium [m] and velocities [m/s]) followed by the damper's states (full: 8, reduced: 4, then
+the mount's deflection if ``DamperParams.mount`` has a stiffness; ``gas_volume`` finds the gas).
 Input: road height and rate under the tyre, ``inp = (z_r [m], zdot_r [m/s])``.
 
 Coupling (docs/model.md): tube on the unsprung mass, rod on the sprung mass, so the damper stroke
@@ -111,6 +112,8 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
              want_jac: bool, full: bool) -> int:
     pv = p[:N_VEHICLE]
     pd = p[N_VEHICLE:]
+    if pd[dm.I_MOUNT_K] > 0.0:  # a mount bushing between rod and body (DamperParams.mount)
+        return _car_rhs_mounted(y, inp, p, u, f, jac, want_jac, full)
     zs, vs, zu, vu = y[0], y[1], y[2], y[3]
     x, v = zs - zu, vs - vu
     fd, dfd_r, dfd_h, dfd_v = dm.rod_force(y[4], y[5], v, pd)  # = -Eq. 2.173, + up on the body
@@ -156,6 +159,94 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
         jac[4, 1], jac[4, 3] = gr, -gr
         jac[5, 1], jac[5, 3] = gh, -gh
     return st
+
+
+@njit(cache=CACHE)
+def _car_rhs_mounted(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
+                     want_jac: bool, full: bool) -> int:
+    """``_car_rhs`` with the mount bushing in series between the rod and the body: its deflection
+    ``delta`` is the last state, the damper strokes by ``x - delta`` at the rate ``v_d`` that
+    balances the mount's and the damper's force (``model.mounted_rhs_xva``), and the body and
+    wheel feel that force. Spring, bump stops and tyre act as in the rigid car (on ``x``)."""
+    pv = p[:N_VEHICLE]
+    pd = p[N_VEHICLE:]
+    n = y.shape[0]
+    i_m = n - 1
+    zs, vs, zu, vu = y[0], y[1], y[2], y[3]
+    x, v = zs - zu, vs - vu
+    ms, mu = pv[V_MS], pv[V_MU]
+    # the tube's acceleration (the wheel's) depends on the force through the mount, which follows
+    # from the damper's states: one pass for the force, then the damper's rates with it
+    vd, dvd_r, dvd_h, dvd_d, dvd_v = dm.mount_stroke_rate(y[4], y[5], y[i_m], v, pd)
+    fd, dfd_r, dfd_h, dfd_v = dm.rod_force(y[4], y[5], vd, pd)  # through the mount, + up on the body
+    fb, dfb = bump_stop_force(x, pv)
+    ft, dft_z, dft_v = tyre_force(zu, vu, inp[0], inp[1], pv)
+    f_susp = fd + pv[V_FS0] - pv[V_KS] * x + fb
+    acc_s = f_susp / ms - pv[V_G]
+    acc_u = (ft - f_susp) / mu - pv[V_G]
+    st, _, _, _, _, _ = dm.mounted_rhs_xva(full, y[N_CAR:], x, v, acc_u, pd, u, f[N_CAR:], jac[N_CAR:, N_CAR:],
+                                           want_jac)
+    if st != dm.OK:
+        return st
+    f[0], f[1], f[2], f[3] = vs, acc_s, vu, acc_u
+    if want_jac:
+        for i in range(N_CAR):
+            for j in range(n):
+                jac[i, j] = 0.0
+        for i in range(N_CAR, n):
+            for j in range(N_CAR):
+                jac[i, j] = 0.0
+        # the force through the mount, chained through v_d
+        df_r, df_h, df_d, df_v = dfd_r + dfd_v * dvd_r, dfd_h + dfd_v * dvd_h, dfd_v * dvd_d, dfd_v * dvd_v
+        dsusp_x = -pv[V_KS] + dfb
+        jac[0, 1] = 1.0
+        jac[2, 3] = 1.0
+        jac[1, 0] = dsusp_x / ms
+        jac[1, 2] = -dsusp_x / ms
+        jac[1, 1] = df_v / ms
+        jac[1, 3] = -df_v / ms
+        jac[1, 4] = df_r / ms
+        jac[1, 5] = df_h / ms
+        jac[1, i_m] = df_d / ms
+        jac[3, 0] = -dsusp_x / mu
+        jac[3, 2] = (dsusp_x + dft_z) / mu
+        jac[3, 1] = -df_v / mu
+        jac[3, 3] = (df_v + dft_v) / mu
+        jac[3, 4] = -df_r / mu
+        jac[3, 5] = -df_h / mu
+        jac[3, i_m] = -df_d / mu
+        # the chambers see the stroke rate through v_d, the mount the rest of it
+        gr, gh = dm.stroke_rate_partials(y[4], y[5], x - y[i_m], y[i_m - 1], pd)
+        jac[4, 1], jac[4, 3] = gr * dvd_v, -gr * dvd_v
+        jac[5, 1], jac[5, 3] = gh * dvd_v, -gh * dvd_v
+        jac[i_m, 1], jac[i_m, 3] = 1.0 - dvd_v, dvd_v - 1.0
+    return st
+
+
+@njit(cache=CACHE)
+def strut_force(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
+    """Force of the damper (through its mount, if any) on the body [N], + up, and the damper-side
+    stroke rate [m/s], at the car's state ``y`` (packed car ``p``)."""
+    pd = p[N_VEHICLE:]
+    v = y[1] - y[3]
+    if pd[dm.I_MOUNT_K] > 0.0:
+        v = dm.mount_stroke_rate(y[N_CAR], y[N_CAR + 1], y[y.shape[0] - 1], v, pd)[0]
+    return dm.rod_force(y[N_CAR], y[N_CAR + 1], v, pd)[0], v
+
+
+@njit(cache=CACHE)
+def damper_stroke(y: np.ndarray, p: np.ndarray) -> float:
+    """The damper's own stroke [m]: ``z_s - z_u`` less a mount's deflection (if any)."""
+    x = y[0] - y[2]
+    if p[N_VEHICLE + dm.I_MOUNT_K] > 0.0:
+        x -= y[y.shape[0] - 1]
+    return x
+
+
+@njit(cache=CACHE)
+def gas_volume(y: np.ndarray, p: np.ndarray) -> float:
+    """The damper's gas volume [m^3] in the car's state ``y`` (``model.gas_index``)."""
+    return y[N_CAR + dm.gas_index(y.shape[0] - N_CAR, p[N_VEHICLE:])]
 
 
 @njit(cache=CACHE)
@@ -206,5 +297,5 @@ def vehicle_summary(vehicle: VehicleParams) -> str:
 
 __all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced",
            "car_project_full", "car_project_reduced",
-           "car_rhs_full", "car_rhs_reduced", "initial_state", "pack", "static_damper_force", "tyre_force",
-           "vehicle_summary"]
+           "car_rhs_full", "car_rhs_reduced", "damper_stroke", "gas_volume", "initial_state", "pack", "static_damper_force",
+           "strut_force", "tyre_force", "vehicle_summary"]
