@@ -47,7 +47,7 @@ def _suite(suite: Any, split: str, scenarios: Sequence[Any] | None):
 
 
 def _policy_names(policies: Sequence[Any]) -> list[str]:
-    """``sb3_<algo>`` for one run; ``sb3_<algo>_s<seed>`` for several (numbered if seeds repeat)."""
+    """``sb3_<algo>`` (``rllib_<algo>``) for one run; ``..._s<seed>`` for several (numbered if seeds repeat)."""
     if len(policies) == 1:
         return [policies[0].name]
     names = [f"{p.name}_s{p.train_config.seed}" for p in policies]
@@ -56,12 +56,27 @@ def _policy_names(policies: Sequence[Any]) -> list[str]:
     return names
 
 
+def load_policy(run_dir: Path, checkpoint: str = "model.zip"):
+    """The policy of a run directory as a controller: an RLlib run (``rllib_run.json``, see
+    ``shockenv.agents.rllib``) as an ``RLlibController``, any other as an ``SB3Controller``."""
+    from shockenv.agents.rllib.policy import is_rllib_run, load_rllib_run
+    from shockenv.agents.sb3_policy import load_run
+    from shockenv.config import ConfigError
+
+    if is_rllib_run(run_dir):
+        if checkpoint != "model.zip":
+            raise ConfigError(f"{run_dir}: an RLlib run keeps its final checkpoint only (no --best)")
+        return load_rllib_run(run_dir)
+    return load_run(run_dir, checkpoint=checkpoint)
+
+
 def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "validation",
         scenarios: Sequence[Any] | None = None, controllers: Sequence[str] | Mapping[str, Any] = DEFAULT_BASELINES,
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
         progress: bool = True, write: bool = True, front: bool = True):
     """Benchmark the run's policy against ``controllers`` and write the results; returns the
-    ``shockenv.agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``).
+    ``shockenv.agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``,
+    or ``rllib_<algo>`` for a run of ``shockenv train --engine rllib``: :func:`load_policy`).
 
     ``run_dir``: one run directory, or several (training seeds of one config): their policies
     are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` in the output directory gives the
@@ -79,14 +94,14 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     from shockenv import _output
     from shockenv.agents.benchmark import run_benchmark, write_results
     from shockenv.config import ConfigError
-    from shockenv.agents.sb3_policy import load_run, resolve_run_dir
+    from shockenv.agents.sb3_policy import resolve_run_dir
     from shockenv.envs import make_config
 
     torch.set_num_threads(1)
     run_dirs = [resolve_run_dir(d) for d in ([run_dir] if isinstance(run_dir, (str, Path)) else run_dir)]
     if not run_dirs:
         raise ValueError("run_dir: give at least one training run directory")
-    policies = [load_run(d, checkpoint=checkpoint) for d in run_dirs]
+    policies = [load_policy(d, checkpoint=checkpoint) for d in run_dirs]
     for d, p in zip(run_dirs[1:], policies[1:]):
         if p.env_config != policies[0].env_config:
             raise ConfigError(f"{d}: its environment differs from {run_dirs[0]}'s; evaluate them separately")
@@ -232,7 +247,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
                  out=args.out, progress=not args.no_progress)
     print(result.summary_markdown())
     if len(args.run_dir) > 1:
-        names = [c for c in result.controllers if c.startswith("sb3_")]
+        names = [c for c in result.controllers if c.startswith(("sb3_", "rllib_"))]
         print(seed_summary_markdown(result, names, args.run_dir))
     return 0
 

@@ -43,8 +43,8 @@ from .policy import CHECKPOINT_DIR, CONFIG_FILE, MODULE_PATH, RUN_FILE
 __all__ = ["CURVE_COLUMNS", "build_algorithm_config", "main", "plot_learning_curve", "run", "run_tune"]
 
 #: learning_curve.csv: one row per iteration
-CURVE_COLUMNS = ("iteration", "env_steps", "wall_clock_s", "iteration_s", "env_steps_per_s", "sample_steps_per_s",
-                 "episode_return_mean", "episodes")
+CURVE_COLUMNS = ("iteration", "env_steps", "wall_clock_s", "iteration_s", "env_steps_per_s", "episode_return_mean",
+                 "episodes")
 
 
 # --------------------------------------------------------------------------- RLlib config
@@ -140,16 +140,13 @@ def _number(x: Any) -> float:
 
 def curve_row(result: dict[str, Any], wall_clock_s: float, iteration_s: float, prev_steps: float) -> dict[str, float]:
     """One learning-curve row from an ``Algorithm.train()`` result. ``env_steps_per_s``: the
-    iteration's new env steps over its wall time (sampling and learning); ``sample_steps_per_s``:
-    the steps of the last sample call over RLlib's (smoothed) sampling timer."""
+    iteration's new env steps over its wall time, sampling and learning together (RLlib's own
+    timers are moving averages; scripts/bench_rllib_scaling.py times sampling alone)."""
     runners = result.get("env_runners", {})
     steps = _number(result.get("num_env_steps_sampled_lifetime"))
-    sample_t = _number(result.get("timers", {}).get("env_runner_sampling_timer"))
-    sampled = _number(runners.get("num_env_steps_sampled"))
     return {"iteration": int(result["training_iteration"]), "env_steps": steps, "wall_clock_s": wall_clock_s,
             "iteration_s": iteration_s,
             "env_steps_per_s": (steps - prev_steps) / iteration_s if iteration_s > 0 else math.nan,
-            "sample_steps_per_s": sampled / sample_t if sample_t > 0 else math.nan,
             "episode_return_mean": _number(runners.get("episode_return_mean")),
             "episodes": _number(runners.get("num_episodes_lifetime"))}
 
@@ -171,7 +168,7 @@ def read_curve(path: Path) -> dict[str, list[float]]:
 
 def plot_learning_curve(curve_csv: Path, path: Path, title: str) -> Path:
     """Top: mean episode return (RLlib's smoothing window) against env steps. Bottom: env steps/s
-    per iteration (end to end, and sampling alone) against wall-clock, total time in the legend."""
+    per iteration (sampling and learning) against wall-clock, the total time in the legend."""
     import numpy as np
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -189,7 +186,6 @@ def plot_learning_curve(curve_csv: Path, path: Path, title: str) -> Path:
     total = c["wall_clock_s"][-1] if c["wall_clock_s"].size else math.nan
     bottom.plot(c["wall_clock_s"], c["env_steps_per_s"], "o-", ms=3, color="C2",
                 label=f"per iteration, sampling + learning ({total:.0f} s wall-clock in all)")
-    bottom.plot(c["wall_clock_s"], c["sample_steps_per_s"], "s--", ms=3, color="C1", label="sampling alone")
     bottom.set_xlabel("wall-clock [s]")
     bottom.set_ylabel("env steps / s")
     bottom.grid(alpha=0.3)
@@ -378,9 +374,7 @@ def run_tune(config: RLlibConfig, out: str | Path = "runs", *, name: str | None 
         res = {"training_iteration": d["training_iteration"],
                "num_env_steps_sampled_lifetime": d.get("num_env_steps_sampled_lifetime"),
                "env_runners": {"episode_return_mean": d.get("env_runners/episode_return_mean"),
-                               "num_env_steps_sampled": d.get("env_runners/num_env_steps_sampled"),
-                               "num_episodes_lifetime": d.get("env_runners/num_episodes_lifetime")},
-               "timers": {"env_runner_sampling_timer": d.get("timers/env_runner_sampling_timer")}}
+                               "num_episodes_lifetime": d.get("env_runners/num_episodes_lifetime")}}
         rows.append(curve_row(res, _number(d.get("time_total_s")), _number(d.get("time_this_iter_s")), prev))
         prev = rows[-1]["env_steps"]
     record = _record(chosen, algo_config, rows, address=address, elapsed_s=elapsed, interrupted=False,
