@@ -1,6 +1,7 @@
-"""Write the benchmark suites ``configs/benchmark/full.yaml`` and ``quick.yaml`` (run from the repo root).
+"""Write the benchmark suites ``configs/benchmark/full.yaml``, ``quick.yaml`` and ``heldout_cars.yaml``
+(run from the repo root).
 
-    python scripts/make_suites.py            # rewrite both files
+    python scripts/make_suites.py            # rewrite the files
     python scripts/make_suites.py --check    # exit 1 if a file differs from what this script writes
 
 The suites are generated, not hand-written, so that every ISO 8608 road has its own seed and
@@ -18,6 +19,14 @@ scenario of the suite drives a road of its own (no two scenarios share a road sh
 ``quick`` (the default of ``shockenv benchmark``) is a subset of ``full``'s ``test`` split: the
 first ``N_QUICK`` roads of each cell, at the same seeds and duration, and three events, so its
 numbers are a small-sample version of the full test numbers.
+
+``heldout_cars`` drives cars and dampers other than the configured one (``Scenario.car``: factors
+on it, ``shockenv.scenario.CarVariant``) on ISO roads: each split has its own cars (``tuning`` and
+``validation`` cars near the edges of the training ranges :data:`TRAINING_RANGES`, which
+``configs/env/monoshock_randomised.yaml`` draws from; ``test`` cars at or beyond them), and each
+car its own roads, realisation ``j`` (the car's index) of a few cells of ``full``'s same split,
+at the same seeds: a controller's test numbers on a held-out car pair with its ``full`` test
+numbers of the configured car on the same roads.
 """
 
 from __future__ import annotations
@@ -94,6 +103,47 @@ def event_scenarios(split: str, n: int) -> list[dict]:
     return out
 
 
+#: the randomisation ranges a robust policy trains with (configs/env/monoshock_randomised.yaml):
+#: factors on the configured car, air an absolute fraction
+TRAINING_RANGES = {"sprung_mass": (0.8, 1.2), "tyre_stiffness": (0.9, 1.1), "gas_charge": (0.75, 1.0),
+                   "valve_wear": (0.85, 1.1), "entrained_air_fraction": (0.0, 0.02)}
+#: per split: the held-out cars (name -> CarVariant fields) and the ISO cells (class, speed) each drives
+HELDOUT_CARS = {
+    "tuning": {"heavy": {"sprung_mass": 1.2}, "light": {"sprung_mass": 0.8}, "worn": {"valve_wear": 0.85},
+               "low_gas": {"gas_charge": 0.75}},
+    "validation": {"heavy": {"sprung_mass": 1.25}, "worn": {"valve_wear": 0.8}, "low_gas": {"gas_charge": 0.6},
+                   "mixed": {"sprung_mass": 0.8, "tyre_stiffness": 1.15, "entrained_air_fraction": 0.03}},
+    "test": {"laden": {"sprung_mass": 1.3}, "light": {"sprung_mass": 0.7}, "worn": {"valve_wear": 0.75},
+             "low_gas": {"gas_charge": 0.5}, "aerated": {"entrained_air_fraction": 0.05},
+             "old": {"sprung_mass": 1.2, "tyre_stiffness": 0.85, "gas_charge": 0.7, "valve_wear": 0.8,
+                     "entrained_air_fraction": 0.03}},
+}
+HELDOUT_CELLS = {"tuning": (("C", 20.0), ("D", 20.0)), "validation": (("C", 20.0), ("D", 20.0)),
+                 "test": (("B", 20.0), ("C", 20.0), ("C", 30.0), ("D", 10.0))}
+
+
+def heldout_scenarios() -> list[dict]:
+    """Each split's cars on their own roads: realisation ``j`` (the car's index) of each cell,
+    the seed ``full`` gives that road in the same split."""
+    from shockenv.scenario import CarVariant
+
+    cells = [(c, v) for c in CLASSES for v in SPEEDS_MPS]
+    limit = {"tuning": N_TUNING, "validation": N_VALIDATION, "test": N_TEST}
+    out = []
+    for split, cars in HELDOUT_CARS.items():
+        assert len(cars) <= limit[split], split  # realisations full has in this split
+        for j, (car, factors) in enumerate(cars.items()):
+            variant = CarVariant(**factors)
+            for c, v in HELDOUT_CELLS[split]:
+                seed = SPLIT_BASE[split] + 100 * cells.index((c, v)) + j
+                out.append({"name": f"{split}_{car}_{c}_{v:g}mps_r{seed}", "split": split, "kind": "iso8608",
+                            "description": f"ISO 8608 class {c}, {v:g} m/s, road seed {seed}; car: "
+                                           f"{variant.describe()}",
+                            "road_class": c, "speed_mps": v, "road_seed": seed, "duration_s": ISO_DURATION_S,
+                            "car": variant.to_mapping()})
+    return out
+
+
 SWEEPS = [
     {"name": "test_sweep_disp_5mm", "split": "test", "kind": "swept_sine",
      "description": "log sweep 0.5-20 Hz in 60 s, 5 mm constant displacement, at 20 m/s",
@@ -135,9 +185,20 @@ def suites() -> dict[str, str]:
     head_quick = (f"Controller benchmark, quick suite (the default of `shockenv benchmark`, {len(quick)} scenarios):\n"
                   f"the first {N_QUICK} roads of each ISO cell of full's test split and three of its events.\n"
                   "A small-sample view of the test split: use --suite full for the paper-grade numbers.")
+    heldout = heldout_scenarios()
+    n_held = {sp: sum(s["split"] == sp for s in heldout) for sp in SPLIT_BASE}
+    ranges = ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in TRAINING_RANGES.items())
+    head_held = (f"Controller benchmark, held-out cars and dampers ({len(heldout)} scenarios: "
+                 + ", ".join(f"{k} {v}" for k, v in n_held.items()) + ").\n"
+                 "Each scenario pins its car (car: factors on the env's configured car and damper, air absolute);\n"
+                 "the passive front is computed on each scenario's own car. Each split has its own cars, each car\n"
+                 f"its own roads (realisation j of full's same-split cells, same seeds). Training ranges: {ranges}\n"
+                 "(configs/env/monoshock_randomised.yaml); test cars lie at or beyond their edges.")
     return {"full": _yaml("full", "ISO 8608 A-D at 10/20/30 m/s, independent roads per split, varied events",
                           head_full, full),
-            "quick": _yaml("quick", "the default suite, a small subset of the test split of full", head_quick, quick)}
+            "quick": _yaml("quick", "the default suite, a small subset of the test split of full", head_quick, quick),
+            "heldout_cars": _yaml("heldout_cars", "cars and dampers outside the training ranges, on ISO roads of full",
+                                  head_held, heldout)}
 
 
 def main(argv: list[str] | None = None) -> int:

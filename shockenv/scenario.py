@@ -21,6 +21,13 @@ road once and reuses it); the road is then that profile.
 
 Units end every field name (SI). A field that does not belong to the kind, or a missing
 required one, is a ``ValueError`` naming the scenario, the field and its value.
+
+A scenario may also pin the car: ``car`` (a :class:`CarVariant`, factors on the env's
+configured car and damper) makes the reset drive that car instead of the configured one or a
+randomised draw (``EnvConfig.randomisation``), so a suite can hold fixed held-out cars:
+
+>>> Scenario(speed_mps=20.0, road_class="C", road_seed=1, car=CarVariant(sprung_mass=1.3)).car.describe()
+'sprung mass x1.3'
 """
 
 from __future__ import annotations
@@ -35,7 +42,7 @@ import numpy as np
 
 from shockenv.road import RoadProfile
 
-__all__ = ["EVENT_KINDS", "KINDS", "SPLITS", "Scenario"]
+__all__ = ["CAR_BOUNDS", "CarVariant", "EVENT_KINDS", "KINDS", "SPLITS", "Scenario"]
 
 #: benchmark splits: ``tuning`` (fit gains, train), ``validation`` (every choice: configs, seeds,
 #: law structure), ``test`` (reported, never used for a choice); their roads share no seed
@@ -72,6 +79,79 @@ def _is_real(value: Any) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
 
+#: bounds of each car factor (:class:`CarVariant`) and of each randomisation range
+#: (``EnvConfig.randomisation``): relative factors on the configured car, except
+#: ``entrained_air_fraction``, an absolute volume fraction (FluidParams allows [0, 0.5); the
+#: thesis studies 0.05 and 0.10). Within them a factor must still make a valid car of the
+#: configured one (``shockenv.envs.cars.car_config`` checks, naming the factor).
+CAR_BOUNDS: dict[str, tuple[float, float]] = {
+    "sprung_mass": (0.25, 4.0),
+    "tyre_stiffness": (0.25, 4.0),
+    "gas_charge": (0.1, 4.0),
+    "valve_wear": (0.25, 4.0),
+    "entrained_air_fraction": (0.0, 0.2),
+}
+
+
+@dataclass(frozen=True)
+class CarVariant:
+    """One car and damper relative to the env's configured ones (``shockenv.envs.cars``).
+
+    Parameters
+    ----------
+    sprung_mass : float
+        Factor on the sprung mass (a payload; the spring preload follows so the car rests at ride
+        height, as ``shockenv.vehicle.quarter_car.pack`` sets it). Default 1.
+    tyre_stiffness : float
+        Factor on the tyre's vertical stiffness (inflation pressure). Default 1.
+    gas_charge : float
+        Factor on the gas charge pressure (a charge that has leaked: < 1). Default 1.
+    valve_wear : float
+        ``w``: both directions' blow-off pressures times ``w`` and bleed areas times ``1 / w``, at
+        every valve command (the action drives the same actuator, the worn valve answers softer):
+        ``w < 1`` a worn valve (relaxed shim preload, eroded bleed), ``w > 1`` one on the firm side
+        of its tolerance. Default 1.
+    entrained_air_fraction : float, optional
+        Absolute volume fraction of air in the oil (a factor would leave the shipped dampers'
+        zero at zero); None: the damper's own. Default None.
+
+    Every value must lie in :data:`CAR_BOUNDS`; a ``ValueError`` names the field and value.
+    """
+
+    sprung_mass: float = 1.0
+    tyre_stiffness: float = 1.0
+    gas_charge: float = 1.0
+    valve_wear: float = 1.0
+    entrained_air_fraction: float | None = None
+
+    def __post_init__(self) -> None:
+        for name, (lo, hi) in CAR_BOUNDS.items():
+            value = getattr(self, name)
+            if value is None and name == "entrained_air_fraction":
+                continue
+            if not (_is_real(value) and math.isfinite(value) and lo <= value <= hi):
+                raise ValueError(f"CarVariant.{name} = {value!r}: must be a number in [{lo:g}, {hi:g}]")
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def is_nominal(self) -> bool:
+        """The configured car itself (every factor 1, the damper's own air)."""
+        return self == CarVariant()
+
+    def describe(self) -> str:
+        """One line, e.g. ``sprung mass x1.3, valve wear x0.8``; ``configured car`` if nominal."""
+        parts = [f"{name.replace('_', ' ')} x{getattr(self, name):.4g}"
+                 for name in ("sprung_mass", "tyre_stiffness", "gas_charge", "valve_wear") if getattr(self, name) != 1.0]
+        if self.entrained_air_fraction is not None:
+            parts.append(f"air {100 * self.entrained_air_fraction:.4g} %")
+        return ", ".join(parts) or "configured car"
+
+    def to_mapping(self) -> dict[str, float]:
+        """The fields that differ from the configured car."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if getattr(self, f.name) != f.default}
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One episode's road at one speed (see the module docstring for the kinds).
@@ -98,6 +178,9 @@ class Scenario:
         Seed of the env's reset (sensor noise, if configured); default 0.
     description : str
         One line for tables; default built by :meth:`describe`.
+    car : CarVariant, optional
+        The car of the episode, as factors on the env's configured car and damper; None: the
+        configured car (or the env's randomised draw, ``EnvConfig.randomisation``).
     lead_in_m, height_m, length_m, shape, depth_m, edge, edge_length_m, ramp_length_m, amplitude_m, f_start_hz, f_end_hz, sweep_duration_s, sweep, amplitude_mode
         Event parameters: ``speed_hump`` (``height_m``, ``length_m``, ``shape``; defaults of
         :func:`shockenv.road.speed_hump`), ``pothole`` (``depth_m``, ``length_m``, ``edge``,
@@ -131,6 +214,7 @@ class Scenario:
     sweep_duration_s: float | None = None
     sweep: Literal["log", "linear"] | None = None
     amplitude_mode: Literal["displacement", "velocity"] | None = None
+    car: CarVariant | None = None
 
     def __post_init__(self) -> None:
         from shockenv.road import ISO8608_GD_N0
@@ -162,6 +246,8 @@ class Scenario:
         object.__setattr__(self, "seed", int(self.seed))
         if not isinstance(self.description, str):
             bad("description", "must be a string")
+        if self.car is not None and not isinstance(self.car, CarVariant):
+            bad("car", "must be a CarVariant or None")
         if self.profile is not None and not isinstance(self.profile, RoadProfile):
             raise TypeError(f"{label}: profile must be a shockenv.road.RoadProfile, got {type(self.profile).__name__}")
         if self.kind == "profile" and self.profile is None:
@@ -289,10 +375,12 @@ class Scenario:
         """The env's ``reset(options=...)`` for this scenario's road and speed: ``road_profile``
         and ``speed_mps`` when the road is given or an event (built here), else ``road_class``,
         ``road_seed`` and ``speed_mps`` (the env builds the ISO 8608 road, with its own road
-        events if configured). ``reset(options={"scenario": sc})`` takes the scenario itself."""
+        events if configured), and ``car`` when the scenario pins one.
+        ``reset(options={"scenario": sc})`` takes the scenario itself."""
+        car = {} if self.car is None else {"car": self.car}
         if self.profile is not None or self.kind in EVENT_KINDS:
-            return {"road_profile": self.road_profile(), "speed_mps": self.speed_mps}
-        return {"road_class": self.road_class, "road_seed": self.road_seed, "speed_mps": self.speed_mps}
+            return {"road_profile": self.road_profile(), "speed_mps": self.speed_mps, **car}
+        return {"road_class": self.road_class, "road_seed": self.road_seed, "speed_mps": self.speed_mps, **car}
 
     def describe(self) -> str:
         """One line, e.g. ``ISO 8608 class C, 20 m/s (72 km/h), road seed 1, 10 s``."""
@@ -300,10 +388,11 @@ class Scenario:
             return self.description
         v = f"{self.speed_mps:g} m/s ({self.speed_mps * 3.6:.0f} km/h)"
         d = "" if self.duration_s is None else f", {self.duration_s:g} s"
+        car = "" if self.car is None else f"; car: {self.car.describe()}"
         if self.kind == "iso8608":
             seed = "random road" if self.road_seed is None else f"road seed {self.road_seed}"
-            return f"ISO 8608 class {self.road_class}, {v}, {seed}{d}"
-        return f"{self.kind.replace('_', ' ')}, {v}{d}"
+            return f"ISO 8608 class {self.road_class}, {v}, {seed}{d}{car}"
+        return f"{self.kind.replace('_', ' ')}, {v}{d}{car}"
 
     def to_mapping(self) -> dict[str, Any]:
         """The fields that are set (not None, not the default), YAML-safe; a profile cannot be
@@ -318,5 +407,5 @@ class Scenario:
             if value is None or (f.name in ("seed", "description") and value == f.default) \
                     or (f.name == "name" and not value):
                 continue
-            out[f.name] = value
+            out[f.name] = value.to_mapping() if f.name == "car" else value
         return out

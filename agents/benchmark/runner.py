@@ -87,6 +87,7 @@ class Worker:
         return self._envs[overrides]
 
     def run(self, job: Job) -> Outcome:
+        from shockenv.envs.cars import CAR_KEYS
         from shockenv.solvers import SolverError
 
         started = time.perf_counter()
@@ -106,7 +107,8 @@ class Worker:
                               options=sc.with_profile(self._roads[sc]).options)
         except SolverError as exc:
             return Outcome(job.index, None, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - started)
-        metrics = episode_metrics(episode, cfg.vehicle.static_tyre_force_n)
+        # the episode's own car (a scenario may pin one, shockenv.scenario.CarVariant): its static tyre load
+        metrics = episode_metrics(episode, float(env.core.car_values[0, CAR_KEYS.index("car_static_tyre_force_n")]))
         traces = None
         if job.traces and sc.kind in TRACES:
             traces = {k: np.asarray(episode.series[k], dtype=float) for k in TRACES[sc.kind]}

@@ -44,3 +44,10 @@ reward:                         # r = -(sum of weight * term), terms in info["re
   comfort_scale_mps2: 1.0
   travel_scale_m: 0.01
   normalise_by: none            # none | road_intensity (Gd(n0) v vs class C, 20 m/s) | passive (ratios to the passive damper on the same road)
+
+randomisation:                  # domain randomisation: a car drawn at each reset (null: as configured, no draw)
+  sprung_mass: null             # [low, high] factor on the sprung mass, uniform (e.g. [0.7, 1.3])
+  tyre_stiffness: null          # factor on the tyre stiffness, uniform
+  gas_charge: null              # factor on the gas charge pressure, uniform
+  valve_wear: null              # w, log-uniform: blow-off pressures x w, bleed areas x 1/w (w < 1 worn)
+  entrained_air_fraction: null  # absolute air fraction of the oil, uniform (e.g. [0.0, 0.05])

@@ -264,6 +264,64 @@ class RewardConfig:
 
 
 @dataclass(frozen=True)
+class RandomisationConfig:
+    """Domain randomisation: each reset draws its car and damper around the configured ones.
+
+    Each field is a ``(low, high)`` range, or None (default: that quantity stays as configured,
+    nothing is drawn; all None is MonoShock-v0 itself). The four relative ones are factors on the
+    configured car, as :class:`shockenv.scenario.CarVariant` applies them:
+
+    - ``sprung_mass``: uniform factor on the sprung mass (a payload; the spring preload follows,
+      so every car rests at ride height with the damper at mid-stroke);
+    - ``tyre_stiffness``: uniform factor on the tyre's vertical stiffness (inflation pressure);
+    - ``gas_charge``: uniform factor on the gas charge pressure (a leaking charge below 1);
+    - ``valve_wear``: log-uniform factor ``w`` (a wear ratio: 0.8 and 1.25 are equally far from
+      new): both directions' blow-off pressures times ``w``, bleed areas times ``1 / w``, at every
+      valve command, so the command map's soft and firm ends scale with the valve whether the
+      action ranges are absolute or relative (``shockenv.envs.cars``);
+
+    and ``entrained_air_fraction`` is an absolute uniform range of the oil's air fraction (the
+    shipped dampers carry none, which no factor would change).
+
+    Every range must lie inside :data:`shockenv.scenario.CAR_BOUNDS`; with the configured car,
+    ``EnvConfig`` also builds the cars at every corner of the ranges and refuses ranges whose
+    corner makes an invalid car (each check involves one quantity at a time, monotonically, so the
+    corners bound the whole box: no draw can make an invalid car). The draw uses the env's
+    ``np_random`` after the road and the sensor noise (five uniforms per reset, one per field,
+    whichever are set), so switching randomisation on leaves each seed's roads and noise as
+    they were. A scenario that pins a car (``Scenario.car``, or ``reset(options={"car": ...})``)
+    draws nothing.
+    """
+
+    sprung_mass: tuple[float, float] | None = None
+    tyre_stiffness: tuple[float, float] | None = None
+    gas_charge: tuple[float, float] | None = None
+    valve_wear: tuple[float, float] | None = None
+    entrained_air_fraction: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        from ..scenario import CAR_BOUNDS
+
+        plain_fields(self)
+        for name, (lo, hi) in CAR_BOUNDS.items():
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if not (_is_pair(value) and lo <= value[0] <= value[1] <= hi):
+                what = "an absolute fraction" if name == "entrained_air_fraction" else "a factor on the configured car"
+                _fail(self, name, f"None or (low, high) with {lo:g} <= low <= high <= {hi:g} ({what})")
+
+    @property
+    def enabled(self) -> bool:
+        """Is anything drawn at reset?"""
+        return any(getattr(self, f) is not None for f in RANDOMISED)
+
+
+#: the fields of RandomisationConfig (and of CarVariant), in the order of the draw
+RANDOMISED = ("sprung_mass", "tyre_stiffness", "gas_charge", "valve_wear", "entrained_air_fraction")
+
+
+@dataclass(frozen=True)
 class EnvConfig:
     """Everything that defines a MonoShock-v0 environment."""
 
@@ -274,6 +332,7 @@ class EnvConfig:
     action: ActionConfig = field(default_factory=ActionConfig)
     observation: ObservationConfig = field(default_factory=ObservationConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
+    randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
     control_rate_hz: float = 200.0
     physics_step_s: float = 2.5e-4
     solver_mode: Literal["adaptive", "fixed"] = "adaptive"
@@ -285,7 +344,8 @@ class EnvConfig:
         if self.fidelity not in ("full", "reduced"):
             _fail(self, "fidelity", "'full' or 'reduced'")
         for name, cls in (("vehicle", VehicleParams), ("damper", DamperParams), ("road", RoadConfig),
-                          ("action", ActionConfig), ("observation", ObservationConfig), ("reward", RewardConfig)):
+                          ("action", ActionConfig), ("observation", ObservationConfig), ("reward", RewardConfig),
+                          ("randomisation", RandomisationConfig)):
             if not isinstance(getattr(self, name), cls):
                 _fail(self, name, f"a {cls.__name__}")
         fields_in_range(self, *CONTROL_RATE_RANGE_HZ, "control_rate_hz", unit="Hz")
@@ -323,6 +383,10 @@ class EnvConfig:
                              f"events per episode at {self.road.speed_range_mps[1]:g} m/s over "
                              f"{self.episode_duration_s:g} s; must be at most {MAX_EVENTS_PER_EPISODE:g}")
         self._check_vehicle_and_damper()
+        if self.randomisation.enabled:
+            from .cars import check_ranges  # builds cars: the physics-side module
+
+            check_ranges(self)
 
     def _check_vehicle_and_damper(self) -> None:
         """Cross-checks of the car, the damper and the valve ranges."""
@@ -396,7 +460,23 @@ def expected_events(road: RoadConfig, speed_mps: float, duration_s: float) -> fl
 
 # --------------------------------------------------------------------------- reset options
 #: keys of ``env.reset(options=...)``; ``scenario`` excludes the others
-RESET_OPTION_KEYS = ("road_class", "road_profile", "road_seed", "speed_mps", "scenario")
+RESET_OPTION_KEYS = ("road_class", "road_profile", "road_seed", "speed_mps", "car", "scenario")
+
+
+def check_car_option(key: str, value: Any):
+    """A reset's car (``options['car']`` or a scenario's ``car``): a ``CarVariant``, a mapping of
+    its fields, or None (the configured car or the randomised draw)."""
+    from ..scenario import CarVariant
+
+    if value is None or isinstance(value, CarVariant):
+        return value
+    if isinstance(value, Mapping):
+        try:
+            return from_mapping(CarVariant, value, path=key)
+        except (ValueError, TypeError) as err:
+            raise ValueError(f"{key} = {dict(value)!r}: {err}") from None
+    raise TypeError(f"{key} must be a shockenv.scenario.CarVariant, a mapping of its factors or None, "
+                    f"got {type(value).__name__}")
 
 
 def _option_speed(road: RoadConfig, duration_s: float, key: str, value: Any) -> float:
@@ -430,8 +510,11 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
     """``env.reset(options=...)`` checked before any work, as a new dict with Python scalars.
 
     Keys: ``road_class`` (an ISO 8608 class), ``speed_mps`` (in (0, 100] m/s), ``road_seed``
-    (an integer >= 0), ``road_profile`` (a ``RoadProfile``), each optional (``None``: drawn), or
-    ``scenario`` alone, whose speed, class and seed are checked the same way. NumPy scalars are
+    (an integer >= 0), ``road_profile`` (a ``RoadProfile``), ``car`` (a
+    ``shockenv.scenario.CarVariant`` or a mapping of its factors: the episode's car), each
+    optional (``None``: drawn), or ``scenario`` alone, whose speed, class, seed and car are
+    checked the same way (whether a car fits the configured one is checked when the reset builds
+    it, ``shockenv.envs.cars``). NumPy scalars are
     accepted. A speed is also checked against ``road.events_per_km`` (the events one episode
     expects, see :data:`MAX_EVENTS_PER_EPISODE`).
 
@@ -465,6 +548,8 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
             changes["road_class"] = _option_class("options['scenario'].road_class", sc.road_class)
         if hasattr(sc, "road_seed"):
             changes["road_seed"] = _option_seed("options['scenario'].road_seed", sc.road_seed)
+        if getattr(sc, "car", None) is not None:
+            check_car_option("options['scenario'].car", sc.car)
         profile = getattr(sc, "profile", None)
         if profile is not None and not isinstance(profile, RoadProfile):
             raise TypeError(f"options['scenario'].profile must be a RoadProfile, got {type(profile).__name__}")
@@ -484,6 +569,8 @@ def check_reset_options(options: Mapping[str, Any] | None, config: EnvConfig) ->
         opts["road_class"] = _option_class("options['road_class']", opts["road_class"])
     if "road_seed" in opts:
         opts["road_seed"] = _option_seed("options['road_seed']", opts["road_seed"])
+    if "car" in opts:
+        opts["car"] = check_car_option("options['car']", opts["car"])
     profile = opts.get("road_profile")
     if profile is not None and not isinstance(profile, RoadProfile):
         raise TypeError(f"options['road_profile'] must be a RoadProfile, got {type(profile).__name__}")
@@ -557,6 +644,7 @@ def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidel
                 action_mode: str | None = None, action_channels: str | None = None, obs_mode: str | None = None,
                 control_rate_hz: float | None = None, physics_step_s: float | None = None,
                 episode_duration_s: float | None = None, reward_weights: Mapping[str, float] | None = None,
+                randomisation: RandomisationConfig | Mapping | None = None,
                 overrides: Sequence[str] | Mapping[str, Any] | None = None) -> EnvConfig:
     """Resolve the environment's keyword arguments into one validated ``EnvConfig``.
 
@@ -565,6 +653,9 @@ def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidel
     :func:`shockenv.config.apply_overrides`) apply last. Every value is checked before any
     physics runs: a rejected value raises ``ValueError`` or ``TypeError`` (``ConfigError`` for
     files and overrides) whose message starts with the argument's name and value.
+    ``randomisation`` (a ``RandomisationConfig`` or a mapping of its ranges, e.g.
+    ``{"sprung_mass": (0.7, 1.3)}``) replaces the whole section; ``overrides`` such as
+    ``randomisation.valve_wear=[0.8,1.25]`` change one range.
     """
     if config is None:
         cfg = EnvConfig()
@@ -606,6 +697,10 @@ def make_config(config: EnvConfig | str | Path | Mapping | None = None, *, fidel
     if speed_mps is not None:
         cfg = named("speed_mps", speed_mps, lambda: replace(cfg, road=replace(cfg.road,
                                                                                 speed_range_mps=_speed_range(speed_mps))))
+    if randomisation is not None:
+        cfg = named("randomisation", randomisation, lambda: replace(
+            cfg, randomisation=randomisation if isinstance(randomisation, RandomisationConfig)
+            else from_mapping(RandomisationConfig, randomisation, path="randomisation")))
     if action_mode is not None:
         cfg = named("action_mode", action_mode, lambda: replace(cfg, action=replace(cfg.action, mode=action_mode)))
     if action_channels is not None:

@@ -35,6 +35,7 @@ from ..metrics.iso2631 import wk_sos
 from ..solvers import SolverError
 from ..solvers import fast as fast_solver
 from ..vehicle import quarter_car as qc
+from . import cars
 from . import info as info_
 from . import kernel as kn
 from .config import EnvConfig
@@ -121,6 +122,10 @@ class SimCore:
         self.cmd_maps = np.tile(self.cmd_map, (n, 1, 1))
         self.y0s = np.tile(self.y0, (n, 1))
         self.ys = self.y0s.copy()  # every car at rest until its first reset
+        # per car: its configuration when a reset gave it a car of its own (None: the configured
+        # car), and the values info reports of it (shockenv.envs.info.CAR_KEYS)
+        self.car_configs: list[EnvConfig | None] = [None] * n
+        self.car_values = np.tile(cars.car_values(config, None), (n, 1))
         self.ks = np.zeros(n, dtype=np.int64)
         self.roads = np.zeros((n, self.n_road, 2))
         self.targets = np.zeros((n, self.n_act))
@@ -171,9 +176,19 @@ class SimCore:
         return self.scenario_source.draw(rng, options)
 
     def reset_car(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
-        """Start a new episode of car ``i``: road from ``options`` and ``rng``, then its sensor noise."""
+        """Start a new episode of car ``i``: road from ``options`` and ``rng``, then its sensor
+        noise, then its car: pinned by ``options['car']`` or the scenario's ``car``, else drawn
+        from ``config.randomisation`` if set, else the configured car (``shockenv.envs.cars``)."""
+        options, pinned, where = self._car_option(options)
+        car_cfg = None if pinned is None else cars.car_config(self.config, pinned, where)  # before any change
         road = self.scenario_source.sample(rng, options)
         sc = road.scenario
+        self.observation_model.draw_noise(i, rng)
+        car = pinned
+        if car is None and self.config.randomisation.enabled:  # drawn after road and noise
+            car = cars.draw_variant(self.config.randomisation, rng)
+            car_cfg = cars.car_config(self.config, car, "the randomised car")
+        self._set_car(i, car, car_cfg)
         self.roads[i] = road.samples
         self.profiles[i] = road.profile
         self.scenarios[i] = sc
@@ -184,14 +199,44 @@ class SimCore:
         self.wk_zs[i] = 0.0
         self.failed[i] = False
         self.failure_reasons[i] = ""
-        nominal = self.nominal_normalised()
+        nominal = self.nominal_normalised(i)
         self.cs[i] = nominal
         self.targets[i] = nominal
         self.last_action[i] = 2.0 * nominal - 1.0
-        self.observation_model.draw_noise(i, rng)
         self._initial_report(i)
         self.observation_model.start(i, self._measure(np.array([i]))[0])
         self.reward_model.start(i, sc, self.passive_series(i) if self.reward_model.needs_passive else None)
+
+    @staticmethod
+    def _car_option(options: dict | None):
+        """(road options, pinned car or None, its name for errors): ``options['car']`` taken out
+        (the scenario source knows roads only), or the car of ``options['scenario']``."""
+        if not options:
+            return options, None, ""
+        if "car" in options:
+            rest = {k: v for k, v in options.items() if k != "car"}
+            if "scenario" in rest:
+                raise ValueError("reset options ['car']: not allowed besides 'scenario' (give the scenario its car)")
+            from .config import check_car_option
+
+            return rest, check_car_option("options['car']", options["car"]), "options['car']"
+        sc = options.get("scenario")
+        car = getattr(sc, "car", None)
+        return options, car, "options['scenario'].car"
+
+    def _set_car(self, i: int, car, car_cfg: EnvConfig | None) -> None:
+        """Car ``i``'s packed parameters, command map, rest state and info values: those of
+        ``car_cfg`` (the configured car changed by ``car``), or of the configured car if None."""
+        if car_cfg is None:
+            if self.car_configs[i] is None:
+                return  # the rows hold the configured car already
+            self.ps[i], self.cmd_maps[i], self.y0s[i] = self.p, self.cmd_map, self.y0
+        else:
+            self.ps[i] = qc.pack(car_cfg.vehicle, car_cfg.damper)
+            self.cmd_maps[i] = command_map(car_cfg)
+            self.y0s[i] = qc.initial_state(car_cfg.damper, car_cfg.fidelity)
+        self.car_configs[i] = car_cfg
+        self.car_values[i] = cars.car_values(self.config if car_cfg is None else car_cfg, car)
 
     def passive_series(self, i: int) -> np.ndarray:
         """Per control step (rows), the comfort mean square (Wk-weighted or not, as the reward)
@@ -202,7 +247,7 @@ class SimCore:
         sh.roads[0] = self.roads[i]
         sh.ps[0], sh.cmd_maps[0], sh.y0s[0] = self.ps[i], self.cmd_maps[i], self.y0s[i]  # the same car
         sh.ys[0], sh.ks[0], sh.wk_zs[0] = self.y0s[i], 0, 0.0
-        sh.cs[0] = sh.targets[0] = self.nominal_normalised()
+        sh.cs[0] = sh.targets[0] = self.nominal_normalised(i)
         key = self.reward_model.comfort_column
         active = np.ones(1, dtype=bool)
         out = np.empty((self.max_steps, 2))
@@ -212,16 +257,19 @@ class SimCore:
             out[k, 1] = sh.reports[0, kn.R_TYRE2]
         return out
 
-    def nominal_normalised(self) -> np.ndarray:
-        """Normalised actuator position (0 soft, 1 firm) of the damper's own valve setting."""
+    def nominal_normalised(self, i: int | None = None) -> np.ndarray:
+        """Normalised actuator position (0 soft, 1 firm) of the damper's own valve setting, on car
+        ``i``'s command map (None: the configured car's). The map's fixed column holds the
+        damper's own setting (``command_map``)."""
         c = np.zeros(self.n_act)
-        nominal = dm.nominal_command(self.config.damper)
+        m = self.cmd_map if i is None else self.cmd_maps[i]
+        nominal = m[:, kn.M_FIXED]
         for s in range(4):
-            ch = int(self.cmd_map[s, kn.M_CHAN])
+            ch = int(m[s, kn.M_CHAN])
             if ch < 0:
                 continue
-            lo, hi = self.cmd_map[s, kn.M_LO], self.cmd_map[s, kn.M_HI]
-            if self.cmd_map[s, kn.M_LOG] > 0:
+            lo, hi = m[s, kn.M_LO], m[s, kn.M_HI]
+            if m[s, kn.M_LOG] > 0:
                 c[ch] = np.log(nominal[s] / lo) / np.log(hi / lo)
             else:
                 c[ch] = (nominal[s] - lo) / (hi - lo)
@@ -230,10 +278,11 @@ class SimCore:
     def _initial_report(self, i: int) -> None:
         r = self.reports[i]
         r[:] = 0.0
-        d = self.config.damper
+        cfg = self.car_configs[i] or self.config  # the car's own damper and vehicle
+        d = cfg.damper
         r[kn.R_PR] = r[kn.R_PH] = r[kn.R_PG] = r[kn.R_PEAK_P] = d.gas.pressure_pa
         r[kn.R_FD] = qc.static_damper_force(d)
-        r[kn.R_FT] = self.config.vehicle.static_tyre_force_n
+        r[kn.R_FT] = cfg.vehicle.static_tyre_force_n
         u = np.zeros(4)
         kn._command(self.cs[i], self.cmd_maps[i], u)
         r[kn.R_U0:kn.R_U3 + 1] = u

@@ -21,6 +21,8 @@ has been taken). Every float is finite (the health guard, ``shockenv.envs.core``
 | ``damper_work_j``, ``peak_pressure_pa`` | J, Pa | over the step |
 | ``cavitation``, ``bump_stop``, ``lift_off`` | bool | happened in the step |
 | ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
+| ``car_sprung_mass_kg``, ``car_tyre_stiffness_npm``, ``car_gas_pressure_pa`` | kg, N/m, Pa | the episode's car (``EnvConfig.randomisation`` or a pinned ``Scenario.car``; the configured car otherwise) |
+| ``car_entrained_air_fraction``, ``car_valve_wear``, ``car_static_tyre_force_n`` | 1, 1, N | its damper's air, valve wear factor, static tyre load |
 | ``physics_failure`` | bool | the car's physics failed in this step (vector envs; the single env raises) |
 | ``failure_reason`` | str | what failed ("stroke limit: ...", "step rejected: ...", "numerical blow-up: ...", "validity bound: ..."), "" if none |
 
@@ -34,6 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import kernel as kn
+from .cars import CAR_KEYS
 from .reward import TERMS
 
 if TYPE_CHECKING:
@@ -60,7 +63,8 @@ _REPORT_COLUMNS = np.concatenate([_FLOAT_COLUMNS, _FLAG_COLUMNS])  # one gather 
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
 FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order
-KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS, *FAILURE_KEYS)
+KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS, *CAR_KEYS,
+        *FAILURE_KEYS)
 
 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
@@ -73,6 +77,7 @@ def car_info(core: SimCore, i: int) -> dict[str, Any]:
     values += [v > 0.0 for v in row[_N_FLOATS:]]
     values.append(float(core.speeds[i]))
     values += core.reward_model.terms[i].tolist()
+    values += core.car_values[i].tolist()
     values.append(bool(core.failed[i]))
     values.append(core.failure_reasons[i])
     return dict(zip(KEYS, values))
@@ -91,6 +96,8 @@ def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
     values["speed_mps"] = core.speeds.copy()
     for j, key in enumerate(REWARD_KEYS):
         values[key] = core.reward_model.terms[:, j].copy()
+    for j, key in enumerate(CAR_KEYS):
+        values[key] = core.car_values[:, j].copy()
     values["physics_failure"] = core.failed.copy()
     reasons = np.empty(core.n, dtype=object)
     reasons[:] = core.failure_reasons
