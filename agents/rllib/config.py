@@ -155,8 +155,9 @@ class RLlibRunSettings:
 class TuneSettings:
     """The Ray Tune sweep of ``--tune``: a grid over ``seeds`` and, for each ``grid`` entry
     (a ``training()`` argument), its listed values; every combination is one trial of
-    ``iterations`` iterations (``None``: the run's). The best trial by ``metric`` (``mode``)
-    over its last iteration becomes the run's policy. ``max_concurrent_trials``: trials at
+    ``iterations`` iterations (``None``: the run's). The best trial by ``metric`` (``mode``),
+    its last reported value (episode returns are reported only in iterations where episodes
+    end), becomes the run's policy. ``max_concurrent_trials``: trials at
     once (each takes 1 CPU plus its env runners'). Choose on training returns, or on a
     validation evaluation afterwards: never on the benchmark's test split."""
 

@@ -177,7 +177,9 @@ def plot_learning_curve(curve_csv: Path, path: Path, title: str) -> Path:
     fig = Figure(figsize=(9.0, 7.0), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     top, bottom = fig.subplots(2, 1)
-    top.plot(c["env_steps"], c["episode_return_mean"], "o-", ms=3, color="C0", label="episode return, mean")
+    ok = np.isfinite(c["episode_return_mean"])  # NaN in iterations where no episode ended
+    top.plot(c["env_steps"][ok], c["episode_return_mean"][ok], "o-", ms=3, color="C0",
+             label="episode return (mean of the episodes ended in the iteration)")
     top.set_xlabel("env steps")
     top.set_ylabel("episode return")
     top.set_title(f"{title}: learning curve")
@@ -322,21 +324,28 @@ def run_tune(config: RLlibConfig, out: str | Path = "runs", *, name: str | None 
 
     trials = []
     for res in grid:
-        if res.error is not None or res.metrics is None:
-            trials.append({"error": str(res.error)[:200], "params": {}, "result": res})
+        history = _trial_history(res)
+        if res.error is not None or not history:
+            trials.append({"error": str(res.error)[:200], "params": {}, "result": res, "history": []})
             continue
         cfg = res.config
         params = {"seed": cfg.get("seed")} | {k: cfg.get(k) for k in ts.grid}
-        trials.append({"error": None, "params": params, "result": res})
+        trials.append({"error": None, "params": params, "result": res, "history": history})
     ok = [t for t in trials if t["error"] is None]
     if not ok:
         raise RuntimeError(f"every Tune trial failed: {[t['error'] for t in trials]}")
 
     def final(t, key):
-        node: Any = t["result"].metrics
-        for part in key.split("/"):
-            node = node.get(part, {}) if isinstance(node, dict) else {}
-        return _number(node) if not isinstance(node, dict) else math.nan
+        """The last finite value of ``key`` in the trial's history (RLlib reports episode
+        returns only in iterations where episodes end: NaN in between)."""
+        for row in reversed(t["history"]):
+            node: Any = row
+            for part in key.split("/"):
+                node = node.get(part, {}) if isinstance(node, dict) else {}
+            v = _number(node) if not isinstance(node, dict) else math.nan
+            if math.isfinite(v):
+                return v
+        return math.nan
 
     sign = 1.0 if ts.mode == "max" else -1.0
     scored = [t for t in ok if math.isfinite(final(t, ts.metric))]
@@ -351,7 +360,7 @@ def run_tune(config: RLlibConfig, out: str | Path = "runs", *, name: str | None 
         if t["error"] is not None:
             table.append({"trial": i, "error": t["error"]})
             continue
-        m = t["result"].metrics
+        m = t["history"][-1]
         steps, secs = _number(m.get("num_env_steps_sampled_lifetime")), _number(m.get("time_total_s"))
         table.append({"trial": i, **t["params"], ts.metric: final(t, ts.metric), "env_steps": steps, "time_s": secs,
                       "env_steps_per_s": steps / secs if secs > 0 else math.nan, "best": t is best})
@@ -367,23 +376,27 @@ def run_tune(config: RLlibConfig, out: str | Path = "runs", *, name: str | None 
                      training={**config.training, **{k: best["params"][k] for k in ts.grid}})
     write_config(run_dir, chosen)
     shutil.copytree(best["result"].checkpoint.path, run_dir / CHECKPOINT_DIR)
-    df = best["result"].metrics_dataframe
     rows, prev = [], 0.0
-    for _, r in df.iterrows():
-        d = {k: r.get(k) for k in df.columns}
-        res = {"training_iteration": d["training_iteration"],
-               "num_env_steps_sampled_lifetime": d.get("num_env_steps_sampled_lifetime"),
-               "env_runners": {"episode_return_mean": d.get("env_runners/episode_return_mean"),
-                               "num_episodes_lifetime": d.get("env_runners/num_episodes_lifetime")}}
-        rows.append(curve_row(res, _number(d.get("time_total_s")), _number(d.get("time_this_iter_s")), prev))
+    for r in best["history"]:
+        rows.append(curve_row(r, _number(r.get("time_total_s")), _number(r.get("time_this_iter_s")), prev))
         prev = rows[-1]["env_steps"]
-    record = _record(chosen, algo_config, rows, address=address, elapsed_s=elapsed, interrupted=False,
+    record = _record(chosen, algo_config, rows, address=address, elapsed_s=rows[-1]["wall_clock_s"] if rows else 0.0,
+                     interrupted=False,  # elapsed_s, env_steps_per_s: the best trial's
                      extra={"tune": {"trials": len(trials), "failed": len(trials) - len(ok), "metric": ts.metric,
-                                     "mode": ts.mode, "best": best["params"], "iterations": iterations}})
-    record["elapsed_s_best_trial"] = round(rows[-1]["wall_clock_s"], 2) if rows else None
+                                     "mode": ts.mode, "best": best["params"], "iterations": iterations,
+                                     "sweep_elapsed_s": round(elapsed, 2)}})
     out_dir = _finish(run_dir, final_dir, chosen, rows, record)
     print(md, end="")
     return out_dir
+
+
+def _trial_history(res: Any) -> list[dict[str, Any]]:
+    """Every iteration's full (nested) result of a Tune trial, from its ``result.json`` (Tune's
+    progress.csv keeps only the columns of the first iteration)."""
+    path = Path(res.path) / "result.json"
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
 
 
 def _tune_markdown(table: Sequence[dict[str, Any]], columns: Sequence[str], metric: str, iterations: int,
@@ -396,7 +409,7 @@ def _tune_markdown(table: Sequence[dict[str, Any]], columns: Sequence[str], metr
         return str(v)
 
     lines = [f"# Ray Tune sweep: {len(table)} trials x {iterations} iterations ({elapsed:.0f} s wall-clock)", "",
-             f"Chosen by `{metric}` at the last iteration (training roads: no held-out data).", "",
+             f"Chosen by `{metric}`, its last reported value (training roads: no held-out data).", "",
              "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for row in table:
         if "error" in row:

@@ -41,7 +41,7 @@ run:
   numba_threads: 1
   checkpoint_every: 40
 # --tune: every combination of seeds x grid values is one trial (here 3 x 2 x 2 = 12), each of
-# `iterations` iterations; the best by the last iteration's mean training return becomes the run.
+# `iterations` iterations; the best by its last reported mean training return becomes the run.
 tune:
   seeds: [0, 1, 2]
   grid:
