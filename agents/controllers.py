@@ -17,7 +17,14 @@ Laws, with ``v_s`` body velocity, ``v_u`` wheel velocity, ``v = v_s - v_u`` stro
 * hybrid: ``-c (alpha v_s - (1 - alpha) v_u)`` on the body, possible when it opposes ``v``;
 * acceleration-driven damping, ADD (Savaresi et al. 2005): firm when ``a_s v > 0``;
 * Mixed SH-ADD (Savaresi and Spelta 2007): firm when ``v_s^2 <= alpha^2 a_s^2`` and ``a_s v > 0``,
-  or when ``v_s^2 > alpha^2 a_s^2`` and ``v_s v > 0``; soft otherwise.
+  or when ``v_s^2 > alpha^2 a_s^2`` and ``v_s v > 0``; soft otherwise;
+* skyhook with road preview (``skyhook_preview``, the classic preview baseline): desired force on
+  the body ``-c_sky v_s + c_ff w_r``, ``w_r`` the road velocity the tyre meets ``preview_lead_s``
+  ahead, estimated from the previewed road heights and the car's speed
+  (``estimators.PreviewRoadVelocity``), possible when it opposes ``v``. The feed-forward acts
+  before the tyre reaches a bump; its sign and size are tuned (scripts/tune_baselines.py), with
+  ``c_ff = 0`` the law is skyhook. It reads the preview rows of the observation and runs in its
+  own env (``env_overrides``: ``shockenv.PREVIEW_OBSERVATION``, as ``MonoShockPreview-v0``).
 """
 
 from __future__ import annotations
@@ -34,7 +41,7 @@ import numpy as np
 from shockenv.config import ConfigError, from_mapping, load_yaml_file
 from shockenv.resources import config_dir
 
-from .estimators import VelocityEstimator
+from .estimators import PreviewRoadVelocity, VelocityEstimator
 from .inverse import firmness_action, force_map
 from .oracle import Oracle, OracleIdealValve
 
@@ -155,6 +162,54 @@ class MixedSHADD(_SemiActive):
         return self._switch(v_s * v)
 
 
+def _preview_overrides() -> tuple[str, ...]:
+    """Env overrides giving the benchmark's env MonoShockPreview-v0's observation."""
+    from shockenv import PREVIEW_OBSERVATION
+
+    return tuple(f"observation.{k}={list(v) if isinstance(v, tuple) else v}" for k, v in PREVIEW_OBSERVATION.items())
+
+
+@dataclass
+class SkyhookPreview(Skyhook):
+    """Skyhook plus a feed-forward of the previewed road velocity (see the module docstring).
+
+    The skyhook part reads ``info["sensors"]`` through the same estimator as :class:`Skyhook`;
+    the preview rows come from the observation (``road_ahead_<d>m``, noisy as the env's preview
+    sensor is) and the speed from the car's speedometer (``info["speed_mps"]``, readable by every
+    controller). ``road_velocity_ahead_mps`` and ``feed_forward_force_n`` keep the last step's
+    estimate and feed-forward force.
+    """
+
+    signals: typing.ClassVar[tuple[str, ...]] = ("accelerometers", "ride_height", "preview")
+    #: the benchmark runs this row in an env with the preview sensor (agents/benchmark/runner.py)
+    env_overrides: typing.ClassVar[tuple[str, ...]] = _preview_overrides()
+    name: str = "skyhook_preview"
+    c_ff_nspm: float = 0.0
+    preview_lead_s: float = 0.05
+    preview_window_s: float = 0.05
+
+    def reset(self, env, dt_s: float) -> None:
+        super().reset(env, dt_s)
+        labels = env.observation_labels
+        rows = [i for i, (lab, _, _) in enumerate(labels) if lab.startswith("road_ahead_")]
+        if not rows:
+            raise ValueError(f"{self.name}: the env's observation has no road preview (road_ahead_<d>m rows); "
+                             f"use MonoShockPreview-v0 or MonoShockEnv(overrides={list(self.env_overrides)!r})")
+        self._rows = np.array(rows)
+        self._row_scale_m = np.array([labels[i][2] for i in rows])
+        self._preview = PreviewRoadVelocity(tuple(env.config.observation.preview_distances_m),
+                                            self.preview_lead_s, self.preview_window_s)
+        self.road_velocity_ahead_mps = 0.0
+        self.feed_forward_force_n = 0.0
+
+    def act(self, obs, info) -> np.ndarray:
+        v_s, _, v, _ = self._observe(info)
+        heights_m = np.asarray(obs, dtype=float)[self._rows] * self._row_scale_m
+        self.road_velocity_ahead_mps = self._preview.estimate(heights_m, info["speed_mps"])
+        self.feed_forward_force_n = self.c_ff_nspm * self.road_velocity_ahead_mps
+        return self._force(-self.c_sky_nspm * v_s + self.feed_forward_force_n, v)
+
+
 CONTROLLERS = {
     "passive": Passive,
     "skyhook_on_off": SkyhookOnOff,
@@ -163,6 +218,7 @@ CONTROLLERS = {
     "hybrid": Hybrid,
     "add": ADD,
     "mixed_sh_add": MixedSHADD,
+    "skyhook_preview": SkyhookPreview,  # reads the road preview: runs in its own env (env_overrides)
     # bounds, not baselines: true states no car measures (agents/oracle.py, signal class "oracle")
     "oracle": Oracle,
     "oracle_ideal_valve": OracleIdealValve,

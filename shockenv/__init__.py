@@ -1,6 +1,7 @@
 """shockenv: semi-active suspension RL environment with a physical monotube damper model.
 
-``import shockenv`` registers ``MonoShock-v0`` with Gymnasium::
+``import shockenv`` registers ``MonoShock-v0`` and ``MonoShockPreview-v0`` (the sensors
+observation plus a noisy road preview, :data:`PREVIEW_OBSERVATION`) with Gymnasium::
 
     import gymnasium, shockenv
     env = gymnasium.make("MonoShock-v0")
@@ -55,12 +56,34 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 from . import _jit  # noqa: E402,F401  (numba's cache location, chosen before numba loads)
 
 
+#: MonoShockPreview-v0's observation: the sensors mode plus a noisy road preview (README "Road
+#: preview"). Rows every 0.5 m from 0.5 to 5 m: the nearest row lies beyond the distance covered
+#: during the valve's ~10 ms lag plus one 5 ms control step at every benchmark speed (0.15 m at
+#: 10 m/s, 0.45 m at 30 m/s), the 0.5 m spacing resolves road wavelengths down to 1 m (10 Hz at
+#: 10 m/s, above the ~9 Hz wheel hop), and 5 m is 0.5 s ahead at 10 m/s and 0.17 s at 30 m/s,
+#: more than a body period's quarter at the lower speeds. Noise 2 mm per row and step: the
+#: millimetre order of a stereo camera's or lidar's road-height estimate a few metres ahead
+#: (white here; a real sensor's error is also correlated and biased). agents/controllers.py
+#: (skyhook_preview) runs on the same observation.
+PREVIEW_OBSERVATION: dict = {"mode": "sensors",
+                             "preview_distances_m": (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0),
+                             "preview_noise_std_m": 0.002}
+
+
 def _register() -> None:
     from gymnasium.envs.registration import register, registry
 
     if "MonoShock-v0" not in registry:
         register(id="MonoShock-v0", entry_point="shockenv.envs.monoshock:MonoShockEnv",
                  vector_entry_point="shockenv.envs.vector:MonoShockVectorEnv", max_episode_steps=2000)
+    if "MonoShockPreview-v0" not in registry:
+        # the same env with PREVIEW_OBSERVATION as its starting config: obs_mode= and overrides= apply
+        # on top of it as usual (e.g. overrides=["observation.preview_noise_std_m=0"]); a config=
+        # argument replaces it whole
+        register(id="MonoShockPreview-v0", entry_point="shockenv.envs.monoshock:MonoShockEnv",
+                 vector_entry_point="shockenv.envs.vector:MonoShockVectorEnv", max_episode_steps=2000,
+                 kwargs={"config": {"observation": {k: list(v) if isinstance(v, tuple) else v
+                                                    for k, v in PREVIEW_OBSERVATION.items()}}})
 
 
 _register()

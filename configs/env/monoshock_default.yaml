@@ -33,7 +33,8 @@ observation:
   height_noise_std_m: 0.0
   pressure_noise_std_pa: 0.0
   delay_steps: 0
-  preview_distances_m: []
+  preview_distances_m: []          # road heights ahead of the tyre (MonoShockPreview-v0: 0.5..5 m)
+  preview_noise_std_m: 0.0          # white noise on each preview row
 
 reward:                         # r = -(sum of weight * term), terms in info["reward_<term>"]
   comfort: 1.0

@@ -179,7 +179,13 @@ class ActionConfig:
 @dataclass(frozen=True)
 class ObservationConfig:
     """What the agent sees. ``full``: chamber pressures and the car's states;
-    ``sensors``: what production cars measure, with optional noise and delay."""
+    ``sensors``: what production cars measure, with optional noise and delay.
+
+    ``preview_distances_m`` adds the road height at each distance ahead of the tyre, relative to
+    the road under it (a camera or lidar scanning the road), in either mode; each of those rows
+    carries white noise of ``preview_noise_std_m`` (one independent draw per row and control
+    step, from the env's ``np_random``; the sensor-noise fields above apply in ``sensors``
+    mode only, the preview noise in both, since the preview is a sensor whatever the mode)."""
 
     mode: Literal["full", "sensors"] = "full"
     sensor_pressures: bool = False  # add rod/head pressure sensors in "sensors" mode
@@ -188,6 +194,7 @@ class ObservationConfig:
     pressure_noise_std_pa: float = 0.0
     delay_steps: int = 0  # sensor delay in control steps ("sensors" mode)
     preview_distances_m: tuple[float, ...] = ()  # road heights ahead of the tyre
+    preview_noise_std_m: float = 0.0  # white noise on each preview row (see the docstring)
 
     def __post_init__(self) -> None:
         plain_fields(self)
@@ -196,7 +203,7 @@ class ObservationConfig:
         if not isinstance(self.sensor_pressures, bool):
             _fail(self, "sensor_pressures", "true or false")
         fields_in_range(self, 0.0, MAX_ACCEL_NOISE_MPS2, "accel_noise_std_mps2", unit="m/s^2")
-        fields_in_range(self, 0.0, MAX_HEIGHT_NOISE_M, "height_noise_std_m", unit="m")
+        fields_in_range(self, 0.0, MAX_HEIGHT_NOISE_M, "height_noise_std_m", "preview_noise_std_m", unit="m")
         fields_in_range(self, 0.0, MAX_PRESSURE_NOISE_PA, "pressure_noise_std_pa", unit="Pa")
         if not (isinstance(self.delay_steps, int) and not isinstance(self.delay_steps, bool)
                 and 0 <= self.delay_steps <= 100):

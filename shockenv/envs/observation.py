@@ -1,5 +1,9 @@
 """Observation model: what the agent sees of each car, scaled, with sensor noise, delay and preview.
 
+The preview rows ``road_ahead_<d>m`` hold the road height ``d`` metres ahead of the tyre minus
+the height under it, over 0.05 m, with the white noise ``preview_noise_std_m`` (drawn with the
+other sensors' noise at reset, one value per row and control step).
+
 ``ObservationModel`` owns the observation layout (``labels``: name, unit, scale), the sensor
 state of ``n`` cars (the delay line ``history`` and each episode's noise draw) and turns the
 stepping core's report rows into observations. Cars are addressed by an index array or a slice
@@ -99,16 +103,23 @@ class ObservationModel:
         self._gain = np.array([1.0 / s for name, _, s in self.labels if name in _SOURCE])
 
     def _noise_scale(self, config: EnvConfig) -> np.ndarray:
+        """Per observation row, the noise standard deviation in the row's unit (before scaling).
+
+        The preview rows are noisy in either mode (the preview is a sensor even beside the full
+        mode's true states); the other sensors' noise belongs to the ``sensors`` mode."""
         ob = config.observation
         std = np.zeros(self.size)
-        if ob.mode == "sensors":
-            for i, (name, _, _) in enumerate(self.labels):
-                if name.startswith("acc"):
-                    std[i] = ob.accel_noise_std_mps2
-                elif name == "ride_height":
-                    std[i] = ob.height_noise_std_m
-                elif name.startswith("p_"):
-                    std[i] = ob.pressure_noise_std_pa
+        for i, (name, _, _) in enumerate(self.labels):
+            if name.startswith("road_ahead_"):
+                std[i] = ob.preview_noise_std_m
+            elif ob.mode != "sensors":
+                continue
+            elif name.startswith("acc"):
+                std[i] = ob.accel_noise_std_mps2
+            elif name == "ride_height":
+                std[i] = ob.height_noise_std_m
+            elif name.startswith("p_"):
+                std[i] = ob.pressure_noise_std_pa
         return std
 
     def draw_noise(self, i: int, rng: np.random.Generator) -> None:
