@@ -324,9 +324,10 @@ def mount_stroke_rate(s_r: float, s_h: float, delta: float, v: float,
     if p[I_SEAL_FC] != 0.0:
         f_lin += p[I_SEAL_FC] * math.tanh(w / p[I_SEAL_VS])
     lo, hi = (f_lin - p[I_SEAL_FC]) / slope, (f_lin + p[I_SEAL_FC]) / slope
-    for _ in range(60):
-        step = g / dg
-        nxt = w - step
+    tol = 1e-13 * (1.0 + abs(v))
+    step_old = hi - lo
+    for _ in range(200):
+        nxt = w - g / dg
         if p[I_SEAL_FC] == 0.0:  # affine: the Newton step is exact
             w = nxt
             f, dfr, dfh, dfv = rod_force(s_r, s_h, w, p)
@@ -336,8 +337,16 @@ def mount_stroke_rate(s_r: float, s_h: float, delta: float, v: float,
             lo = max(lo, w)
         else:
             hi = min(hi, w)
-        w_new = nxt if lo <= nxt <= hi else 0.5 * (lo + hi)
-        done = abs(w_new - w) <= 1e-14 * max(abs(w_new), abs(v)) + 1e-15
+        # Newton while it stays strictly inside the bracket and shrinks fast enough, else bisect
+        # (rtsafe, Press et al., Numerical Recipes Sect. 9.4): the tanh's knee can make plain
+        # Newton cycle between the bracket's ends
+        if lo < nxt < hi and abs(2.0 * g) <= abs(step_old * dg):
+            step_old = abs(nxt - w)
+            w_new = nxt
+        else:
+            step_old = hi - lo
+            w_new = 0.5 * (lo + hi)
+        done = abs(w_new - w) <= tol or hi - lo <= tol
         w = w_new
         f, dfr, dfh, dfv = rod_force(s_r, s_h, w, p)
         g = a - c * w + f
