@@ -25,8 +25,9 @@ on it, ``shockenv.scenario.CarVariant``) on ISO roads: each split has its own ca
 ``validation`` cars near the edges of the training ranges :data:`TRAINING_RANGES`, which
 ``configs/env/monoshock_randomised.yaml`` draws from; ``test`` cars at or beyond them), and each
 car its own roads, realisation ``j`` (the car's index) of a few cells of ``full``'s same split,
-at the same seeds: a controller's test numbers on a held-out car pair with its ``full`` test
-numbers of the configured car on the same roads.
+at the same seeds. ``heldout_roads`` is those roads with the configured car (a subset of ``full``,
+scenario for scenario): a controller's gain on the held-out cars over its gain on the same roads
+with the configured car is the share of its gain it keeps.
 """
 
 from __future__ import annotations
@@ -144,6 +145,16 @@ def heldout_scenarios() -> list[dict]:
     return out
 
 
+def heldout_roads(heldout: list[dict]) -> list[dict]:
+    """The held-out cars' roads with the configured car: ``full``'s scenarios at those seeds."""
+    out = []
+    for sc in heldout:
+        c, v, seed = sc["road_class"], sc["speed_mps"], sc["road_seed"]
+        out.append({"name": f"iso_{c}_{v:g}mps_r{seed}", "split": sc["split"], "kind": "iso8608", "road_class": c,
+                    "speed_mps": v, "road_seed": seed, "duration_s": ISO_DURATION_S})
+    return out
+
+
 SWEEPS = [
     {"name": "test_sweep_disp_5mm", "split": "test", "kind": "swept_sine",
      "description": "log sweep 0.5-20 Hz in 60 s, 5 mm constant displacement, at 20 m/s",
@@ -198,7 +209,12 @@ def suites() -> dict[str, str]:
                           head_full, full),
             "quick": _yaml("quick", "the default suite, a small subset of the test split of full", head_quick, quick),
             "heldout_cars": _yaml("heldout_cars", "cars and dampers outside the training ranges, on ISO roads of full",
-                                  head_held, heldout)}
+                                  head_held, heldout),
+            "heldout_roads": _yaml("heldout_roads", "the roads of heldout_cars with the configured car (a subset of full)",
+                                   "Controller benchmark: the roads of heldout_cars, scenario for scenario, with the "
+                                   "configured car\n(the same scenarios as in full). A controller's front-relative "
+                                   "gain on heldout_cars over its gain here\nis the share it keeps on held-out cars.",
+                                   heldout_roads(heldout))}
 
 
 def main(argv: list[str] | None = None) -> int:

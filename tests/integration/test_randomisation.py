@@ -300,6 +300,9 @@ def test_the_heldout_suite_pins_cars_outside_the_training_ranges():
         assert len(twin) == 1 and twin[0].split == s.split and twin[0].road_class == s.road_class
         assert twin[0].speed_mps == s.speed_mps and s.car is not None
         car_config(EnvConfig(), s.car)  # a valid car of the default env
+    roads = load_suite("heldout_roads")  # the same roads with the configured car, full's own scenarios
+    assert [(s.split, s.road_seed) for s in roads.scenarios] == [(s.split, s.road_seed) for s in suite.scenarios]
+    assert all(s.car is None and full[s.name] == s for s in roads.scenarios)
 
 
 # --- bad input -----------------------------------------------------------------------------------------
