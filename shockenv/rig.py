@@ -265,7 +265,8 @@ class RigResult:
     states: np.ndarray
     outputs: dict[str, np.ndarray] = field(repr=False)
     command: np.ndarray = field(repr=False)
-    #: oil temperature per sample [degC] when ``DamperParams.thermal`` is on (held over each segment)
+    #: oil temperature per sample [degC] when ``DamperParams.thermal`` is on (the viscosity follows it
+    #: per ``THERMAL_SEGMENT_S`` segment, held at the segment's start value)
     oil_temperature_c: np.ndarray | None = field(default=None, repr=False)
 
     @property
@@ -502,7 +503,9 @@ def _run_thermal(damper: Damper, stroke: Stroke, n: int, dt: float, k: int, u: n
         states_parts.append(states[k::k])
         for name in out_parts:
             out_parts[name].append(out[name][k::k])
-        temp_parts.append(np.full(states[k::k].shape[0], temp))
+        # the temperature along the segment under its mean dissipated power (the viscosity held)
+        curve = thermal.oil_temperature_curve(temp, heat / (m * dt), tt[k::k], params.thermal)
+        temp_parts.append(curve)
         y = states[-1]
         start += m
         temp = thermal.oil_temperature_step(temp, heat, m * dt, params.thermal)

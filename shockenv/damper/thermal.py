@@ -28,26 +28,35 @@ import numpy as np
 from . import model
 from .params import DamperParams, ThermalParams
 
-__all__ = ["advance_env_temperatures", "oil_temperature_step"]
+__all__ = ["advance_env_temperatures", "oil_temperature_curve", "oil_temperature_step", "reset_env_temperature"]
 
 
 def oil_temperature_step(temperature_c: float, heat_j: float, dt_s: float, thermal: ThermalParams) -> float:
     """The oil temperature [degC] after ``dt_s`` [s] from ``temperature_c`` with the heat ``heat_j``
-    [J] dissipated at constant power over the interval: the exact solution of
-    ``C dT/dt = P - G (T - T_amb)``, ``T(t) = T_inf + (T0 - T_inf) exp(-G t / C)`` with
-    ``T_inf = T_amb + P / G`` (at ``G = 0``: ``T0 + P t / C``)."""
-    if not thermal.enabled:
-        raise ValueError("ThermalParams.heat_capacity_jpk = None: the thermal state is off")
+    [J] dissipated at constant power over the interval (``oil_temperature_curve`` at its end)."""
     if not (math.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s = {dt_s!r}: must be finite and > 0")
     if not math.isfinite(heat_j):
         raise ValueError(f"heat_j = {heat_j!r}: must be finite")
+    return float(oil_temperature_curve(temperature_c, heat_j / dt_s, np.array([dt_s]), thermal)[0])
+
+
+def oil_temperature_curve(temperature_c: float, power_w: float, times_s: np.ndarray,
+                          thermal: ThermalParams) -> np.ndarray:
+    """The oil temperature [degC] at ``times_s`` [s] after starting at ``temperature_c`` under the
+    constant dissipated power ``power_w`` [W]: the exact solution of ``C dT/dt = P - G (T - T_amb)``,
+    ``T(t) = T_inf + (T0 - T_inf) exp(-G t / C)`` with ``T_inf = T_amb + P / G`` (at ``G = 0``:
+    ``T0 + P t / C``)."""
+    if not thermal.enabled:
+        raise ValueError("ThermalParams.heat_capacity_jpk = None: the thermal state is off")
+    t = np.asarray(times_s, dtype=float)
     c, g = thermal.heat_capacity_jpk, thermal.conductance_wpk
-    power = heat_j / dt_s
-    if g == 0.0:
-        return temperature_c + power * dt_s / c
-    t_inf = thermal.ambient_temperature_c + power / g
-    return t_inf + (temperature_c - t_inf) * math.exp(-g * dt_s / c)
+    # the same solution written as T0 + (P - G (T0 - T_amb)) t/C (1 - exp(-x))/x with x = G t / C:
+    # finite for any G >= 0 (P/G overflows for a tiny G), the ramp T0 + P t / C at G = 0
+    x = g * t / c
+    with np.errstate(invalid="ignore", divide="ignore"):
+        phi = np.where(x > 0.0, -np.expm1(-x) / np.where(x > 0.0, x, 1.0), 1.0)
+    return temperature_c + (power_w - g * (temperature_c - thermal.ambient_temperature_c)) * t / c * phi
 
 
 def advance_env_temperatures(temperatures_c: np.ndarray, heat_j: np.ndarray, dt_s: float,
@@ -71,6 +80,14 @@ def advance_env_temperatures(temperatures_c: np.ndarray, heat_j: np.ndarray, dt_
         _check_range(t_new, f"car {i}")
         temperatures_c[i] = t_new
         model.set_viscosity(ps_damper[i], pi, t_new)
+
+
+def reset_env_temperature(temperatures_c: np.ndarray, i: int, params: DamperParams, ps_damper_row: np.ndarray) -> None:
+    """Start car ``i``'s episode with its oil at ``params.fluid.temperature_c``: the temperature and
+    the viscosity entries of its packed row (a row the env kept from the last episode still holds
+    the heated oil's viscosity; rewritten, it is bit for bit ``model.pack``'s)."""
+    temperatures_c[i] = params.fluid.temperature_c
+    model.set_viscosity(ps_damper_row, params, params.fluid.temperature_c)
 
 
 def _check_range(temperature_c: float, where: str) -> None:

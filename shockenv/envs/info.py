@@ -23,6 +23,7 @@ has been taken). Every float is finite (the health guard, ``shockenv.envs.core``
 | ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
 | ``car_sprung_mass_kg``, ``car_tyre_stiffness_npm``, ``car_gas_pressure_pa`` | kg, N/m, Pa | the episode's car (``EnvConfig.randomisation`` or a pinned ``Scenario.car``; the configured car otherwise) |
 | ``car_entrained_air_fraction``, ``car_valve_wear``, ``car_static_tyre_force_n`` | 1, 1, N | its damper's air, valve wear factor, static tyre load |
+| ``oil_temperature_c`` | degC | oil temperature at the end of the step (only with ``damper.thermal`` on) |
 | ``physics_failure`` | bool | the car's physics failed in this step (vector envs; the single env raises) |
 | ``failure_reason`` | str | what failed ("stroke limit: ...", "step rejected: ...", "numerical blow-up: ...", "validity bound: ..."), "" if none |
 
@@ -80,7 +81,11 @@ def car_info(core: SimCore, i: int) -> dict[str, Any]:
     values += core.car_values[i].tolist()
     values.append(bool(core.failed[i]))
     values.append(core.failure_reasons[i])
-    return dict(zip(KEYS, values))
+    info = dict(zip(KEYS, values))
+    temps = getattr(core, "oil_temperatures_c", None)  # DamperParams.thermal on (shockenv.damper.thermal)
+    if temps is not None:
+        info["oil_temperature_c"] = float(temps[i])
+    return info
 
 
 def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
@@ -102,7 +107,12 @@ def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
     reasons = np.empty(core.n, dtype=object)
     reasons[:] = core.failure_reasons
     values["failure_reason"] = reasons
+    keys = KEYS
+    temps = getattr(core, "oil_temperatures_c", None)  # DamperParams.thermal on (shockenv.damper.thermal)
+    if temps is not None:
+        values["oil_temperature_c"] = np.array(temps, dtype=float)
+        keys = KEYS + ("oil_temperature_c",)
     infos: dict[str, Any] = {}
-    for key in KEYS:
+    for key in keys:
         infos[key], infos["_" + key] = values[key], mask.copy()
     return infos
