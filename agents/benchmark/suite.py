@@ -1,7 +1,9 @@
 """Suites: named, seeded lists of :class:`shockenv.scenario.Scenario` with a split each.
 
 Shipped suites live in ``configs/benchmark/`` (``quick``, the default; ``full``, the paper-grade
-one; ``ci``; ``v1``, the suite of the first benchmark), written by ``scripts/make_suites.py``.
+one; ``ci``; ``v1``, the suite of the first benchmark; ``heldout_cars``, cars and dampers that pin
+their ``Scenario.car``, and ``heldout_roads``, its roads with the configured car), written by
+``scripts/make_suites.py``.
 """
 
 from __future__ import annotations
@@ -83,8 +85,8 @@ class Suite:
 
 
 def load_suite(spec: str | Path | Suite | Mapping) -> Suite:
-    """A suite from a name in ``configs/benchmark/`` (``quick``, ``full``, ``ci``, ``v1``), a YAML path
-    or a mapping.
+    """A suite from a name in ``configs/benchmark/`` (``quick``, ``full``, ``ci``, ``v1``,
+    ``heldout_cars``, ``heldout_roads``), a YAML path or a mapping.
 
     Raises :class:`shockenv.config.ConfigError` (naming the file and key) on a missing file,
     an unknown or missing key, a wrong type or an invalid scenario.
