@@ -61,7 +61,8 @@ class RLlibController:
     """An RLlib RLModule acting through the ``Controller`` protocol.
 
     ``act`` runs ``forward_inference`` on the observation and takes the inference action
-    distribution's deterministic action (the Gaussian's mean; for SAC the squashed mean),
+    distribution's deterministic action (PPO: the Gaussian's mean; SAC: the tanh of the mean,
+    scaled to the distribution's bounds, where RLlib's ``to_deterministic`` omits the tanh),
     then maps it onto the action space as the env runner's module-to-env connector does
     (``normalize_actions``: unsquash from [-1, 1]; ``clip_actions``: clip). No observation
     filter is applied: the env's observations are already scaled to order one and the runs
@@ -82,6 +83,9 @@ class RLlibController:
         self.checkpoint = CHECKPOINT_DIR
         self.deterministic = True
         self._dist_cls = module.get_inference_action_dist_cls()
+        from ray.rllib.core.distribution.torch.torch_distribution import TorchSquashedGaussian
+
+        self._squashed = issubclass(self._dist_cls, TorchSquashedGaussian)
 
     # ---- Controller protocol
     @property
@@ -105,7 +109,13 @@ class RLlibController:
         o = torch.as_tensor(np.asarray(obs, dtype=np.float32).reshape(1, -1))
         with torch.no_grad():
             out = self.module.forward_inference({Columns.OBS: o})
-            action = self._dist_cls.from_logits(out[Columns.ACTION_DIST_INPUTS]).to_deterministic().sample()
+            dist = self._dist_cls.from_logits(out[Columns.ACTION_DIST_INPUTS])
+            if self._squashed:
+                # RLlib's to_deterministic() of a squashed Gaussian gives the mean before the tanh;
+                # the policy's actions are squashed, so is its deterministic one (as SB3's SAC)
+                action = dist.low + (torch.tanh(dist.loc) + 1.0) * (dist.high - dist.low) / 2.0
+            else:
+                action = dist.to_deterministic().sample()
         a = action.numpy()[0].astype(np.float32)
         space = self.module.action_space
         if self.normalize_actions:

@@ -70,6 +70,23 @@ def test_controller_acts_with_the_gaussian_mean_and_declares_the_observation_sig
         np.testing.assert_allclose(ctrl.act(o, {}), np.clip(mean, -1.0, 1.0), rtol=0, atol=1e-6)
 
 
+def test_sac_controller_acts_with_the_squashed_mean(tmp_path) -> None:
+    from ray.rllib.core.columns import Columns
+
+    assert main(["train", "--engine", "rllib", "--algo", "sac", "--iterations", "1", "--out", str(tmp_path), "--name",
+                 "sac_tiny", "--no-progress", *TINY[:8], "--set", "run.num_cpus=2",
+                 "--set", "training.num_steps_sampled_before_learning_starts=50",
+                 "--set", "training.train_batch_size_per_learner=32"]) == 0
+    ctrl = load_rllib_run(tmp_path / "sac_tiny")
+    assert ctrl.name == "rllib_sac" and ctrl.signals == ("accelerometers", "ride_height")
+    n_act = ctrl.module.action_space.shape[0]
+    for o in np.random.default_rng(1).normal(size=(8, 3)).astype(np.float32) * 3.0:
+        with torch.no_grad():
+            logits = ctrl.module.forward_inference({Columns.OBS: torch.as_tensor(o[None])})[Columns.ACTION_DIST_INPUTS]
+        # the tanh-squashed Gaussian's deterministic action: tanh of its mean (bounds [-1, 1])
+        np.testing.assert_allclose(ctrl.act(o, {}), np.tanh(logits.numpy()[0, :n_act]), rtol=0, atol=1e-6)
+
+
 def test_rollout_is_deterministic_and_in_the_action_box(run_dir) -> None:
     ctrl = load_rllib_run(run_dir)
     env = ctrl.make_env()
