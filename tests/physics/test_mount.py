@@ -54,8 +54,13 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: sha256 (first 16 hex digits) of the rig states and env observations/rewards of the thesis set,
 #: recorded at commit 459a6cb, before the mount and the thermal state existed (the same runs as
 #: below; /tmp/h1-hash.py of the issue-14 work). Off, both elements must leave these bytes alone.
+#: The model then had the thesis's volume continuity, so the runs below select it
+#: (``FluidParams.continuity = "volume"``; the default conserves the oil's mass, docs/model.md
+#: correction 4).
 RIG_BYTES = {("full", "adaptive"): "16dd2e749d6c48c2", ("full", "fixed"): "c7662ff4e68c117a",
              ("reduced", "adaptive"): "0e526507058b2159", ("reduced", "fixed"): "720b4b21e75ae58f"}
+VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
+                                                                                continuity="volume"))
 ENV_BYTES = {("full", "adaptive"): "b17e2bc72e621f85", ("full", "fixed"): "6a4c156ba8e5823b",
              ("reduced", "adaptive"): "68b00300b6927e0f", ("reduced", "fixed"): "9b970af82401a7e5"}
 
@@ -63,7 +68,7 @@ ENV_BYTES = {("full", "adaptive"): "b17e2bc72e621f85", ("full", "fixed"): "6a4c1
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 @pytest.mark.parametrize("mode", ["adaptive", "fixed"])
 def test_thesis_rig_run_is_bit_for_bit_what_it_was(fidelity, mode):
-    r = run_rig(Damper(DamperParams(), fidelity), SineStroke(frequency_hz=10.0, peak_velocity_mps=0.5, cycles=1),
+    r = run_rig(Damper(VOLUME_CONTINUITY, fidelity), SineStroke(frequency_hz=10.0, peak_velocity_mps=0.5, cycles=1),
                 mode=mode)
     digest = hashlib.sha256(np.ascontiguousarray(r.states).tobytes()).hexdigest()[:16]
     assert digest == RIG_BYTES[(fidelity, mode)]
@@ -74,7 +79,8 @@ def test_thesis_rig_run_is_bit_for_bit_what_it_was(fidelity, mode):
 def test_thesis_env_episode_is_bit_for_bit_what_it_was(fidelity, mode):
     import gymnasium as gym
 
-    env = gym.make("MonoShock-v0", fidelity=fidelity, episode_duration_s=0.25, overrides=[f"solver_mode={mode}"])
+    env = gym.make("MonoShock-v0", fidelity=fidelity, episode_duration_s=0.25,
+                   overrides=[f"solver_mode={mode}", "damper.fluid.continuity=volume"])
     env.reset(seed=5)
     h = hashlib.sha256()
     for _ in range(50):
@@ -251,3 +257,33 @@ def test_mount_in_the_quarter_car(fidelity):
     scale = np.max(np.abs(forces["rigid"] - forces["rigid"].mean()))
     assert np.max(np.abs(forces["stiff"] - forces["rigid"])) < 2e-2 * scale
     assert np.max(np.abs(forces["soft"] - forces["rigid"])) > 5e-2 * scale
+
+
+def test_production_variant_with_mount_and_thermal_runs_on_the_dyno():
+    """configs/damper/variants/production_suv_front_mounted.yaml: both elements on, the rig records
+    the deflection and the temperature, and its energy still closes."""
+    from shockenv.config import load_config
+    from shockenv.resources import config_dir
+
+    params = load_config(DamperParams, config_dir("damper") / "variants" / "production_suv_front_mounted.yaml")
+    assert params.mount.stiffness_npm == 4e5 and params.thermal.enabled
+    r = run_rig(Damper(params, "reduced"), SineStroke(frequency_hz=5.0, peak_velocity_mps=0.5, cycles=2))
+    assert r.oil_temperature_c[-1] > r.oil_temperature_c[0]
+    assert np.max(np.abs(r.column("state_delta_mount"))) > 1e-4
+    assert abs(r.energy_balance(0.2, 0.4).relative_residual) < 2e-3
+
+
+def test_dyno_command_takes_the_mount_and_thermal_keys(tmp_path, monkeypatch):
+    """``shockenv dyno --set mount.stiffness_npm=... --set thermal....``: the CSV gains the mount's
+    deflection, the damper's own stroke rate and the oil temperature."""
+    import csv
+
+    from shockenv.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["dyno", "--cycles", "0.5", "--quiet", "--set", "mount.stiffness_npm=4e5",
+                 "--set", "fluid.temperature_c=25", "--set", "thermal.heat_capacity_jpk=100"]) == 0
+    with open(tmp_path / "dyno.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    for name in ("state_delta_mount [m]", "v_damper [m/s]", "oil_temperature [degC]", "force_rig [N]"):
+        assert name in header
