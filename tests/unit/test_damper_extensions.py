@@ -17,13 +17,15 @@ from shockenv.damper.params import FluidParams, RodSealParams
 from shockenv.rig import SineStroke, run_rig
 
 
-def test_both_are_off_in_the_thesis_set():
+def test_all_are_off_in_the_thesis_set():
     d = DamperParams()
     assert d.rod_seal == RodSealParams() and d.rod_seal.coulomb_friction_n == 0.0
     assert d.rod_seal.viscous_friction_nspm == 0.0
     assert d.fluid.temperature_c is None and d.fluid.dynamic_viscosity_pas == d.fluid.viscosity_pas
     p = model.pack(d)
     assert p[model.I_MU] == d.fluid.viscosity_pas and p[model.I_SEAL_FC] == 0.0 and p[model.I_SEAL_C] == 0.0
+    # and the mount bushing and the oil-temperature state (tests/physics/test_mount.py, test_thermal.py)
+    assert d.mount.rigid and not d.thermal.enabled and p[model.I_MOUNT_K] == 0.0
 
 
 def test_walther_passes_through_its_two_data_points_and_thins_with_temperature():
