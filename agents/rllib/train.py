@@ -474,7 +474,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         run_dir = run(config, args.out, name=args.name, address=args.address, progress_bar=progress)
     record = json.loads((run_dir / RUN_FILE).read_text(encoding="utf-8"))
     print(f"run directory: {run_dir}")
-    print(f"{record['iterations']} iterations, {record['env_steps']:.0f} env steps in {record['elapsed_s']:.0f} s "
+    print(f"{record['iterations']} iterations, {record['env_steps'] or 0:.0f} env steps in {record['elapsed_s']:.0f} s "
           f"({record['env_steps_per_s']} env steps/s), ray {record['ray']}")
     print(f"evaluate: shockenv evaluate {run_dir} --split validation")
     return 0

@@ -18,7 +18,9 @@ env_kwargs:
   overrides: [reward.normalise_by=passive, reward.relative_to_passive=true, road.events_per_km=5.0,
               "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
 env_runners:
-  num_env_runners: 1                # scripts/bench_rllib_scaling.py: the figures for this machine
+  num_env_runners: 0                # sampling in the driver: fastest on this 2-core machine (scripts/
+                                    # bench_rllib_scaling.py: ~5.6k env steps/s vs ~2.8k with 1 runner); raise
+                                    # it on a cluster or a many-core machine
   num_envs_per_env_runner: 16       # one batched, compiled step for all 16 cars
   vectorize: vector_entry_point
   rollout_fragment_length: 512      # 16 cars x 512 steps = the 8192-step train batch

@@ -14,7 +14,7 @@ env_kwargs:
   reward_weights: {road_holding: 1.5}
   overrides: [reward.normalise_by=passive, road.events_per_km=10.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
 env_runners:
-  num_env_runners: 1
+  num_env_runners: 0                # as rllib_ppo.yaml: on 2 cores the driver samples fastest
   num_envs_per_env_runner: 8
   vectorize: vector_entry_point
   rollout_fragment_length: 1
