@@ -116,17 +116,11 @@ class Workspace:
 
 
 @njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
-def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
-              u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
-              k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> int:
-    """Advance ``y`` in place by one ROS2 step of size ``h``.
-
-    ``rhs(y, inp, p, u, f, jac, want_jac) -> status`` is a compiled right-hand side;
-    ``inp0``/``inp1`` are its inputs at the start and end of the step;
-    ``project(y_old, y_new)`` applies the model's constraints after the step (closed check
-    valves, stiction).
-    Returns a status code; ``y`` is left unchanged unless the step succeeded.
-    """
+def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
+                 u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
+                 k2: np.ndarray, ytmp: np.ndarray) -> int:
+    """The two stages of one ROS2 step of size ``h`` from ``y`` (untouched): the new state in
+    ``ytmp`` (not yet projected), the stage increments in ``k1`` and ``k2``. Returns a status."""
     n = y.shape[0]
     st = rhs(y, inp0, p, u, f, jac, True)
     if st != OK:
@@ -157,8 +151,26 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
         if not math.isfinite(yi):
             return NON_FINITE
         ytmp[i] = yi
+    return OK
+
+
+@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
+              u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
+              k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> int:
+    """Advance ``y`` in place by one ROS2 step of size ``h``.
+
+    ``rhs(y, inp, p, u, f, jac, want_jac) -> status`` is a compiled right-hand side;
+    ``inp0``/``inp1`` are its inputs at the start and end of the step;
+    ``project(y_old, y_new)`` applies the model's constraints after the step (closed check
+    valves, stiction).
+    Returns a status code; ``y`` is left unchanged unless the step succeeded.
+    """
+    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp)
+    if st != OK:
+        return st
     project(y, ytmp)
-    for i in range(n):
+    for i in range(y.shape[0]):
         y[i] = ytmp[i]
     return OK
 
@@ -175,39 +187,15 @@ def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np
     ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an average);
     ``err <= 1`` accepts the step. Returns ``(status, err)``.
     """
+    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp)
+    if st != OK:
+        return st, math.inf
     n = y.shape[0]
-    st = rhs(y, inp0, p, u, f, jac, True)
-    if st != OK:
-        return st, math.inf
-    gh = GAMMA * h
+    err = 0.0
     for i in range(n):
-        for j in range(n):
-            w[i, j] = -gh * jac[i, j]
-        w[i, i] += 1.0
-    if lu_factor(w, piv) != OK:
-        return SINGULAR, math.inf
-    for i in range(n):
-        k1[i] = f[i]
-    lu_solve(w, piv, k1)
-    for i in range(n):
-        ytmp[i] = y[i] + h * k1[i]
-    project(y, ytmp)
-    st = rhs(ytmp, inp1, p, u, f, jac, False)
-    if st != OK:
-        return st, math.inf
-    for i in range(n):
-        k2[i] = f[i] - 2.0 * k1[i]
-    lu_solve(w, piv, k2)
-    for i in range(n):
-        yi = y[i] + h * (1.5 * k1[i] + 0.5 * k2[i])
-        if not math.isfinite(yi):
-            return NON_FINITE, math.inf
-        ytmp[i] = yi
         # the estimate, kept in k2. (Filtering it through W^-1, Shampine's remedy for stiff
         # components, was measured to hide cavitation errors: 2.9 % force NRMSE at 75 Hz.)
         k2[i] = 0.5 * h * (k1[i] + k2[i])
-    err = 0.0
-    for i in range(n):
         e = abs(k2[i]) / (tol[N_TOL_HEAD + i] + tol[N_TOL_HEAD + n + i] * max(abs(y[i]), abs(ytmp[i])))
         if e > err:
             err = e
