@@ -404,3 +404,36 @@ def test_any_car_inside_the_bounds_is_valid_and_runs(factors, seed):
         obs, r, _, _, info = env.step(a)
         assert np.isfinite(obs).all() and math.isfinite(r)
     assert info["car_valve_wear"] == car.valve_wear
+
+
+# --- the benchmark on pinned cars ----------------------------------------------------------------------
+def test_the_benchmark_runs_each_scenario_and_its_passive_front_on_the_scenarios_car(tmp_path):
+    """Two scenarios on one road, the configured car and a held-out one: every job (the lineup and
+    the front's passive settings) drives the scenario's car, and its metrics are those of a rollout
+    on the env configured with that car directly, normalised by that car's static tyre load."""
+    from shockenv.agents.base import rollout
+    from shockenv.agents.benchmark import FrontSpec, Suite, episode_metrics, run_benchmark
+    from shockenv.agents.controllers import Passive
+
+    car = CarVariant(sprung_mass=1.3, valve_wear=0.8, gas_charge=0.7)
+    road = dict(split="test", road_class="D", road_seed=5, speed_mps=20.0, duration_s=1.0)
+    suite = Suite(name="pinned", scenarios=(Scenario(name="configured", **road), Scenario(name="held_out", car=car, **road)))
+    env_kwargs = {"fidelity": "reduced"}
+    result = run_benchmark(["passive_nominal"], suite, env_kwargs=env_kwargs, workers=1, progress=False, use_cache=False,
+                           front=FrontSpec(firmness_points=2, grid_points=0), n_resamples=50)
+    base = make_config(**env_kwargs)
+    direct_cfg = car_config(base, car)
+    for setting, ctrl in (("firmness_0.00", Passive(name="s", firmness=0.0)), ("firmness_1.00", Passive(name="f", firmness=1.0))):
+        got = result.front_metrics[setting]
+        assert got["configured"]["wk_rms_mps2"] != got["held_out"]["wk_rms_mps2"]
+        env = MonoShockEnv(direct_cfg)
+        sc = suite["held_out"]
+        ep = rollout(env, ctrl, seed=sc.seed, options={k: v for k, v in sc.options.items() if k != "car"},
+                     max_steps=sc.n_steps(base.control_rate_hz))
+        want = episode_metrics(ep, direct_cfg.vehicle.static_tyre_force_n)
+        for key in ("wk_rms_mps2", "tyre_load_rms_rel", "tyre_load_peak_rel"):
+            assert got["held_out"][key] == want[key], (setting, key)
+    nominal = result.metrics["passive_nominal"]["held_out"]
+    env = MonoShockEnv(direct_cfg)
+    ep = rollout(env, Passive(), seed=0, options=dict(road_class="D", road_seed=5, speed_mps=20.0), max_steps=200)
+    assert nominal["tyre_load_rms_rel"] == episode_metrics(ep, direct_cfg.vehicle.static_tyre_force_n)["tyre_load_rms_rel"]
