@@ -437,3 +437,17 @@ def test_the_benchmark_runs_each_scenario_and_its_passive_front_on_the_scenarios
     env = MonoShockEnv(direct_cfg)
     ep = rollout(env, Passive(), seed=0, options=dict(road_class="D", road_seed=5, speed_mps=20.0), max_steps=200)
     assert nominal["tyre_load_rms_rel"] == episode_metrics(ep, direct_cfg.vehicle.static_tyre_force_n)["tyre_load_rms_rel"]
+
+
+def test_the_vector_env_draws_a_new_car_at_each_autoreset():
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", randomisation=RANGES,
+                        episode_duration_s=4 / 200.0)
+    _, info = venv.reset(seed=1)
+    masses = [info["car_sprung_mass_kg"].copy()]
+    for _ in range(15):  # three episodes of 4 steps, each followed by its autoreset step (next-step mode)
+        *_, truncated, info = venv.step(np.zeros((2, 2), np.float32))
+        masses.append(info["car_sprung_mass_kg"].copy())
+    per_car = np.array(masses).T
+    for row in per_car:
+        assert np.flatnonzero(np.diff(row)).tolist() == [4, 9, 14], row  # a new car per episode, kept within it
+    venv.close()
