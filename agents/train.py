@@ -43,8 +43,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from shockenv.agents.sb3_policy import CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE, load_run
-from shockenv.agents.training import (ALGOS, EVAL_METRIC_KEYS, TrainConfig, algo_class, episode_summary,
-                                      load_train_config)
+from shockenv.agents.training import (ALGOS, EVAL_METRIC_KEYS, TrainConfig, algo_class, load_train_config,
+                                      scenario_summary)
 from shockenv.config import to_mapping
 from shockenv.envs import MonoShockEnv
 from shockenv.envs.sb3 import MonoShockSB3VecEnv
@@ -138,19 +138,15 @@ class MetricsEvalCallback(EvalCallback):
 def baseline_summaries(config: TrainConfig, env: Any) -> dict[str, dict[str, dict[str, float]]]:
     """``episode_summary`` of each available baseline of ``config.run.baselines`` on each
     evaluation road, driven in ``env``: baseline, then scenario name."""
-    from shockenv.agents import rollout
-
     out = {}
-    static = env.unwrapped.config.vehicle.static_tyre_force_n
     for name in config.run.baselines:
         try:
             ctrl = _baseline(name)
         except (KeyError, ValueError, ImportError) as exc:
             print(f"eval: baseline {name!r} not available ({exc}); skipped", file=sys.stderr)
             continue
-        out[name] = {sc.name: episode_summary(rollout(env, ctrl, seed=sc.seed, options=sc.options,
-                                                      scenario_name=sc.name), static)
-                     for sc in config.run.eval_scenarios}
+        # each episode normalised by its own car's static tyre load (randomised or pinned cars)
+        out[name] = {sc.name: scenario_summary(env, ctrl, sc) for sc in config.run.eval_scenarios}
     return out
 
 
@@ -206,15 +202,10 @@ def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_F
                    baselines: dict[str, dict[str, dict[str, float]]] | None = None) -> dict[str, Any]:
     """The saved policy and the baselines on the evaluation roads; returns what eval.json holds.
     ``baselines``: :func:`baseline_summaries` already driven in the run's env (else driven here)."""
-    from shockenv.agents import rollout
-
     policy = load_run(run_dir, checkpoint=checkpoint)
     env = policy.make_env()
     per = dict(baselines) if baselines is not None else baseline_summaries(config, env)
-    static = env.unwrapped.config.vehicle.static_tyre_force_n
-    per[policy.name] = {sc.name: episode_summary(rollout(env, policy, seed=sc.seed, options=sc.options,
-                                                         scenario_name=sc.name), static)
-                        for sc in config.run.eval_scenarios}
+    per[policy.name] = {sc.name: scenario_summary(env, policy, sc) for sc in config.run.eval_scenarios}
     ref = per["passive_nominal"]
     keys = (*EVAL_METRIC_KEYS, "return")
     out: dict[str, Any] = {}

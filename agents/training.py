@@ -45,8 +45,9 @@ from shockenv.scenario import Scenario
 
 __all__ = [
     "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EVAL_METRIC_KEYS", "LinearSchedule", "NormalizeConfig",
-    "RunSettings", "Scenario", "TrainConfig", "algo_class", "default_config_path", "episode_summary", "hyperparameter_names",
-    "load_train_config", "parse_python_literal", "train_config_from_mapping",
+    "RunSettings", "Scenario", "TrainConfig", "algo_class", "car_static_tyre_force_n", "default_config_path",
+    "episode_summary", "hyperparameter_names", "load_train_config", "parse_python_literal", "scenario_summary",
+    "train_config_from_mapping",
 ]
 
 ENV_ID = "MonoShock-v0"
@@ -517,15 +518,33 @@ def load_train_config(path: str | Path | None = None, *, algo: str | None = None
 
 
 # --------------------------------------------------------------------------- episode summary
+def car_static_tyre_force_n(env) -> float:
+    """The static tyre load of the car of ``env``'s current episode, ``info["car_static_tyre_force_n"]``:
+    with domain randomisation or a pinned car (``EnvConfig.randomisation``, reset option ``car``)
+    that car's own load, which differs from the configured car's (``env.config.vehicle``)."""
+    return float(env.unwrapped.core.info(0)["car_static_tyre_force_n"])
+
+
 def episode_summary(episode, static_tyre_force_n: float) -> dict[str, float]:
     """The metrics :data:`EVAL_METRIC_KEYS` (Wk r.m.s. body acceleration, r.m.s. dynamic tyre
     load over static; :func:`shockenv.metrics.from_env_steps`, from the env's exact per-step
-    sums over the physics substeps), the return and the number of steps of an
-    ``shockenv.agents.Episode``."""
+    sums over the physics substeps), the peak dynamic tyre load over static
+    (``tyre_load_peak_rel``), the return and the number of steps of an
+    ``shockenv.agents.Episode``. ``static_tyre_force_n``: the static load of the episode's own
+    car (:func:`car_static_tyre_force_n`; the env's r.m.s. sums already use it)."""
     from shockenv.metrics import from_env_steps
 
     if np.size(episode.series.get("wk_acc_sq_mean_m2ps4", ())) == 0:
         raise ValueError(f"episode {episode.controller!r} on {episode.scenario!r} has no steps")
     m = from_env_steps(episode.series, episode.dt_s, static_tyre_force_n, episode.valve_position).as_dict()
-    return {**{k: float(m[k]) for k in EVAL_METRIC_KEYS}, "return": float(episode.return_),
+    return {**{k: float(m[k]) for k in (*EVAL_METRIC_KEYS, "tyre_load_peak_rel")}, "return": float(episode.return_),
             "steps": int(np.size(episode.rewards))}
+
+
+def scenario_summary(env, controller, scenario: Scenario) -> dict[str, float]:
+    """:func:`episode_summary` of ``controller`` driving ``scenario`` in ``env`` (a MonoShockEnv),
+    normalised by the static tyre load of the episode's own car (drawn or pinned at reset)."""
+    from .base import rollout
+
+    episode = rollout(env, controller, seed=scenario.seed, options=scenario.options, scenario_name=scenario.name)
+    return episode_summary(episode, car_static_tyre_force_n(env))

@@ -223,3 +223,36 @@ def test_cli_print_config_and_bad_key(train_script, capsys):
     assert printed["MonoShock-v0"]["gamma"] == 0.98 and printed["MonoShock-v0"]["env_kwargs"]["fidelity"] == "full"
     assert train_script.main(["--algo", "ppo", "--set", "env_kwargs.fidelty=full", "--print-config"]) == 2
     assert "fidelty" in capsys.readouterr().err
+
+
+def test_a_randomised_heavy_cars_tyre_load_is_normalised_by_its_own_static_load():
+    """With domain randomisation the training's metrics (scenario_summary, used for eval.json and
+    the baselines) are those of the env configured with the drawn car directly: its tyre load
+    over its own static load, not the configured car's."""
+    from dataclasses import replace
+
+    from shockenv.agents.controllers import Passive
+    from shockenv.agents.training import car_static_tyre_force_n, episode_summary, scenario_summary
+    from shockenv.envs import MonoShockEnv
+    from shockenv.envs.config import RandomisationConfig
+    from shockenv.scenario import Scenario
+
+    sc = Scenario(name="heavy", road_class="D", road_seed=4, speed_mps=20.0)
+    env = MonoShockEnv(fidelity="reduced", episode_duration_s=0.5, randomisation={"sprung_mass": (1.25, 1.3)})
+    got = scenario_summary(env, Passive(), sc)
+    own = car_static_tyre_force_n(env)
+    configured = env.config.vehicle.static_tyre_force_n
+    assert own > 1.1 * configured  # a heavy car was drawn
+    _, info = env.reset(seed=sc.seed, options=sc.options)
+    assert info["car_static_tyre_force_n"] == own
+    direct_cfg = replace(env.config, vehicle=replace(env.config.vehicle, sprung_mass_kg=info["car_sprung_mass_kg"]),
+                         randomisation=RandomisationConfig())
+    assert direct_cfg.vehicle.static_tyre_force_n == own
+    direct = MonoShockEnv(direct_cfg)
+    episode = rollout(direct, Passive(), seed=sc.seed, options=sc.options)
+    want = episode_summary(episode, own)
+    assert got == want
+    peak = float(np.max(np.abs(np.asarray(episode.series["tyre_force_n"]) / own - 1.0)))
+    assert got["tyre_load_peak_rel"] == pytest.approx(peak, rel=1e-12)
+    wrong = episode_summary(episode, configured)["tyre_load_peak_rel"]  # the configured car's load
+    assert abs(wrong - got["tyre_load_peak_rel"]) > 0.05
