@@ -94,7 +94,7 @@ def test_thesis_env_episode_is_bit_for_bit_what_it_was(fidelity, mode):
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 def test_a_very_stiff_mount_is_the_rigid_damper(fidelity):
     """k = 1e10 N/m: the deflection is ~0.14 um, the force that of the rigid damper within the
-    solver's tolerance (measured 0.06 N of a 1.6 kN peak at rtol 1e-4)."""
+    solver's tolerance (measured 0.033 N full, 0.027 N reduced, of a 1.6 kN peak at rtol 1e-4)."""
     stroke = SineStroke(frequency_hz=5.0, peak_velocity_mps=0.5, cycles=2)
     rigid = run_rig(Damper(DamperParams(), fidelity), stroke, rtol=1e-4)
     stiff = run_rig(Damper(mounted(DamperParams(), 1e10), fidelity), stroke, rtol=1e-4)
