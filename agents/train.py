@@ -322,12 +322,13 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
 
     warm = None
     if rs.warm_start_controller:
-        from .warm_start import collect_demonstrations, warm_start_ppo
+        from .warm_start import collect_demonstrations, warm_start_ppo, warm_start_sac
 
         started = time.perf_counter()
         demos = collect_demonstrations(rs.warm_start_controller, env_cfg, rs.warm_start_episodes,
                                        seed=10_000 + config.seed)  # roads apart from the training env's
-        warm = warm_start_ppo(model, venv, demos, epochs=rs.warm_start_epochs, seed=config.seed)
+        fit = {"ppo": warm_start_ppo, "sac": warm_start_sac}[config.algo]
+        warm = fit(model, venv, demos, epochs=rs.warm_start_epochs, seed=config.seed)
         warm = {"controller": rs.warm_start_controller, **warm, "elapsed_s": round(time.perf_counter() - started, 2)}
         print(f"warm start from {rs.warm_start_controller}: {warm}", file=sys.stderr)
 

@@ -45,13 +45,15 @@ from shockenv.scenario import Scenario
 
 __all__ = [
     "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EVAL_METRIC_KEYS", "LinearSchedule", "NormalizeConfig",
-    "RunSettings", "Scenario", "TrainConfig", "algo_class", "car_static_tyre_force_n", "default_config_path",
+    "RunSettings", "Scenario", "TrainConfig", "WARM_START_ALGOS", "algo_class", "car_static_tyre_force_n", "default_config_path",
     "episode_summary", "hyperparameter_names", "load_train_config", "parse_python_literal", "scenario_summary",
     "train_config_from_mapping",
 ]
 
 ENV_ID = "MonoShock-v0"
 ALGOS = ("ppo", "sac")
+#: algorithms agents/warm_start.py can warm-start (RunSettings.warm_start_controller)
+WARM_START_ALGOS = ("ppo", "sac")
 CONFIG_DIR = config_dir("train")
 
 #: RL Zoo keys of the env block that are not constructor arguments
@@ -209,9 +211,10 @@ class RunSettings:
     ``baselines`` are compared with the final policy in ``eval.json`` (those that exist).
     ``numba_threads`` / ``torch_threads``: threads of the batched physics and of torch (on a
     small shared machine one each is fastest: numba's parallel step oversubscribes otherwise).
-    ``warm_start_controller``: if set (a controller name, e.g. ``hybrid``; PPO only), the policy
+    ``warm_start_controller``: if set (a controller name, e.g. ``hybrid``; PPO or SAC), the policy
     is first fitted to ``warm_start_episodes`` episodes of that controller on training roads,
-    ``warm_start_epochs`` passes over them (``shockenv.agents.warm_start``); "" trains from scratch.
+    ``warm_start_epochs`` passes over them (``shockenv.agents.warm_start``; for SAC the critics
+    too, and the episodes pre-fill its replay buffer); "" trains from scratch.
     """
 
     eval_freq: int = 50_000
@@ -290,9 +293,9 @@ class TrainConfig:
         object.__setattr__(self, "hyperparams", dict(self.hyperparams))
         self._check_hyperparams()
         self.env_config()  # raises on a bad env keyword argument
-        if self.run.warm_start_controller and self.algo != "ppo":
-            raise ConfigError(f"run.warm_start_controller = {self.run.warm_start_controller!r}: "
-                              f"implemented for ppo, not {self.algo}")
+        if self.run.warm_start_controller and self.algo not in WARM_START_ALGOS:
+            raise ConfigError(f"run.warm_start_controller = {self.run.warm_start_controller!r}: the warm start "
+                              f"is implemented for {', '.join(WARM_START_ALGOS)}, not {self.algo}")
 
     def _check_hyperparams(self) -> None:
         valid = hyperparameter_names(self.algo)

@@ -1,4 +1,4 @@
-"""Warm start of a PPO policy from a classic controller (behaviour cloning, then PPO).
+"""Warm start of a PPO or SAC policy from a classic controller (behaviour cloning, then RL).
 
 From scratch, PPO on MonoShock-v0 settles on "a softer damper with some switching": a local
 optimum that the hybrid law beats on PPO's own reward. A warm start puts the policy next to
@@ -14,13 +14,30 @@ the controller first, and PPO then improves on it:
    by Adam on minibatches;
 4. PPO starts from there; the log standard deviation keeps its ``log_std_init``.
 
+SAC (:func:`warm_start_sac`) takes the same demonstrations and statistics, and
+
+3'. fits the squashed Gaussian actor's pre-tanh mean to ``atanh`` of the controller's actions
+   (clipped to +-0.995: a bang-bang law's +-1 has no finite pre-image), so that its
+   deterministic action ``tanh(mean)`` is the controller's; the log standard deviation head is
+   set to the constant ``log_std`` (small, not collapsed: SAC's entropy term must still see a
+   spread). Both critics are fitted to ``Q(s, a_demo)`` = the same Monte Carlo returns as PPO's
+   critic and copied to the target critics;
+4'. pre-fills the replay buffer with the demonstration transitions (raw observations and
+   rewards, as SAC stores them: VecNormalize normalises them when sampling; each episode's last
+   step done and flagged ``TimeLimit.truncated``, so SAC bootstraps through it, as for its own
+   truncated episodes).
+
+The Monte Carlo returns leave out SAC's entropy bonus (the soft value's ``-alpha log pi`` terms);
+SAC's first updates add it. Set ``learning_starts`` low in a warm-started run: before it SAC
+collects uniformly random actions and makes no update.
+
 The policy that results is an ordinary SB3 policy of the observation alone: the controller is
 not needed to run it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.signal import lfilter
@@ -30,16 +47,22 @@ from shockenv.envs import MonoShockEnv
 from .base import rollout
 from .controllers import make_controller
 
-__all__ = ["Demonstrations", "collect_demonstrations", "warm_start_ppo"]
+__all__ = ["Demonstrations", "collect_demonstrations", "warm_start_ppo", "warm_start_sac"]
+
+#: actions are clipped to this magnitude before atanh (the SAC actor's pre-tanh mean)
+SAC_ACTION_CLIP = 0.995
 
 
 @dataclass(frozen=True)
 class Demonstrations:
-    """Per episode (list entries): raw observations (steps, obs), actions (steps, act), rewards (steps,)."""
+    """Per episode (list entries): raw observations (steps, obs), actions (steps, act), rewards
+    (steps,), and the observation after the last step (obs,): every episode ends by truncation
+    (MonoShock-v0 has no terminal state; a physics failure raises in the single env)."""
 
     observations: list[np.ndarray]
     actions: list[np.ndarray]
     rewards: list[np.ndarray]
+    final_observations: list[np.ndarray] = field(default_factory=list)
 
     @property
     def n_steps(self) -> int:
@@ -51,12 +74,15 @@ def collect_demonstrations(controller_name: str, env_config, episodes: int, seed
     if episodes < 1:
         raise ValueError(f"episodes = {episodes!r}: must be >= 1")
     env = MonoShockEnv(config=env_config)
+    runs, finals = [], []
     try:
-        runs = [rollout(env, make_controller(controller_name), seed=seed + k) for k in range(episodes)]
+        for k in range(episodes):
+            runs.append(rollout(env, make_controller(controller_name), seed=seed + k))
+            finals.append(np.asarray(env.core.observation(0), dtype=np.float32).copy())  # after the last step
     finally:
         env.close()
     return Demonstrations([ep.observations.astype(np.float32) for ep in runs], [ep.actions for ep in runs],
-                          [ep.rewards.astype(np.float64) for ep in runs])
+                          [ep.rewards.astype(np.float64) for ep in runs], finals)
 
 
 def _running_return(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -69,19 +95,13 @@ def _return_to_go(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return _running_return(rewards[::-1], gamma)[::-1]
 
 
-def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
-                   learning_rate: float = 1e-3, seed: int = 0) -> dict[str, float]:
-    """Fit ``model``'s (SB3 PPO) actor mean and critic to ``demos``; ``venv`` is the training
-    env, a ``VecNormalize`` whose statistics are set from ``demos`` first (or any other VecEnv,
-    when not normalising). Returns the final mean squared errors of action and value (the
-    critic is left as it is, and its error ``None``, if every episode is shorter than the
-    discount horizon: no step then has a return to fit)."""
-    import torch as th
+def _normalised_targets(venv, demos: Demonstrations, gamma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Set ``venv``'s VecNormalize statistics from ``demos`` (if it is one); return the
+    normalised observations, the discounted Monte Carlo returns of the (normalised) rewards and
+    the mask of the steps whose return is whole (its horizon, where gamma^k falls below 1 %,
+    ends inside the episode)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    if epochs < 1:
-        raise ValueError(f"epochs = {epochs!r}: must be >= 1")
-    gamma = float(model.gamma)
     obs = np.concatenate(demos.observations)
     norm = venv if isinstance(venv, VecNormalize) else None
     rewards = [r.copy() for r in demos.rewards]
@@ -100,7 +120,22 @@ def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
         k = np.zeros(len(r), dtype=bool)
         k[:max(len(r) - horizon, 0)] = True  # the return of the last steps is cut by the episode's end
         keep.append(k)
-    values, keep = np.concatenate(values), np.concatenate(keep)
+    return obs, np.concatenate(values), np.concatenate(keep)
+
+
+def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
+                   learning_rate: float = 1e-3, seed: int = 0) -> dict[str, float]:
+    """Fit ``model``'s (SB3 PPO) actor mean and critic to ``demos``; ``venv`` is the training
+    env, a ``VecNormalize`` whose statistics are set from ``demos`` first (or any other VecEnv,
+    when not normalising). Returns the final mean squared errors of action and value (the
+    critic is left as it is, and its error ``None``, if every episode is shorter than the
+    discount horizon: no step then has a return to fit)."""
+    import torch as th
+
+    if epochs < 1:
+        raise ValueError(f"epochs = {epochs!r}: must be >= 1")
+    gamma = float(model.gamma)
+    obs, values, keep = _normalised_targets(venv, demos, gamma)
     fit_values = bool(keep.any())
     actions = np.concatenate(demos.actions)
 
@@ -138,3 +173,104 @@ def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
             val_mse = float(((v - t_val) ** 2 * t_keep).sum() / t_keep.sum())
             val_var = float(values[keep].var())
     return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": int(n)}
+
+
+def fill_replay_buffer(buffer, demos: Demonstrations, n_envs: int) -> int:
+    """Add ``demos``' transitions to an SB3 ``ReplayBuffer`` as SAC's own collection would:
+    raw observations, next observations and rewards, each episode's last step done with
+    ``TimeLimit.truncated`` (bootstrapped, not terminal). The buffer takes ``n_envs``
+    transitions per row, so the transitions are added ``n_envs`` at a time in time order and the
+    remainder (fewer than ``n_envs``) is left out. Returns the number of transitions added."""
+    if not demos.final_observations or len(demos.final_observations) != len(demos.observations):
+        raise ValueError("demos.final_observations: one per episode is needed for next observations "
+                         "(collect the demonstrations with collect_demonstrations)")
+    if getattr(buffer, "optimize_memory_usage", False):
+        raise ValueError("replay_buffer_kwargs.optimize_memory_usage = True: the demonstrations' next observations "
+                         "cannot be stored (one array holds obs and next obs); use the default buffer")
+    obs = np.concatenate(demos.observations)
+    next_obs = np.concatenate([np.concatenate([o[1:], f[None]]) for o, f in zip(demos.observations,
+                                                                              demos.final_observations)])
+    actions = np.concatenate(demos.actions).astype(np.float32)
+    rewards = np.concatenate(demos.rewards).astype(np.float32)
+    dones = np.concatenate([np.arange(len(r)) == len(r) - 1 for r in demos.rewards])
+    rows = len(obs) // n_envs
+    capacity = buffer.buffer_size  # rows of n_envs transitions
+    if rows > capacity:
+        raise ValueError(f"buffer_size: the replay buffer holds {capacity * n_envs} transitions, the demonstrations "
+                         f"have {len(obs)}; raise buffer_size or use fewer warm_start_episodes")
+    for j in range(rows):
+        i = slice(j * n_envs, (j + 1) * n_envs)
+        infos = [{"TimeLimit.truncated": True} if d else {} for d in dones[i]]
+        buffer.add(obs[i], next_obs[i], actions[i], rewards[i], dones[i].astype(np.float32), infos)
+    return rows * n_envs
+
+
+def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
+                   learning_rate: float = 1e-3, log_std: float = -1.5, seed: int = 0) -> dict[str, float]:
+    """Fit ``model``'s (SB3 SAC) actor and both critics to ``demos``, copy the critics to the
+    target critics and pre-fill the replay buffer (see the module docstring). ``venv``: the
+    training env, a ``VecNormalize`` whose statistics are set from ``demos`` first (or any other
+    VecEnv). ``log_std``: the constant the log standard deviation head is set to (pre-tanh; -1.5
+    is a spread of about +-0.2 around the demonstrated command). Returns the final mean squared
+    errors of the deterministic action and of the critics' Q (``None`` when no step has a whole
+    return, as for PPO), the returns' variance, the samples and the transitions in the buffer."""
+    import torch as th
+
+    if epochs < 1:
+        raise ValueError(f"epochs = {epochs!r}: must be >= 1")
+    if not np.isfinite(log_std) or not -5.0 <= log_std <= 1.0:
+        raise ValueError(f"log_std = {log_std!r}: must be within [-5, 1] (a collapsed or exploding spread)")
+    policy = model.policy
+    actor, critic = policy.actor, policy.critic
+    if actor.use_sde:
+        raise ValueError("use_sde = True: the SAC warm start fits the unstructured squashed Gaussian (use_sde false)")
+    gamma = float(model.gamma)
+    obs, values, keep = _normalised_targets(venv, demos, gamma)
+    fit_values = bool(keep.any())
+    actions = policy.scale_action(np.concatenate(demos.actions).astype(np.float32))  # to SAC's [-1, 1]
+    pre_tanh = np.arctanh(np.clip(actions, -SAC_ACTION_CLIP, SAC_ACTION_CLIP))
+
+    device = policy.device
+    t_obs = th.as_tensor(obs, dtype=th.float32, device=device)
+    t_act = th.as_tensor(actions, dtype=th.float32, device=device)
+    t_pre = th.as_tensor(pre_tanh, dtype=th.float32, device=device)
+    t_val = th.as_tensor(values, dtype=th.float32, device=device)[:, None]
+    t_keep = th.as_tensor(keep, dtype=th.float32, device=device)[:, None]
+    with th.no_grad():  # a state-independent spread: SAC then learns its own
+        actor.log_std.weight.zero_()
+        actor.log_std.bias.fill_(log_std)
+        if fit_values:  # each Q starts at the mean return: Adam's small steps need not cross an unnormalised offset
+            for q_net in critic.q_networks:
+                q_net[-1].bias.fill_(float(values[keep].mean()))
+    actor_params = [p for name, p in actor.named_parameters() if not name.startswith("log_std.")]
+    critic_params = [p for name, p in critic.named_parameters()
+                     if not (policy.share_features_extractor and "features_extractor" in name)]
+    optimiser = th.optim.Adam([{"params": actor_params}, {"params": critic_params}], lr=learning_rate)
+    rng = np.random.default_rng(seed)
+    n = len(t_obs)
+    policy.set_training_mode(True)
+    for _ in range(epochs):
+        for idx in np.array_split(rng.permutation(n), max(n // batch_size, 1)):
+            i = th.as_tensor(idx, device=device)
+            mean, _, _ = actor.get_action_dist_params(t_obs[i])
+            loss = ((mean - t_pre[i]) ** 2).mean()
+            if fit_values:
+                w = t_keep[i]
+                for q in critic(t_obs[i], t_act[i]):
+                    loss = loss + (w * (q - t_val[i]) ** 2).sum() / w.sum().clamp(min=1.0)
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+    policy.set_training_mode(False)
+    policy.critic_target.load_state_dict(critic.state_dict())
+    stored = fill_replay_buffer(model.replay_buffer, demos, model.n_envs)
+    with th.no_grad():
+        deterministic = actor(t_obs, deterministic=True)
+        act_mse = float(((deterministic - t_act) ** 2).mean())
+        val_mse = val_var = None
+        if fit_values:
+            qs = critic(t_obs, t_act)
+            val_mse = float(np.mean([float(((q - t_val) ** 2 * t_keep).sum() / t_keep.sum()) for q in qs]))
+            val_var = float(values[keep].var())
+    return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": int(n),
+            "buffer_transitions": int(stored), "log_std": float(log_std)}

@@ -1,6 +1,7 @@
-"""Warm start of PPO from a classic controller (agents.warm_start): the demonstrations are the
-controller's episodes, the fit brings the policy to the controller, and a warm-started run is
-as reproducible as any other."""
+"""Warm start of PPO and SAC from a classic controller (agents.warm_start): the demonstrations are
+the controller's episodes, the fit brings the policy to the controller (and SAC's critics to
+the returns, its replay buffer to the demonstrations), and a warm-started run is as
+reproducible as any other."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
 
 from shockenv.agents.training import algo_class, load_train_config  # noqa: E402
-from shockenv.agents.warm_start import collect_demonstrations, warm_start_ppo  # noqa: E402
+from shockenv.agents.warm_start import SAC_ACTION_CLIP, collect_demonstrations, warm_start_ppo, warm_start_sac  # noqa: E402,E501
 from shockenv.config import ConfigError  # noqa: E402
 from shockenv.envs import MonoShockEnv  # noqa: E402
 from shockenv.envs.sb3 import MonoShockSB3VecEnv  # noqa: E402
@@ -90,9 +91,121 @@ def test_warm_started_run_is_reproducible(tmp_path):
 
 
 def test_warm_start_settings_are_checked():
-    with pytest.raises(ConfigError, match="warm_start_controller.*ppo"):
-        load_train_config(algo="sac", overrides={"run.warm_start_controller": "hybrid"})
+    sac = load_train_config(algo="sac", overrides={"run.warm_start_controller": "hybrid"})  # SAC too, now
+    assert sac.run.warm_start_controller == "hybrid"
     with pytest.raises((ConfigError, ValueError), match="warm_start_controller.*'hybird'"):
         _config(**{"run.warm_start_controller": "hybird"})
     with pytest.raises((ConfigError, ValueError), match="warm_start_episodes"):
         _config(**{"run.warm_start_episodes": 0})
+
+
+SAC_SHORT = {"env_kwargs.episode_duration_s": 0.5, "env_kwargs.fidelity": "reduced", "hyperparams.gamma": 0.9,
+             "hyperparams.policy_kwargs": "dict(net_arch=[32, 32])", "hyperparams.buffer_size": 5000,
+             "hyperparams.learning_starts": 0, "hyperparams.batch_size": 64}
+
+
+def _sac_config(**extra):
+    return load_train_config(algo="sac", overrides={**SAC_SHORT, **extra}, seed=1, n_envs=2, total_timesteps=200)
+
+
+def _mc_returns(demos, gamma):
+    """Per step the discounted return and whether its horizon (gamma^k < 1 %) ends inside the episode."""
+    horizon = int(np.ceil(np.log(0.01) / np.log(gamma)))
+    g, keep = [], []
+    for r in demos.rewards:
+        out, acc = np.zeros(len(r)), 0.0
+        for t in range(len(r) - 1, -1, -1):
+            acc = r[t] + gamma * acc
+            out[t] = acc
+        g.append(out)
+        keep.append(np.arange(len(r)) < len(r) - horizon)
+    return np.concatenate(g), np.concatenate(keep)
+
+
+def test_sac_warm_start_fits_actor_critics_and_replay_buffer():
+    """After the warm start the SAC actor's deterministic action follows skyhook on held-out
+    demonstration roads (a random init does not; skyhook rather than hybrid: with 600 samples
+    of 0.5 s episodes a memoryless MLP cannot clone hybrid's switching on estimated velocities
+    to new roads, for PPO's warm start neither), the critics' Q(s, a_demo) follows the
+    demonstrations' discounted returns (six roads do not teach it returns on new ones: the road
+    ahead is not in the state), the target critics are the critics, the replay buffer holds the
+    demonstrations (raw, each episode's end a truncation), and SAC updates run from there."""
+    import torch as th
+
+    config = _sac_config()
+    env_cfg = config.env_config()
+    demos = collect_demonstrations("skyhook", env_cfg, episodes=6, seed=0)
+    held = collect_demonstrations("skyhook", env_cfg, episodes=2, seed=100)
+    venv = VecNormalize(MonoShockSB3VecEnv(2, config=env_cfg), **config.vecnormalize_kwargs())
+    model = algo_class("sac")(config.policy, venv, seed=0, **config.model_kwargs())
+    h_obs, h_act = np.concatenate(held.observations), np.concatenate(held.actions)
+
+    def held_fit() -> tuple[float, float]:
+        """Mean squared error and share of agreeing sides (firmer or softer than mid-range)."""
+        predicted, _ = model.predict(venv.normalize_obs(h_obs), deterministic=True)
+        return float(np.mean((predicted - h_act) ** 2)), float(np.mean(np.sign(predicted) == np.sign(h_act)))
+
+    before, side_before = held_fit()
+    fit = warm_start_sac(model, venv, demos, epochs=200, batch_size=128, seed=0)
+    after, side_after = held_fit()
+    assert before > 0.5 and after < 0.15 and after < 0.2 * before, (before, after)
+    assert side_after > 0.9 and side_after > side_before + 0.2, (side_before, side_after)
+    assert fit["action_mse"] < 0.15 and fit["samples"] == demos.n_steps == 600
+    # a small spread, the same everywhere: exploration around the demonstrated command
+    t_obs = th.as_tensor(venv.normalize_obs(h_obs), dtype=th.float32)
+    with th.no_grad():
+        _, log_std, _ = model.policy.actor.get_action_dist_params(t_obs)
+    assert th.allclose(log_std, th.full_like(log_std, fit["log_std"]))
+    # the critics: Q(s, a_demo) follows the Monte Carlo return (rewards unnormalised in this config)
+    assert not config.normalize.norm_reward
+    g, keep = _mc_returns(demos, model.gamma)
+    d_obs = th.as_tensor(venv.normalize_obs(np.concatenate(demos.observations)), dtype=th.float32)
+    d_act = th.as_tensor(np.concatenate(demos.actions), dtype=th.float32)
+    with th.no_grad():
+        qs, q_target = model.policy.critic(d_obs, d_act), model.policy.critic_target(d_obs, d_act)
+    for q, qt in zip(qs, q_target):
+        q = q.numpy().ravel()
+        assert np.corrcoef(q[keep], g[keep])[0, 1] > 0.6
+        assert np.array_equal(q, qt.numpy().ravel())
+    assert fit["value_mse"] < fit["value_var"]
+    # the buffer: the demonstrations as SAC stores its own transitions (raw observations and rewards)
+    buf = model.replay_buffer
+    rows = demos.n_steps // 2
+    assert fit["buffer_transitions"] == demos.n_steps and buf.pos == rows
+    obs = np.concatenate(demos.observations)
+    np.testing.assert_array_equal(buf.observations[:rows].reshape(-1, obs.shape[1]), obs)
+    np.testing.assert_array_equal(buf.actions[:rows].reshape(-1, 2), np.concatenate(demos.actions))
+    np.testing.assert_array_equal(buf.rewards[:rows].ravel(), np.concatenate(demos.rewards).astype(np.float32))
+    nxt = buf.next_observations[:rows].reshape(-1, obs.shape[1])
+    ends = np.cumsum([len(r) for r in demos.rewards]) - 1
+    inner = np.setdiff1d(np.arange(len(obs)), ends)
+    np.testing.assert_array_equal(nxt[inner], obs[inner + 1])
+    np.testing.assert_array_equal(nxt[ends], np.stack(demos.final_observations))
+    done = buf.dones[:rows].ravel().astype(bool)
+    assert np.array_equal(np.flatnonzero(done), ends) and buf.timeouts[:rows].ravel()[ends].all()
+    # SAC trains from there: updates happen and keep the networks finite
+    model.learn(100)
+    assert model._n_updates > 0 and buf.pos > rows
+    assert all(np.isfinite(p.detach().numpy()).all() for p in model.policy.parameters())
+
+
+def test_sac_warm_started_run_through_train(tmp_path):
+    """shockenv train with run.warm_start_controller for SAC: eval.json records the fit; a
+    physically invalid spread and a memory-optimised buffer are refused, naming the setting."""
+    from shockenv.agents import train
+
+    config = _sac_config(**{"run.warm_start_controller": "hybrid", "run.warm_start_episodes": 2,
+                            "run.warm_start_epochs": 3, "run.eval_freq": 0, "run.checkpoint_freq": 0})
+    run_dir = train.run(config, tmp_path, progress_bar=False)
+    warm = json.loads((run_dir / "eval.json").read_text())["training"]["warm_start"]
+    assert warm["controller"] == "hybrid" and warm["samples"] == warm["buffer_transitions"] == 200
+    demos = collect_demonstrations("skyhook", config.env_config(), episodes=1, seed=0)
+    venv = MonoShockSB3VecEnv(2, config=config.env_config())
+    model = algo_class("sac")(config.policy, venv, seed=0, **config.model_kwargs())
+    with pytest.raises(ValueError, match="log_std"):
+        warm_start_sac(model, venv, demos, epochs=1, log_std=-30.0)
+    mem = algo_class("sac")(config.policy, venv, seed=0, optimize_memory_usage=True,
+                            replay_buffer_kwargs={"handle_timeout_termination": False}, **config.model_kwargs())
+    with pytest.raises(ValueError, match="optimize_memory_usage"):
+        warm_start_sac(mem, venv, demos, epochs=1)
+    assert 0 < SAC_ACTION_CLIP < 1
