@@ -360,6 +360,13 @@ class RigResult:
             s = self.states[m, i_state]  # the stored volume changes by C ds (cavity included)
             pc = pres * comp
             chambers += float(np.sum(0.5 * (pc[1:] + pc[:-1]) * np.diff(s)))
+        # with mass-conserving continuity the stored volume also grows by kappa p dV as a chamber's
+        # walls move (FluidParams.continuity, docs/model.md, "Mass-conserving continuity")
+        k = p[model.I_KAPPA]
+        if k > 0.0:
+            v_own = self.damper_inputs[m, 1] if self.damper.mounted else v
+            dv_r, dv_h = -p[model.I_AR] * v_own, p[model.I_AH] * (v_own - o["v_fp"])
+            chambers += _trapezoid(k * (o["p_r"] ** 2 * dv_r + o["p_h"] ** 2 * dv_h), t)
         stored = {"chambers": chambers}
         for key, name in (("gas", "energy_gas"), ("valves", "energy_valve"), ("kinetic", "energy_kinetic"),
                           ("potential", "energy_potential")):
@@ -379,8 +386,11 @@ class RigResult:
 
         ``stored_*`` is the volume a chamber took up by compression (``C dp``, a vapour cavity
         counted as negative storage); ``net_inflow_*`` the volume its boundaries and the
-        reported port, leakage and floating-piston flows brought in. Both sides agree for each
-        chamber, and their sum equals the gas volume change less the rod volume pushed in.
+        reported port, leakage and floating-piston flows brought in (with mass-conserving
+        continuity each wall's swept volume counted at the chamber's ``1 + kappa p``, docs/model.md,
+        "Mass-conserving continuity"). Both sides agree for each chamber, and their sum equals the gas volume
+        change less the rod volume pushed in, plus ``swept_at_pressure``: minus the integral of
+        ``kappa p dV`` over both chambers' walls (zero with the thesis's volume continuity).
         """
         m = self.window(t_start, t_end)
         t, o = self.t_s[m], {k: v[m] for k, v in self.outputs.items()}
@@ -393,13 +403,16 @@ class RigResult:
             s = self.states[m, i_state]
             stored[key] = float(np.sum(0.5 * (comp[1:] + comp[:-1]) * np.diff(s)))
         across = o["q_port_r"] - o["q_port_c"] + o["q_leak"]  # rod side -> head side
-        inflow_r = _trapezoid(p[model.I_AR] * v - across, t)
-        inflow_h = _trapezoid(-p[model.I_AH] * v + p[model.I_AH] * o["v_fp"] + across, t)
+        k = p[model.I_KAPPA]
+        inflow_r = _trapezoid(p[model.I_AR] * v * (1.0 + k * o["p_r"]) - across, t)
+        inflow_h = _trapezoid((p[model.I_AH] * o["v_fp"] - p[model.I_AH] * v) * (1.0 + k * o["p_h"]) + across, t)
+        swept = _trapezoid(k * (o["p_r"] * p[model.I_AR] * v + o["p_h"] * p[model.I_AH] * (o["v_fp"] - v)), t)
         return {
             "stored_r": stored["r"], "net_inflow_r": inflow_r,
             "stored_h": stored["h"], "net_inflow_h": inflow_h,
             "stored_total": stored["r"] + stored["h"],
             "gas_minus_rod": float((o["v_g"][-1] - o["v_g"][0]) - p[model.I_AROD] * (x[-1] - x[0])),
+            "swept_at_pressure": swept,
         }
 
 

@@ -20,6 +20,7 @@ fluid:
   vapour_pressure_pa: 0.0        # Sect. 2.4.5 (~0.1 Pa, taken as zero)
   entrained_air_fraction: 0.0    # volume fraction at 1 atm; cases 0.05 and 0.10 (Sect. 3.2.4)
   air_polytropic_index: 1.4      # isentropic bubbles, Eq. 2.24
+  continuity: mass               # conserves the oil (docs/model.md); "volume": Eqs. 2.54-2.55 as printed
 
 chambers:
   rod_side_volume_m3: 3.24e-4    # App. B, at mid-stroke

@@ -57,7 +57,10 @@ I_SEAL_FC, I_SEAL_VS, I_SEAL_C = COM + 16, COM + 17, COM + 18
 # mount bushing (MountParams): stiffness (0 = rigid, the flag every mounted path branches on),
 # damping, and the rod force it carries at rest (its static installed length holds it)
 I_MOUNT_K, I_MOUNT_C, I_MOUNT_F0 = COM + 19, COM + 20, COM + 21
-N_PARAMS = COM + 22
+# mass-conserving continuity (FluidParams.continuity, docs/model.md, "Mass-conserving continuity"): the growth of
+# the oil's stored volume per pascal, 1/beta_l + 1/beta_c; 0 for the thesis's volume form
+I_KAPPA = COM + 22
+N_PARAMS = COM + 23
 #: the packed entries that depend on the oil's viscosity (``set_viscosity`` rewrites them)
 VISCOUS_ENTRIES = (I_MU, I_GLEAK, I_RGX, REB + D_CLAM, COM + D_CLAM)
 
@@ -134,6 +137,7 @@ def pack(params: DamperParams) -> np.ndarray:
     p[I_VH0] = params.chambers.head_side_volume_m3
     p[I_BETA_L] = fl.bulk_modulus_pa
     p[I_BETA_C] = _tube_bulk_modulus(params)
+    p[I_KAPPA] = 1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C] if fl.continuity == "mass" else 0.0
     p[I_AIR_R] = fl.entrained_air_fraction * p[I_VR0]
     p[I_AIR_H] = fl.entrained_air_fraction * p[I_VH0]
     p[I_AIR_N] = fl.air_polytropic_index
@@ -602,9 +606,10 @@ def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.nda
     Jacobian. Returns ``(d(ds_r/dt)/dv, d(ds_h/dt)/dv)`` [Pa/m].
     """
     vol_r, vol_h = _volumes(x, v_g, p)
-    _, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
-    _, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
-    return (p[I_AR] - p[I_AGX]) / cr, (p[I_AGX] - p[I_AH]) / ch
+    pr, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+    ph, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
+    k = p[I_KAPPA]
+    return (p[I_AR] * (1.0 + k * pr) - p[I_AGX]) / cr, (p[I_AGX] - p[I_AH] * (1.0 + k * ph)) / ch
 
 
 @njit(cache=CACHE)
@@ -620,19 +625,27 @@ def _shared_rates(y: np.ndarray, i_fp: int, v: float, a_t: float, q_out: float, 
     a_h = p[I_AH]
     i_g = i_fp + 1
     acc, dacc_v, dacc_ph, dacc_vg, _, _ = _fp_accel(y[i_fp], y[i_g], ph, a_t, p)
-    flow_r = p[I_AR] * v - q_out + q_in - q_leak
-    flow_h = -a_h * v + a_h * y[i_fp] + q_out - q_in + q_leak
+    # The chambers' volume changes, -dV/dt, each scaled by the chamber's (1 + kappa p): with it
+    # the oil's stored volume (the volume it would take at zero pressure) is conserved exactly;
+    # without it (kappa = 0, the thesis's form) each cycle loses W / beta of oil for the
+    # work W dissipated (docs/model.md, "Mass-conserving continuity")
+    k = p[I_KAPPA]
+    pr = chamber_pressure(y[0], p)[0]
+    sweep_r = p[I_AR] * v * (1.0 + k * pr)
+    sweep_h = (a_h * y[i_fp] - a_h * v) * (1.0 + k * ph)
+    flow_r = sweep_r - q_out + q_in - q_leak
+    flow_h = sweep_h + q_out - q_in + q_leak
     f[0] = flow_r / cr
     f[1] = flow_h / ch
     f[i_fp] = acc
     f[i_g] = a_h * y[i_fp]  # Eq. 2.154
     if want_jac:
         jac[:, :] = 0.0
-        jac[0, 0] = -cond * dpr / cr - flow_r * dcr / (cr * cr)
+        jac[0, 0] = (p[I_AR] * v * k * dpr - cond * dpr) / cr - flow_r * dcr / (cr * cr)
         jac[0, 1] = cond * dph / cr
         jac[1, 0] = cond * dpr / ch
-        jac[1, 1] = -cond * dph / ch - flow_h * dch / (ch * ch)
-        jac[1, i_fp] = a_h / ch
+        jac[1, 1] = ((a_h * y[i_fp] - a_h * v) * k * dph - cond * dph) / ch - flow_h * dch / (ch * ch)
+        jac[1, i_fp] = a_h * (1.0 + k * ph) / ch
         if dph > 0.0:  # the head volume shrinks as the gas grows
             jac[1, i_g] = flow_h / (ch * ch) * (1.0 / p[I_BETA_L] + 1.0 / p[I_BETA_C])
         jac[i_fp, 1] = dacc_ph * dph

@@ -62,6 +62,11 @@ class FluidParams:
     vapour_pressure_pa: float = 0.0
     entrained_air_fraction: float = 0.0  # volume fraction of air bubbles at atmospheric pressure
     air_polytropic_index: float = 1.4
+    # Continuity of the chambers: "mass" conserves the oil exactly (docs/model.md,
+    # "Mass-conserving continuity"); "volume" is the thesis's Eqs. 2.54-2.55 as printed, which
+    # lose W / beta of oil per cycle of dissipated work W (the floating piston creeps by ~0.1 %
+    # of the gas volume per cycle at 0.5 m/s, 5 Hz)
+    continuity: Literal["mass", "volume"] = "mass"
     # Oil temperature: None (the thesis set) uses viscosity_pas as given; a temperature sets the
     # viscosity by the Walther equation (ASTM D341) through the oil's two data-sheet points.
     temperature_c: float | None = None
@@ -71,6 +76,7 @@ class FluidParams:
     def __post_init__(self) -> None:
         _plain(self)
         _positive(self, "density_kgpm3", "bulk_modulus_pa", "viscosity_pas")
+        _check(self, "continuity", self.continuity in ("mass", "volume"), "'mass' or 'volume'")
         _non_negative(self, "vapour_pressure_pa")
         _check(self, "entrained_air_fraction", 0.0 <= self.entrained_air_fraction < 0.5, "in [0, 0.5)")
         _check(self, "air_polytropic_index", 1.0 <= self.air_polytropic_index <= 1.67, "in [1, 1.67]")

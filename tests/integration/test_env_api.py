@@ -815,6 +815,8 @@ def test_a_road_spike_gives_a_solver_error_or_finite_steps_never_nan(fidelity, h
             env.step(np.ones(2, np.float32))  # a failed episode needs a reset
         obs, info = env.reset(seed=1)
         assert _all_finite(obs, info) and info["time_s"] == 0.0
+    elif height_m >= 5.0:  # the head side peaks near the validity bound (0.1 x bulk modulus, 152 MPa)
+        assert raised is None or "validity bound" in str(raised)
     else:
         assert raised is None
 

@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shockenv.damper import Damper, DamperParams
+from shockenv.damper import Damper, DamperParams, model
 from shockenv.damper.params import FluidParams, GasParams
 from shockenv.rig import SineStroke, run_rig
 
@@ -51,11 +51,39 @@ def test_fluid_volume_bookkeeping_closes(params, stroke, fidelity, mode):
     # each chamber: volume taken up by compression (or lost to a vapour cavity) = net inflow
     assert vb["stored_r"] == pytest.approx(vb["net_inflow_r"], abs=1e-3 * swept)
     assert vb["stored_h"] == pytest.approx(vb["net_inflow_h"], abs=1e-3 * swept)
-    # whole damper: internal flows cancel; stored volume = gas growth - rod volume pushed in.
-    # The bookkeeping's trapezoid on the output grid matches one fixed step per sample (measured
-    # <= 2e-7 of the swept volume); error-controlled steps that split a sample leave it up to
-    # 1.5e-5 (1 m/s, 10 Hz, cavitating)
-    assert vb["stored_total"] == pytest.approx(vb["gas_minus_rod"], abs=(1e-5 if mode == "fixed" else 5e-5) * swept)
+    # whole damper: internal flows cancel; stored volume = gas growth - rod volume pushed in (+ the
+    # walls' kappa p dV of mass-conserving continuity). The bookkeeping's trapezoid on the output
+    # grid matches one fixed step per sample (measured <= 2e-7 of the swept volume);
+    # error-controlled steps that split a sample leave it up to 1.5e-5 (1 m/s, 10 Hz, cavitating)
+    assert vb["stored_total"] == pytest.approx(vb["gas_minus_rod"] + vb["swept_at_pressure"],
+                                               abs=(1e-5 if mode == "fixed" else 5e-5) * swept)
+
+
+def _gas_volume_creep(params: DamperParams, stroke: SineStroke) -> tuple[float, float]:
+    """Mean change of the gas volume per cycle [m^3] after two settling cycles, and the
+    dissipated work per cycle [J], of ``stroke`` at a tight tolerance."""
+    r = run_rig(Damper(params), stroke, dt_s=1e-4, rtol=1e-5)
+    per = int(round(1.0 / (stroke.frequency_hz * 1e-4)))
+    v_g = r.column("state_v_g")[::per]
+    cycles = len(v_g) - 1
+    work = r.energy_balance(2.0 / stroke.frequency_hz, cycles / stroke.frequency_hz).dissipated_total_j
+    return float(np.mean(np.diff(v_g)[2:])), work / (cycles - 2)
+
+
+@pytest.mark.parametrize("stroke", [SineStroke(5.0, peak_velocity_mps=0.5, cycles=8.0),
+                                    SineStroke(10.0, peak_velocity_mps=1.0, cycles=8.0)], ids=["5Hz", "10Hz-cavitating"])
+def test_oil_is_conserved_cycle_after_cycle(stroke):
+    """Mass-conserving continuity keeps the floating piston where it was, cycle after cycle; the
+    thesis's volume form loses W / beta_eff of oil per cycle (beta_eff = 1/kappa: oil and tube),
+    W the work dissipated, so its gas volume creeps by that much (docs/model.md, "Mass-conserving continuity")."""
+    volume_form = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
+                                                                                continuity="volume"))
+    creep_volume, work = _gas_volume_creep(volume_form, stroke)
+    kappa = Damper().packed[model.I_KAPPA]  # 1/beta_l + 1/beta_c
+    assert Damper(volume_form).packed[model.I_KAPPA] == 0.0
+    assert creep_volume == pytest.approx(work * kappa, rel=0.05)
+    creep_mass, _ = _gas_volume_creep(DamperParams(), stroke)
+    assert abs(creep_mass) < 1e-3 * creep_volume
 
 
 def test_cavity_collapses_and_its_volume_is_accounted():

@@ -55,8 +55,8 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: recorded at commit 459a6cb, before the mount and the thermal state existed (the same runs as
 #: below; /tmp/h1-hash.py of the issue-14 work). Off, both elements must leave these bytes alone.
 #: The model then had the thesis's volume continuity, so the runs below select it
-#: (``FluidParams.continuity = "volume"``; the default conserves the oil's mass, docs/model.md
-#: correction 4).
+#: (``FluidParams.continuity = "volume"``; the default conserves the oil's mass, docs/model.md,
+#: "Mass-conserving continuity").
 RIG_BYTES = {("full", "adaptive"): "16dd2e749d6c48c2", ("full", "fixed"): "c7662ff4e68c117a",
              ("reduced", "adaptive"): "0e526507058b2159", ("reduced", "fixed"): "720b4b21e75ae58f"}
 VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
