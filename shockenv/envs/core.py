@@ -26,6 +26,7 @@ as they were before the step, ``failed[i]`` and ``failure_reasons[i]`` say what 
 from __future__ import annotations
 
 import threading
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -211,7 +212,7 @@ class SimCore:
     def _car_option(options: dict | None):
         """(road options, pinned car or None, its name for errors): ``options['car']`` taken out
         (the scenario source knows roads only), or the car of ``options['scenario']``."""
-        if not options:
+        if not options or not isinstance(options, Mapping):  # not a mapping: the scenario source says so
             return options, None, ""
         if "car" in options:
             rest = {k: v for k, v in options.items() if k != "car"}
