@@ -81,7 +81,11 @@ class MonoShockEnv(gym.Env):
     humps, potholes and steps on top if ``road.events_per_km`` > 0, from the
     environment's seeded generator, or fixed with ``reset(options=...)``: ``road_class``,
     ``speed_mps``, ``road_seed``, ``road_profile`` (a ``shockenv.road.RoadProfile``) or
-    ``scenario`` (a ``shockenv.envs.Scenario``).
+    ``scenario`` (a ``shockenv.envs.Scenario``). The car is the configured one, or with
+    ``randomisation`` set one drawn at each reset around it (sprung mass, tyre stiffness, gas
+    charge, valve wear, entrained air); ``car`` (a ``shockenv.scenario.CarVariant``, also
+    ``Scenario.car``) pins the episode's car. ``info["car_*"]`` reports it, with its static tyre
+    load ``car_static_tyre_force_n``.
 
     ## Episode End
     There is no terminal state. Episodes are truncated after ``episode_duration_s`` (default
