@@ -579,8 +579,9 @@ def reduced_project(y_old: np.ndarray, y: np.ndarray) -> None:
 
 
 @njit(cache=CACHE)
-def _volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
-    """Chamber volumes at stroke x (2.34): the head side also gives way to the gas."""
+def chamber_volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
+    """Rod- and head-side chamber volumes [m^3] at stroke x (2.34): the head side also gives way
+    to the gas (volume v_g)."""
     return p[I_VR0] - p[I_AR] * x, p[I_VH0] + p[I_AH] * x - (v_g - p[I_VG0])
 
 
@@ -588,7 +589,7 @@ def _volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
 def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndarray):
     """Both chambers: whether their volumes (and the gas's) are positive, each pressure and
     compliance with its derivative, and the piston-gap leakage rod -> head (Eq. 2.37)."""
-    vol_r, vol_h = _volumes(x, v_g, p)
+    vol_r, vol_h = chamber_volumes(x, v_g, p)
     ok = vol_r > 0.0 and vol_h > 0.0 and v_g > 0.0
     pr, dpr, cr, dcr = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
     ph, dph, ch, dch = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
@@ -605,7 +606,7 @@ def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.nda
     stiff hydraulic coupling a system that drives the stroke (the quarter car) needs in its
     Jacobian. Returns ``(d(ds_r/dt)/dv, d(ds_h/dt)/dv)`` [Pa/m].
     """
-    vol_r, vol_h = _volumes(x, v_g, p)
+    vol_r, vol_h = chamber_volumes(x, v_g, p)
     pr, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
     ph, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
     k = p[I_KAPPA]
@@ -797,7 +798,7 @@ def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v
                     p: np.ndarray, out: np.ndarray) -> None:
     """Outputs shared by both fidelities: pressures, volumes, forces, gas and piston terms."""
     x, v, a_t = inp[0], inp[1], inp[2]
-    vol_r, vol_h = _volumes(x, v_g, p)
+    vol_r, vol_h = chamber_volumes(x, v_g, p)
     pr_, _, cr, _ = _chamber(s_r, vol_r, p[I_AIR_R], p[I_CCAV_R], p)
     ph_, _, ch, _ = _chamber(s_h, vol_h, p[I_AIR_H], p[I_CCAV_H], p)
     _, _, _, _, pg, ff = _fp_accel(v_fp, v_g, ph, a_t, p)

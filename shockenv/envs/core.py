@@ -32,6 +32,7 @@ import numpy as np
 
 from .. import road as roads
 from ..damper import model as dm
+from ..damper import thermal
 from ..metrics.iso2631 import wk_sos
 from ..solvers import SolverError
 from ..solvers import fast as fast_solver
@@ -141,6 +142,9 @@ class SimCore:
         self.inps = np.zeros((n, 2, 2))  # per-car scratch rows of the road input within a substep
         self.status = np.zeros(n, dtype=np.int64)
         self.failed = np.zeros(n, dtype=bool)  # physics failure in the car's last step (failures="flag")
+        # oil temperature per car (DamperParams.thermal; shockenv.damper.thermal), None when off
+        self.oil_temperatures_c = (np.full(n, config.damper.fluid.temperature_c)
+                                   if config.damper.thermal.enabled else None)
         self.failure_reasons = [""] * n
         if failures == "flag":  # the state before the step, restored on the cars that fail
             self._saved = (np.empty_like(self.ys), np.empty_like(self.cs), np.empty_like(self.wk_zs),
@@ -190,6 +194,9 @@ class SimCore:
             car = cars.draw_variant(self.config.randomisation, rng)
             car_cfg = cars.car_config(self.config, car, "the randomised car")
         self._set_car(i, car, car_cfg)
+        if self.oil_temperatures_c is not None:  # the oil starts cold again, its row's viscosity too
+            thermal.reset_env_temperature(self.oil_temperatures_c, i, (car_cfg or self.config).damper,
+                                          self.ps[i, qc.N_VEHICLE:])
         self.roads[i] = road.samples
         self.profiles[i] = road.profile
         self.scenarios[i] = sc
@@ -247,6 +254,8 @@ class SimCore:
         sh = self._shadow
         sh.roads[0] = self.roads[i]
         sh.ps[0], sh.cmd_maps[0], sh.y0s[0] = self.ps[i], self.cmd_maps[i], self.y0s[i]  # the same car
+        if sh.oil_temperatures_c is not None:  # heated from the same start temperature, the same car's oil
+            sh.oil_temperatures_c[0], sh.car_configs[0] = self.oil_temperatures_c[i], self.car_configs[i]
         sh.ys[0], sh.ks[0], sh.wk_zs[0] = self.y0s[i], 0, 0.0
         sh.cs[0] = sh.targets[0] = self.nominal_normalised(i)
         key = self.reward_model.comfort_column
@@ -358,14 +367,23 @@ class SimCore:
                 now[bad] = saved[bad]
             self.failed[bad] = True
             self.ks += self.n_sub * (active & ~failed)
+            self._heat(active & ~failed)
             return failed
         self.ks += self.n_sub * active
+        self._heat(active)
         return None
+
+    def _heat(self, cars: np.ndarray) -> None:
+        """The oil temperature of the cars that stepped, from the work done on their dampers."""
+        if self.oil_temperatures_c is not None:
+            dampers = [(c or self.config).damper for c in self.car_configs]
+            thermal.advance_env_temperatures(self.oil_temperatures_c, self.reports[:, kn.R_EDISS], self.n_sub * self.h,
+                                             dampers, self.ps[:, qc.N_VEHICLE:], cars)
 
     # --- physics failures ---------------------------------------------------------------
     @property
     def state_names(self) -> tuple[str, ...]:
-        return ("z_s", "zdot_s", "z_u", "zdot_u") + (dm.FULL_STATES if self.full else dm.REDUCED_STATES)
+        return ("z_s", "zdot_s", "z_u", "zdot_u") + dm.state_names(self.config.damper, self.config.fidelity)
 
     def solver_error(self, i: int, whose: str = "") -> SolverError:
         """The ``SolverError`` of car ``i``'s failed step: reason, time at the step's end, state."""
@@ -405,14 +423,12 @@ class SimCore:
     def _volume_reason(self, i: int, y: np.ndarray, where: str) -> str:
         """A chamber or the gas at zero volume in car ``i``'s state ``y``: the stroke limit if the
         stroke is outside the damper's travel, a numerical blow-up inside it otherwise."""
-        pd = self.ps[i, qc.N_VEHICLE:]
-        x, v_g = y[0] - y[2], y[-1]
+        x, v_g = qc.damper_stroke(y, self.ps[i]), qc.gas_volume(y, self.ps[i])
         lo, hi = self.config.damper.stroke_limits_m
         if not lo < x < hi:
             return (f"stroke limit: stroke {x * 1e3:.4g} mm at {where}, outside the damper's travel "
                     f"({lo * 1e3:.4g}, {hi * 1e3:.4g}) mm (the bump stops did not hold the car)")
-        vol_r = pd[dm.I_VR0] - pd[dm.I_AR] * x
-        vol_h = pd[dm.I_VH0] + pd[dm.I_AH] * x - (v_g - pd[dm.I_VG0])
+        vol_r, vol_h = dm.chamber_volumes(x, v_g, self.ps[i, qc.N_VEHICLE:])
         what = ("gas volume" if not v_g > 0.0 else "head-side chamber volume" if not vol_h > 0.0
                 else "rod-side chamber volume" if not vol_r > 0.0 else "a chamber or gas volume")
         return (f"numerical blow-up: {what} reached zero at {where} inside the stroke "

@@ -244,8 +244,7 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
             return H_NON_FINITE
     pd = p[qc.N_VEHICLE:]
     x, v_g = qc.damper_stroke(y, p), qc.gas_volume(y, p)
-    vol_r = pd[dm.I_VR0] - pd[dm.I_AR] * x
-    vol_h = pd[dm.I_VH0] + pd[dm.I_AH] * x - (v_g - pd[dm.I_VG0])
+    vol_r, vol_h = dm.chamber_volumes(x, v_g, pd)
     if not (vol_r > 0.0 and vol_h > 0.0 and v_g > 0.0):
         return H_VOLUME
     for i in range(report.shape[0]):

@@ -176,3 +176,49 @@ def test_env_temperatures_heat_each_car_from_its_damper_work():
                                                                                temperature_c=temps[0])))
     assert core.ps[0, qc.N_VEHICLE:].tobytes() == row.tobytes()
     assert core.ps[1].tobytes() == core.p.tobytes()
+
+
+THERMAL_ENV = ["damper.fluid.temperature_c=20", "damper.thermal.heat_capacity_jpk=50",
+               "damper.thermal.conductance_wpk=1"]
+
+
+def test_env_reports_the_oil_heating_up_and_reset_cools_it():
+    """Through ``gymnasium.make``: ``info['oil_temperature_c']`` follows the exact lumped step of
+    each control step's damper work, a reset starts the oil at ``fluid.temperature_c`` again, and
+    the key is absent with the thermal state off."""
+    import gymnasium as gym
+
+    env = gym.make("MonoShock-v0", fidelity="reduced", overrides=THERMAL_ENV)
+    cfg = env.unwrapped.config
+    _, info = env.reset(seed=0, options={"road_class": "D", "speed_mps": 30.0})
+    assert info["oil_temperature_c"] == 20.0
+    expected, dt = 20.0, cfg.substeps * cfg.physics_step_s
+    for _ in range(60):
+        _, _, _, _, info = env.step(env.action_space.sample())
+        expected = thermal.oil_temperature_step(expected, info["damper_work_j"], dt, cfg.damper.thermal)
+        assert info["oil_temperature_c"] == pytest.approx(expected, rel=1e-12)
+    assert info["oil_temperature_c"] > 20.0
+    _, info = env.reset(seed=1)
+    assert info["oil_temperature_c"] == 20.0
+    plain = gym.make("MonoShock-v0", fidelity="reduced")
+    _, info = plain.reset(seed=0)
+    assert "oil_temperature_c" not in info
+
+
+def test_vector_env_heats_each_car_as_a_single_env_would():
+    import gymnasium as gym
+
+    n, options = 2, {"road_class": "C", "speed_mps": 20.0}
+    venv = gym.make_vec("MonoShock-v0", num_envs=n, vectorization_mode="vector_entry_point", fidelity="reduced",
+                        overrides=THERMAL_ENV)
+    singles = [gym.make("MonoShock-v0", fidelity="reduced", overrides=THERMAL_ENV) for _ in range(n)]
+    venv.reset(seed=[3, 4], options=options)
+    for k, env in enumerate(singles):
+        env.reset(seed=3 + k, options=options)
+    actions = np.random.default_rng(0).uniform(-1, 1, (30, n) + singles[0].action_space.shape).astype(np.float32)
+    for a in actions:
+        _, _, _, _, infos = venv.step(a)
+        for k, env in enumerate(singles):
+            _, _, _, _, info = env.step(a[k])
+            assert infos["oil_temperature_c"][k] == info["oil_temperature_c"]
+    assert infos["oil_temperature_c"][0] != infos["oil_temperature_c"][1]
