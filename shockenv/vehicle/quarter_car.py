@@ -132,33 +132,49 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
         return st
     f[0], f[1], f[2], f[3] = vs, acc_s, vu, acc_u
     if want_jac:
-        n = y.shape[0]
-        for i in range(N_CAR):
-            for j in range(n):
-                jac[i, j] = 0.0
-        for i in range(N_CAR, n):
-            for j in range(N_CAR):
-                jac[i, j] = 0.0
-        dsusp_x = -pv[V_KS] + dfb
-        jac[0, 1] = 1.0
-        jac[2, 3] = 1.0
-        jac[1, 0] = dsusp_x / ms
-        jac[1, 2] = -dsusp_x / ms
-        jac[1, 1] = dfd_v / ms
-        jac[1, 3] = -dfd_v / ms
-        jac[1, 4] = dfd_r / ms
-        jac[1, 5] = dfd_h / ms
-        jac[3, 0] = -dsusp_x / mu
-        jac[3, 2] = (dsusp_x + dft_z) / mu
-        jac[3, 1] = -dfd_v / mu
-        jac[3, 3] = (dfd_v + dft_v) / mu
-        jac[3, 4] = -dfd_r / mu
-        jac[3, 5] = -dfd_h / mu
         # the chambers see the stroke rate (Eqs. 2.54-2.55): the stiff hydraulic coupling
         gr, gh = dm.stroke_rate_partials(yd[0], yd[1], x, yd[-1], pd)
-        jac[4, 1], jac[4, 3] = gr, -gr
-        jac[5, 1], jac[5, 3] = gh, -gh
+        _car_jacobian(jac, pv, dfb, dft_z, dft_v, dfd_r, dfd_h, dfd_v, 0.0, -1, gr, gh, 1.0)
     return st
+
+
+@njit(cache=CACHE)
+def _car_jacobian(jac: np.ndarray, pv: np.ndarray, dfb: float, dft_z: float, dft_v: float, df_r: float, df_h: float,
+                  df_v: float, df_d: float, i_m: int, gr: float, gh: float, dvd_v: float) -> None:
+    """The car's rows and columns of the Jacobian (the damper's block is already in place): the
+    strut force's partials ``df_r, df_h`` (chamber states), ``df_v`` (stroke rate) and ``df_d``
+    (a mount's deflection, state ``i_m``; -1 without a mount), the chambers' pressure rates per
+    unit damper stroke rate ``gr, gh`` and the damper's stroke rate per unit strut rate ``dvd_v``
+    (1 without a mount, whose deflection then takes the rest)."""
+    n = jac.shape[0]
+    ms, mu = pv[V_MS], pv[V_MU]
+    for i in range(N_CAR):
+        for j in range(n):
+            jac[i, j] = 0.0
+    for i in range(N_CAR, n):
+        for j in range(N_CAR):
+            jac[i, j] = 0.0
+    dsusp_x = -pv[V_KS] + dfb
+    jac[0, 1] = 1.0
+    jac[2, 3] = 1.0
+    jac[1, 0] = dsusp_x / ms
+    jac[1, 2] = -dsusp_x / ms
+    jac[1, 1] = df_v / ms
+    jac[1, 3] = -df_v / ms
+    jac[1, 4] = df_r / ms
+    jac[1, 5] = df_h / ms
+    jac[3, 0] = -dsusp_x / mu
+    jac[3, 2] = (dsusp_x + dft_z) / mu
+    jac[3, 1] = -df_v / mu
+    jac[3, 3] = (df_v + dft_v) / mu
+    jac[3, 4] = -df_r / mu
+    jac[3, 5] = -df_h / mu
+    jac[4, 1], jac[4, 3] = gr * dvd_v, -gr * dvd_v
+    jac[5, 1], jac[5, 3] = gh * dvd_v, -gh * dvd_v
+    if i_m >= 0:
+        jac[1, i_m] = df_d / ms
+        jac[3, i_m] = -df_d / mu
+        jac[i_m, 1], jac[i_m, 3] = 1.0 - dvd_v, dvd_v - 1.0
 
 
 @njit(cache=CACHE)
@@ -190,36 +206,11 @@ def _car_rhs_mounted(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarra
         return st
     f[0], f[1], f[2], f[3] = vs, acc_s, vu, acc_u
     if want_jac:
-        for i in range(N_CAR):
-            for j in range(n):
-                jac[i, j] = 0.0
-        for i in range(N_CAR, n):
-            for j in range(N_CAR):
-                jac[i, j] = 0.0
-        # the force through the mount, chained through v_d
+        # the force through the mount, chained through v_d; the chambers see the stroke rate
+        # through v_d, the mount the rest of it
         df_r, df_h, df_d, df_v = dfd_r + dfd_v * dvd_r, dfd_h + dfd_v * dvd_h, dfd_v * dvd_d, dfd_v * dvd_v
-        dsusp_x = -pv[V_KS] + dfb
-        jac[0, 1] = 1.0
-        jac[2, 3] = 1.0
-        jac[1, 0] = dsusp_x / ms
-        jac[1, 2] = -dsusp_x / ms
-        jac[1, 1] = df_v / ms
-        jac[1, 3] = -df_v / ms
-        jac[1, 4] = df_r / ms
-        jac[1, 5] = df_h / ms
-        jac[1, i_m] = df_d / ms
-        jac[3, 0] = -dsusp_x / mu
-        jac[3, 2] = (dsusp_x + dft_z) / mu
-        jac[3, 1] = -df_v / mu
-        jac[3, 3] = (df_v + dft_v) / mu
-        jac[3, 4] = -df_r / mu
-        jac[3, 5] = -df_h / mu
-        jac[3, i_m] = -df_d / mu
-        # the chambers see the stroke rate through v_d, the mount the rest of it
         gr, gh = dm.stroke_rate_partials(y[4], y[5], x - y[i_m], y[i_m - 1], pd)
-        jac[4, 1], jac[4, 3] = gr * dvd_v, -gr * dvd_v
-        jac[5, 1], jac[5, 3] = gh * dvd_v, -gh * dvd_v
-        jac[i_m, 1], jac[i_m, 3] = 1.0 - dvd_v, dvd_v - 1.0
+        _car_jacobian(jac, pv, dfb, dft_z, dft_v, df_r, df_h, df_v, df_d, i_m, gr, gh, dvd_v)
     return st
 
 
