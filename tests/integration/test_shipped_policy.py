@@ -34,8 +34,9 @@ def shipped():
 
 
 #: what changed in the default physics since the shipped policy was trained: the floating-piston
-#: seal term went from 300 to 100 N s/m (solver v2, issue 11). The run directory keeps the damper
-#: it was trained on; it will be retrained on the current default (issue 13).
+#: seal term went from 300 to 100 N s/m (solver v2, issue 11), which the run directory keeps as it
+#: was trained; and the chambers' continuity became mass-conserving (FluidParams.continuity), which
+#: its record (re-driven at ef2a156) uses. It will be retrained on the current default (issue 13).
 TRAINED_SEAL_NSPM = 300.0
 
 
