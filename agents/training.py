@@ -45,9 +45,9 @@ from shockenv.scenario import Scenario
 
 __all__ = [
     "ALGOS", "CONFIG_DIR", "DEFAULT_EVAL_SCENARIOS", "ENV_ID", "EVAL_METRIC_KEYS", "LinearSchedule", "NormalizeConfig",
-    "RunSettings", "Scenario", "TrainConfig", "WARM_START_ALGOS", "algo_class", "car_static_tyre_force_n", "default_config_path",
-    "episode_summary", "hyperparameter_names", "load_train_config", "parse_python_literal", "scenario_summary",
-    "train_config_from_mapping",
+    "RunSettings", "Scenario", "TrainConfig", "WARM_START_ALGOS", "algo_class", "car_static_tyre_force_n",
+    "default_config_path", "episode_summary", "hyperparameter_names", "load_train_config", "parse_python_literal",
+    "scenario_summary", "train_config_from_mapping",
 ]
 
 ENV_ID = "MonoShock-v0"

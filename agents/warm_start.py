@@ -21,7 +21,8 @@ SAC (:func:`warm_start_sac`) takes the same demonstrations and statistics, and
    deterministic action ``tanh(mean)`` is the controller's; the log standard deviation head is
    set to the constant ``log_std`` (small, not collapsed: SAC's entropy term must still see a
    spread). Both critics are fitted to ``Q(s, a_demo)`` = the same Monte Carlo returns as PPO's
-   critic and copied to the target critics;
+   critic (each starting from the mean return: SAC's rewards are often unnormalised, and Adam's
+   small steps would take long to cross the offset) and copied to the target critics;
 4'. pre-fills the replay buffer with the demonstration transitions (raw observations and
    rewards, as SAC stores them: VecNormalize normalises them when sampling; each episode's last
    step done and flagged ``TimeLimit.truncated``, so SAC bootstraps through it, as for its own
@@ -47,7 +48,7 @@ from shockenv.envs import MonoShockEnv
 from .base import rollout
 from .controllers import make_controller
 
-__all__ = ["Demonstrations", "collect_demonstrations", "warm_start_ppo", "warm_start_sac"]
+__all__ = ["Demonstrations", "collect_demonstrations", "fill_replay_buffer", "warm_start_ppo", "warm_start_sac"]
 
 #: actions are clipped to this magnitude before atanh (the SAC actor's pre-tanh mean)
 SAC_ACTION_CLIP = 0.995

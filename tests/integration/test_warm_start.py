@@ -15,7 +15,8 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
 
 from shockenv.agents.training import algo_class, load_train_config  # noqa: E402
-from shockenv.agents.warm_start import SAC_ACTION_CLIP, collect_demonstrations, warm_start_ppo, warm_start_sac  # noqa: E402,E501
+from shockenv.agents.warm_start import (SAC_ACTION_CLIP, collect_demonstrations, warm_start_ppo,  # noqa: E402
+                                         warm_start_sac)
 from shockenv.config import ConfigError  # noqa: E402
 from shockenv.envs import MonoShockEnv  # noqa: E402
 from shockenv.envs.sb3 import MonoShockSB3VecEnv  # noqa: E402
