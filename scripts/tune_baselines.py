@@ -21,6 +21,11 @@ on the same road, averaged over the split's scenarios.
 
 * **Structure (validation split)**: for each classic law, which objective form; the one whose
   tuned gains give the larger front-relative a_w gain on validation is written.
+* **Preview law** (``skyhook_preview``, agents/controllers.py): as a classic law, on the same
+  roads, run in its own env with the road preview (its ``env_overrides``: the observation of
+  ``MonoShockPreview-v0``, noise included; the passive front and nominal are the same car on the
+  same roads). Its grid spans both signs of the feed-forward gain, the preview lead and the
+  smoothing window; c_ff = 0 (plain skyhook) is in it once.
 * **Oracle** (agents/oracle.py), and the same for ``oracle_ideal_valve`` (instant valve; the
   oracle's structure): weights (q_tyre, r) on tuning, minimising a_w with the tyre
   load at most that of the tuned hybrid law on the same split (steep penalty beyond; then a
@@ -33,6 +38,11 @@ on the same road, averaged over the split's scenarios.
     #  --cache, code and env only runs what changed, e.g. 3 min for two extended grids)
     python scripts/tune_baselines.py --dry-run       # print only
     python scripts/tune_baselines.py --controllers hybrid oracle
+    python scripts/tune_baselines.py --controllers skyhook_preview --cache tune_cache.pkl
+    # (preview law alone, the grid below: 215 coarse points x 27 roads, then fine points on the 51
+    #  tuning roads and 2 x 78 validation: 7 900 episodes with the passive ones, 1 900 s CPU;
+    #  measured as three runs sharing one --cache while the grid was extended, 32 + 17 + 8 min
+    #  wall on 2 cores shared with other jobs)
 """
 
 from __future__ import annotations
@@ -58,6 +68,8 @@ from shockenv.scenario import Scenario
 ROOT = Path(__file__).resolve().parents[1]
 SUITE = "full"
 CLASSIC = ("skyhook_on_off", "skyhook", "groundhook", "hybrid", "add", "mixed_sh_add")
+#: laws that read the road preview (tuned as the classic ones, in their own env)
+PREVIEW = ("skyhook_preview",)
 FORMS = ("nominal", "front")
 NOMINAL_OBJECTIVE = {"groundhook": "tyre", "hybrid": "both"}  # others: comfort (v1 forms)
 TYRE_ALLOWANCE = 0.05  # nominal form of the comfort laws: tyre load may grow this much vs nominal
@@ -73,6 +85,15 @@ COARSE = {
     "hybrid": {"c_nspm": [1500.0, 2500.0, 4000.0], "alpha": [0.5, 0.7, 0.9], "min_firmness": [0.0, 0.3]},
     "add": {"max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.2, 0.35]},
     "mixed_sh_add": {"alpha_s": [0.05, 0.2], "max_firmness": [0.6, 1.0], "min_firmness": [0.0, 0.35]},
+    # feed-forward of either sign (negative: softer ahead of a rising road; positive: the body
+    # pushed along the road ahead), leads from the valve's lag (10 ms) to a body-mode fraction,
+    # windows from one control step's road to a 10 Hz smoothing; skyhook's own c_sky range
+    # (extended twice after runs found the optimum on the grid's edge: c_ff -3000 and c_sky 2500,
+    # then c_ff -6000 and c_sky 4000)
+    "skyhook_preview": {"c_sky_nspm": [800.0, 1500.0, 2500.0, 4000.0, 8000.0],
+                        "c_ff_nspm": [-12000.0, -6000.0, -3000.0, -1500.0, -500.0, 0.0, 500.0, 1500.0],
+                        "preview_lead_s": [0.01, 0.03, 0.08], "preview_window_s": [0.03, 0.1],
+                        "min_firmness": [0.0]},
     "oracle": {"q_tyre_m2ps4": [10.0, 30.0, 100.0], "r_force_pkg2": [1e-7, 1e-6, 1e-5]},
 }
 COARSE["oracle_ideal_valve"] = COARSE["oracle"]
@@ -95,24 +116,32 @@ def split_scenarios(split: str, suite: str = SUITE) -> list[Scenario]:
     return out
 
 
-_ENV: Any = None
-_ENV_IDEAL: Any = None
+_DURATION_S: float = 0.0
+_ENVS: dict[tuple[str, ...], Any] = {}
 _ROADS: dict = {}
 
 
 def _init(duration_s: float) -> None:
-    global _ENV, _ENV_IDEAL
-    from shockenv.agents.oracle import IDEAL_VALVE_OVERRIDES
+    global _DURATION_S
+    _DURATION_S = duration_s
+    _ENVS.clear()
+
+
+def _env_for(name: str) -> Any:
+    """The default env, or that env with the controller's own ``env_overrides`` (the ideal-valve
+    oracle's instant valve, agents/oracle.py; the preview law's preview sensor), as the benchmark's
+    runner builds them."""
     from shockenv.envs import MonoShockEnv
-    _ENV = MonoShockEnv(episode_duration_s=duration_s)
-    # the ideal-valve row runs on an instant valve (agents/oracle.py IDEAL_VALVE_OVERRIDES)
-    _ENV_IDEAL = MonoShockEnv(episode_duration_s=duration_s, overrides=list(IDEAL_VALVE_OVERRIDES))
+    overrides = tuple(getattr(CONTROLLERS.get(name), "env_overrides", ()))
+    if overrides not in _ENVS:
+        _ENVS[overrides] = MonoShockEnv(episode_duration_s=_DURATION_S, overrides=list(overrides) or None)
+    return _ENVS[overrides]
 
 
 def _score(job: tuple[str, dict, Scenario]) -> tuple[float, float]:
     """(a_w [m/s^2], tyre load r.m.s. [1]) of one controller on one scenario."""
     name, gains, sc = job
-    env = _ENV_IDEAL if name == "oracle_ideal_valve" else _ENV
+    env = _env_for(name)
     if sc not in _ROADS:
         cfg = env.config
         _ROADS[sc] = sc.road_profile(n_min_cycles_per_m=cfg.road.n_min_cycles_per_m,
@@ -216,6 +245,9 @@ def grid_items(name: str, grid: dict[str, list], extra: dict | None = None) -> l
         g = {**dict(zip(keys, (float(v) for v in values))), **(extra or {})}
         if g.get("min_firmness", 0.0) > g.get("max_firmness", 1.0):
             continue
+        if g.get("c_ff_nspm", 1.0) == 0.0 and any(g[k] != grid[k][0] for k in ("preview_lead_s", "preview_window_s")
+                                                  if k in grid):
+            continue  # without feed-forward the preview's lead and window do nothing: one point
         items.append((name, g))
     return items
 
@@ -323,7 +355,7 @@ def run(names: list[str], *, workers: int = 2, log=print, on_done=None, cache_pa
                 f"({t:+.1%}, {w:+.1%})" for t, w in ev.front[sp]))
         best: dict[str, dict] = {}
         # the hybrid law first: the oracle's tyre-load cap is the tuned hybrid law's
-        for name in dict.fromkeys(n for n in ("hybrid", *ORACLES, *CLASSIC) if n in names):
+        for name in dict.fromkeys(n for n in ("hybrid", *ORACLES, *CLASSIC, *PREVIEW) if n in names):
             best[name] = tune_oracle(ev, best, log, name) if name in ORACLES else tune_classic(name, ev, log)
             if on_done is not None:
                 on_done(name, best[name])
@@ -365,6 +397,9 @@ def write_configs(best: dict, folder: Path = ROOT / "configs" / "agents") -> Non
             lines += [f"#   objective form '{b['form']}': {form}.",
                       f"# Validation: objective form chosen among {FORMS} by the front-relative a_w gain "
                       f"({b['validation_front_gain']:+.2%} on validation)."]
+            if name in PREVIEW:
+                lines.append(f"# Env: the default one with the road preview of shockenv.PREVIEW_OBSERVATION "
+                             f"(env_overrides {list(CONTROLLERS[name].env_overrides)}).")
         lines += [f"# Result vs passive nominal: tuning a_w {tw:+.1%}, tyre load {tt:+.1%}; "
                   f"validation a_w {vw:+.1%}, tyre load {vt:+.1%}.",
                   f"name: {name}"]
@@ -374,7 +409,8 @@ def write_configs(best: dict, folder: Path = ROOT / "configs" / "agents") -> Non
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", nargs="+", choices=[*CLASSIC, *ORACLES], default=[*CLASSIC, *ORACLES])
+    ap.add_argument("--controllers", nargs="+", choices=[*CLASSIC, *ORACLES, *PREVIEW],
+                    default=[*CLASSIC, *ORACLES, *PREVIEW])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dry-run", action="store_true", help="do not write configs/agents/")
     ap.add_argument("--cache", type=Path, default=None,
