@@ -19,8 +19,9 @@
 #   ~20-30 ms here, so 600k transitions at one update per 8 (n_envs 8, train_freq 1,
 #   gradient_steps 1) are ~75k updates in 30 minutes (~330 transitions/s with two runs
 #   sharing the machine), a tenth of what SAC usually gets on control benchmarks.
-# - The shipped PPO config's warm start from the hybrid law (training.warm_start_controller,
-#   agents/warm_start.py) is implemented for PPO only; this config trains SAC from scratch.
+# - This config trains SAC from scratch; a warm start from a classic law (run.warm_start_controller,
+#   agents/warm_start.py: actor, critics and replay buffer from its demonstrations) exists for SAC
+#   too since, and is what configs/train/sac_sensors.yaml uses.
 # - fidelity reduced (quasi-static port valves, <1 % force difference): ~1.6x faster physics;
 #   normalize observations only (the normalised reward is of order one: -(1 + 1.5) for the
 #   passive damper). learning_rate, batch_size, tau, buffer: SB3/RL Zoo's usual SAC values.

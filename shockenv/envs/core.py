@@ -322,13 +322,13 @@ class SimCore:
             self.steps += active
             steps = self.steps[cars]
         self.observation_model.push(cars, self._measure(cars))
-        terms = self.reward_model.step(cars, self.reports, actions, self.last_action, steps)
+        car_rewards = self.reward_model.step(cars, self.reports, actions, self.last_action, steps)
         if every:
             np.copyto(self.last_action, actions)
-            return self.reward_model.total(terms), self.steps >= self.max_steps
+            return car_rewards, self.steps >= self.max_steps
         self.last_action[cars] = actions[cars]
         rewards = np.zeros(self.n)
-        rewards[cars] = self.reward_model.total(terms)
+        rewards[cars] = car_rewards
         truncated = active & (self.steps >= self.max_steps)
         if failed is not None:
             self.reward_model.terms[failed] = 0.0

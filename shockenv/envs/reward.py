@@ -11,7 +11,9 @@ as it would be alone.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
+from .._jit import CACHE
 from ..road.iso8608 import ISO8608_GD_N0, gd_n0
 from . import kernel as kn
 from .config import EnvConfig
@@ -40,6 +42,11 @@ class RewardModel:
         # (relative_to_passive; zero otherwise)
         self.passive_terms = np.zeros((n, config.max_episode_steps if rc.relative_to_passive else 1, 2))
         self.terms = np.zeros((n, len(TERMS)))  # each car's terms of its last step
+        self._every = np.arange(n)  # the rows of a whole-batch step
+        self._rewards = np.zeros(n)
+        # the kernel's constants (_reward_rows): comfort column and scale^2, travel scale^2
+        self._consts = (self.comfort_column, rc.comfort_scale_mps2 ** 2, rc.travel_scale_m ** 2,
+                        bool(rc.relative_to_passive))
 
     def start(self, i: int, sc: Scenario, passive: np.ndarray | None) -> None:
         """A new episode of car ``i`` on scenario ``sc``; ``passive`` is the passive damper's
@@ -64,7 +71,19 @@ class RewardModel:
 
     def step(self, cars: Cars, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
              steps: np.ndarray) -> np.ndarray:
-        """Store and return the terms (rows) of ``cars`` after their step ``steps`` (>= 1)."""
+        """Store the terms of ``cars`` after their step ``steps`` (>= 1, one per addressed car) and
+        return their rewards (rows): ``reference_terms`` and ``total`` in one compiled pass."""
+        ids = self._every if isinstance(cars, slice) else cars
+        out = self._rewards[:ids.shape[0]]
+        col, comfort2, travel2, relative = self._consts
+        _reward_rows(ids, reports, actions, last_actions, steps, self.gain, self.passive_terms, self.weights, col,
+                     comfort2, travel2, relative, self.terms, out)
+        return out.copy()
+
+    def reference_terms(self, cars: Cars, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
+                        steps: np.ndarray) -> np.ndarray:
+        """The terms (rows) of ``cars`` in NumPy, stored: the definition ``step`` compiles (a test
+        holds the two bit for bit)."""
         r, rc = reports[cars], self.config
         g = self.gain[cars]
         da = actions[cars] - last_actions[cars]
@@ -88,3 +107,33 @@ class RewardModel:
         for j in range(1, len(TERMS)):
             acc += self.weights[j] * terms[:, j]
         return -acc
+
+
+@njit(cache=CACHE)
+def _reward_rows(ids: np.ndarray, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
+                 steps: np.ndarray, gain: np.ndarray, passive_terms: np.ndarray, weights: np.ndarray, comfort_col: int,
+                 comfort2: float, travel2: float, relative: bool, terms: np.ndarray, rewards: np.ndarray) -> None:
+    """``RewardModel.reference_terms`` and ``total`` for the cars ``ids`` (row k: car ``ids[k]``
+    after its step ``steps[k]``), the same operations in the same order: terms into
+    ``terms[ids]``, rewards into ``rewards[:len(ids)]``."""
+    n_passive = passive_terms.shape[1]
+    for k in range(ids.shape[0]):
+        i = ids[k]
+        da = actions[i, 0] - last_actions[i, 0]
+        action_rate = da * da
+        for j in range(1, actions.shape[1]):
+            da = actions[i, j] - last_actions[i, j]
+            action_rate += da * da
+        t0 = gain[i, 0] * reports[i, comfort_col] / comfort2
+        t1 = gain[i, 1] * reports[i, kn.R_TYRE2]
+        if relative:
+            s = min(steps[k], n_passive) - 1
+            t0 -= passive_terms[i, s, 0]
+            t1 -= passive_terms[i, s, 1]
+        terms[i, 0], terms[i, 1] = t0, t1
+        terms[i, 2] = reports[i, kn.R_BUMP2] / travel2
+        terms[i, 3] = action_rate
+        acc = weights[0] * terms[i, 0]
+        for j in range(1, terms.shape[1]):
+            acc += weights[j] * terms[i, j]
+        rewards[k] = -acc
