@@ -14,7 +14,7 @@ import tempfile
 from collections.abc import MutableMapping
 from pathlib import Path
 
-__all__ = ["CACHE", "configure_cache"]
+__all__ = ["CACHE", "NJIT", "NJIT_UNCACHED", "configure_cache"]
 
 
 def _writable(folder: Path) -> bool:
@@ -56,3 +56,12 @@ def configure_cache(package_dir: Path | None = None, environ: MutableMapping[str
 
 #: whether the kernels are compiled with ``cache=True``
 CACHE: bool = configure_cache()
+
+#: numba options of every shockenv kernel (``@njit(**NJIT)``). ``error_model="numpy"``: a division
+#: by zero gives inf or NaN, which the solver's and the health guard's non-finite checks turn
+#: into a status (shockenv.envs.kernel), instead of a ZeroDivisionError raised out of compiled
+#: code; it also spares a branch per division (the compiled control step ~16 % faster, results
+#: bit for bit the same: tests/physics/test_mount.py pins them)
+NJIT = {"cache": CACHE, "error_model": "numpy"}
+#: the same for kernels that take compiled functions as arguments (numba cannot cache those)
+NJIT_UNCACHED = {"cache": False, "error_model": "numpy"}

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from .._jit import NJIT_UNCACHED
 from . import model
 from .params import DamperParams
 
@@ -16,7 +17,7 @@ _STATE_SCALES = {
 }
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def _eval_outputs(out_fn, states: np.ndarray, inputs: np.ndarray, p: np.ndarray, u: np.ndarray,
                   out: np.ndarray) -> None:
     for k in range(states.shape[0]):

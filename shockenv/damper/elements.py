@@ -11,7 +11,7 @@ import math
 
 from numba import njit
 
-from .._jit import CACHE
+from .._jit import NJIT
 
 # Bender's entrance-length interpolation constants (Eqs. 2.74-2.79).
 _BL_SQRT = 13.74
@@ -19,7 +19,7 @@ _BL_LAM = 64.0
 _BL_BLEND = 0.00018
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def orifice_flow(dp: float, area: float, d_h: float, delta: float, cd_ult: float, rho: float,
                  mu: float) -> tuple[float, float]:
     """Flow through a sharp-edged orifice with Viersma's discharge coefficient.
@@ -43,7 +43,7 @@ def orifice_flow(dp: float, area: float, d_h: float, delta: float, cd_ult: float
     return (q if dp >= 0.0 else -q), dq
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def blow_off_flow(p_o: float, p_bo: float, k_open: float, circumference: float, delta: float,
                   cd_ult: float, rho: float, mu: float) -> tuple[float, float]:
     """Flow through the opened disk gap of a blow-off valve (Eqs. 2.104-2.107).
@@ -66,7 +66,7 @@ def blow_off_flow(p_o: float, p_bo: float, k_open: float, circumference: float, 
     return k_turb * r, 0.5 * k_turb / r + r * dk_turb
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def port_loss(q: float, area: float, c_lam: float, k_inlet: float, k_blend: float,
               rho: float) -> tuple[float, float]:
     """Static pressure loss of a short port tube, Bender's interpolation (Eqs. 2.78-2.80).
@@ -92,7 +92,7 @@ def port_loss(q: float, area: float, c_lam: float, k_inlet: float, k_blend: floa
     return 0.5 * rho * kv2, 0.5 * rho * dkv2 / area
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def chamber_compliance(p: float, volume: float, air_volume_atm: float, beta_liquid: float,
                        beta_tube: float, air_index: float, p_atm: float,
                        p_air_floor: float) -> tuple[float, float]:
@@ -115,7 +115,7 @@ def chamber_compliance(p: float, volume: float, air_volume_atm: float, beta_liqu
     return c, dc
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def seal_friction(v: float, direction: float, f_static: float, f_dynamic: float, decay: float,
                   viscous: float) -> tuple[float, float]:
     """Friction of the floating-piston seal sliding in ``direction`` (+1/-1), Eqs. 2.149-2.150.
@@ -130,7 +130,7 @@ def seal_friction(v: float, direction: float, f_static: float, f_dynamic: float,
     return direction * (e + f_dynamic) + viscous * v, viscous - decay * e
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def sliding_friction(v: float, f_static: float, f_dynamic: float, decay: float,
                      viscous: float) -> tuple[float, float]:
     """``seal_friction`` sliding in the direction of ``v`` (``v != 0``), Eqs. 2.149-2.150.
@@ -140,7 +140,7 @@ def sliding_friction(v: float, f_static: float, f_dynamic: float, decay: float,
     return seal_friction(v, 1.0 if v > 0.0 else -1.0, f_static, f_dynamic, decay, viscous)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def gas_pressure(volume: float, p0: float, v0: float, gamma: float) -> tuple[float, float]:
     """Adiabatic nitrogen, ``P = P0 (V0/V)^gamma`` (Eq. 2.164). Returns ``(P, dP/dV)``."""
     p = p0 * (v0 / volume) ** gamma

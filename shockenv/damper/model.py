@@ -32,7 +32,7 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from .._jit import CACHE
+from .._jit import NJIT
 from .elements import blow_off_flow, chamber_compliance, gas_pressure, orifice_flow, port_loss, seal_friction
 from .params import DamperParams, PortParams, ValveParams
 
@@ -229,7 +229,7 @@ def state_units(params: DamperParams, fidelity: Fidelity) -> tuple[str, ...]:
     return units if params.mount.rigid else units + (MOUNT_STATE_UNIT,)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def gas_index(n_damper_states: int, p: np.ndarray) -> int:
     """Index of the gas volume among ``n_damper_states`` damper states (the last one, or the one
     before the mount deflection)."""
@@ -244,7 +244,7 @@ def static_rod_force(params: DamperParams) -> float:
     return (params.gas.pressure_pa - params.atmospheric_pressure_pa) * params.rod_area_m2
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def chamber_pressure(state: float, p: np.ndarray) -> tuple[float, float]:
     """Pressure of a chamber from its pressure state, clamped at the vapour pressure while a
     cavity is open (Eqs. 2.60-2.61), and d(pressure)/d(state). Returns ``(P [Pa], dP/dstate)``."""
@@ -253,21 +253,21 @@ def chamber_pressure(state: float, p: np.ndarray) -> tuple[float, float]:
     return p[I_PVAP], 0.0
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def gas_pressure_at(v_g: float, p: np.ndarray) -> tuple[float, float]:
     """Gas pressure of the packed parameter set at gas volume ``v_g`` (adiabatic, Eq. 2.164).
     Returns ``(P_g [Pa], dP_g/dV_g [Pa/m^3])``."""
     return gas_pressure(v_g, p[I_PG0], p[I_VG0], p[I_GAMMA])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def shear_force(p_r: float, p_h: float, v: float, p: np.ndarray) -> float:
     """Force of the piston-gap oil film on the piston, ``F_tau_p`` of Eq. 2.45 [N]
     (pressure-driven and sheared parts; pressures after the cavitation clamp)."""
     return -p[I_AGX] * (p_r - p_h) - p[I_RGX] * v
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def rod_force(s_r: float, s_h: float, v: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Force of the damper on its rod [N], + = extension, and its partial derivatives.
 
@@ -291,7 +291,7 @@ def rod_force(s_r: float, s_h: float, v: float, p: np.ndarray) -> tuple[float, f
     return f, -(p[I_AR] + agx) * dpr, (p[I_AH] + agx) * dph, df_dv
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def rod_seal_force(v: float, p: np.ndarray) -> tuple[float, float]:
     """Rod-guide seal friction resisting the stroke rate ``v`` [N] (+ when ``v > 0``) and its
     derivative: ``F_c tanh(v / v_s) + c v`` (``RodSealParams``; not in the thesis)."""
@@ -301,7 +301,7 @@ def rod_seal_force(v: float, p: np.ndarray) -> tuple[float, float]:
 
 # --- mount bushing in series with the rod (MountParams; not in the thesis) ----------------------
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def mount_stroke_rate(s_r: float, s_h: float, delta: float, v: float,
                       p: np.ndarray) -> tuple[float, float, float, float, float]:
     """Damper-side stroke rate ``v_d`` behind a mount of deflection ``delta`` [m] when the whole
@@ -361,7 +361,7 @@ def mount_stroke_rate(s_r: float, s_h: float, delta: float, v: float,
     return w, dfr * inv, dfh * inv, k * inv, c * inv
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def mounted_rhs_xva(full: bool, y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray,
                     f: np.ndarray, jac: np.ndarray, want_jac: bool) -> tuple[int, float, float, float, float, float]:
     """The damper behind a mount: its rates (``full_rhs_xva`` / ``reduced_rhs_xva``) at the damper-side
@@ -398,7 +398,7 @@ def mounted_rhs_xva(full: bool, y: np.ndarray, x: float, v: float, a_t: float, p
     return st, vd, dr, dh, dd, dv
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_mount_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                    jac: np.ndarray, want_jac: bool) -> int:
     """``full_rhs`` of the damper behind a mount (9 states: the 8 and ``delta_mount``); ``inp`` is
@@ -406,14 +406,14 @@ def full_mount_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray,
     return mounted_rhs_xva(True, y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)[0]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_mount_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                       jac: np.ndarray, want_jac: bool) -> int:
     """``reduced_rhs`` of the damper behind a mount (5 states)."""
     return mounted_rhs_xva(False, y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)[0]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def damper_inputs(states: np.ndarray, inputs: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     """The damper-side kinematic input ``(x - delta, v_d, a_tube)`` of each row of a mounted
     trajectory (``states`` with ``delta`` last, ``inputs`` the strut's ``(x, v, a_tube)``)."""
@@ -424,7 +424,7 @@ def damper_inputs(states: np.ndarray, inputs: np.ndarray, p: np.ndarray, out: np
         out[k, 2] = inputs[k, 2]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Pressure, d(pressure)/d(state), compliance and d(compliance)/d(state) of a chamber."""
     pres, dpres = chamber_pressure(state, p)
@@ -435,7 +435,7 @@ def _chamber(state: float, volume: float, air: float, c_cav: float, p: np.ndarra
     return pres, dpres, c_cav, 0.0
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Bleed and blow-off flows of one valve and the derivative of their sum (Eq. 2.133)."""
     qk, dqk = orifice_flow(po, a_k, p[b + D_DHK], p[b + D_DELK], p[b + D_CD], p[I_RHO], p[I_MU])
@@ -444,7 +444,7 @@ def _valve_flow(po: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tu
     return qk, qb, dqk + dqb
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def fp_load_partials(v_g: float, p_h: float, a_tube: float, p: np.ndarray) -> tuple[float, float, float, float]:
     """Load on the floating piston apart from friction [N], Eq. 2.151: gas minus head-side oil
     pressure on ``A_h``, its weight and the tube's acceleration ``a_tube`` (+ = extension side).
@@ -457,19 +457,19 @@ def fp_load_partials(v_g: float, p_h: float, a_tube: float, p: np.ndarray) -> tu
     return a * (pg - p_h) - p[I_MFP] * (p[I_G] + a_tube), -a, a * dpg, pg
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def fp_load(v_g: float, p_h_state: float, a_tube: float, p: np.ndarray) -> float:
     """``fp_load_partials``'s load [N] from the head-side pressure *state* (clamped here)."""
     return fp_load_partials(v_g, chamber_pressure(p_h_state, p)[0], a_tube, p)[0]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _fp_friction(v_fp: float, direction: float, p: np.ndarray) -> tuple[float, float]:
     """The seal friction law (Eqs. 2.149-2.150) with the packed parameters."""
     return seal_friction(v_fp, direction, p[I_FS], p[I_FD], p[I_DECAY], p[I_BVISC])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
     """Floating piston (Eqs. 2.151-2.153): acceleration relative to the tube and its partials.
 
@@ -493,7 +493,7 @@ def _fp_accel(v_fp: float, v_g: float, ph: float, a_tube: float, p: np.ndarray):
     return (applied - ff) / m, -dff / m, dl_ph / m, dl_vg / m, pg, ff
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.ndarray,
                direction: float) -> tuple[float, float, float, float]:
     """Acceleration of a piston sliding in ``direction`` (+1/-1), continued smoothly through
@@ -508,7 +508,7 @@ def fp_sliding(v_fp: float, v_g: float, p_h_state: float, a_tube: float, p: np.n
     return (applied - ff) / m, -dff / m, dl_ph * dph / m, dl_vg / m
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _stick_projection(v_old: float, v_new: float) -> float:
     """A sliding piston whose relative speed passes through zero within a step sticks."""
     if v_old != 0.0 and v_old * v_new <= 0.0:
@@ -516,7 +516,7 @@ def _stick_projection(v_old: float, v_new: float) -> float:
     return v_new
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
     """Post-step constraints of the full model: closed check valves hold zero flow, a disk
     valve's pressure drop is never negative (the seat carries the disk and the check valve
@@ -529,7 +529,7 @@ def full_project(y_old: np.ndarray, y: np.ndarray) -> None:
     y[6] = _stick_projection(y_old[6], y[6])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     """Which side of each switch the full model is on, as a bitmask (for event-aware step
     control): check valves carrying flow (rebound 1, compression 2), blow-off open (4, 8),
@@ -552,7 +552,7 @@ def full_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     return b
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     """``full_branches`` of the reduced model: a check valve counts as open while the pressure
     difference exceeds its preload (the quasi-static chain flows); stuck 16, cavitation 32, 64."""
@@ -572,20 +572,20 @@ def reduced_branches(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     return b
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_project(y_old: np.ndarray, y: np.ndarray) -> None:
     """Post-step constraint of the reduced model: stiction of the floating piston."""
     y[2] = _stick_projection(y_old[2], y[2])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def chamber_volumes(x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
     """Rod- and head-side chamber volumes [m^3] at stroke x (2.34): the head side also gives way
     to the gas (volume v_g)."""
     return p[I_VR0] - p[I_AR] * x, p[I_VH0] + p[I_AH] * x - (v_g - p[I_VG0])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndarray):
     """Both chambers: whether their volumes (and the gas's) are positive, each pressure and
     compliance with its derivative, and the piston-gap leakage rod -> head (Eq. 2.37)."""
@@ -597,7 +597,7 @@ def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndar
     return ok, pr, dpr, cr, dcr, ph, dph, ch, dch, q_leak
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
     """Partial derivatives of the two chamber-pressure rates with respect to the stroke rate.
 
@@ -613,7 +613,7 @@ def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.nda
     return (p[I_AR] * (1.0 + k * pr) - p[I_AGX]) / cr, (p[I_AGX] - p[I_AH] * (1.0 + k * ph)) / ch
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _shared_rates(y: np.ndarray, i_fp: int, v: float, a_t: float, q_out: float, q_in: float, cond: float,
                   dpr: float, cr: float, dcr: float, ph: float, dph: float, ch: float, dch: float, q_leak: float,
                   p: np.ndarray, f: np.ndarray, jac: np.ndarray, want_jac: bool) -> None:
@@ -657,7 +657,7 @@ def _shared_rates(y: np.ndarray, i_fp: int, v: float, a_t: float, q_out: float, 
 
 # --- full fidelity (8 states) ------------------------------------------------------------
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float):
     """One port-valve chain: the port flow (2.82-2.87) and the valve pressure (2.133).
 
@@ -685,14 +685,14 @@ def _port_full(q: float, po: float, drive: float, p: np.ndarray, b: int, p_bo: f
     return dq, dq_q, dq_drive, dq_po, dpo, (n / cad if opening else 0.0), -dqv / cad, qe, opening
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool) -> int:
     """Time derivative of the 8 full-fidelity states (and its Jacobian if ``want_jac``)."""
     return full_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                  jac: np.ndarray, want_jac: bool) -> int:
     """``full_rhs`` with the kinematic input as scalars (stroke, stroke rate, tube acceleration)."""
@@ -735,7 +735,7 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
 
 # --- reduced fidelity (4 states, quasi-static port-valve chains, Sect. 5.4) -----------------
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Quasi-static flow through a port-valve chain for a pressure difference ``drive``.
 
@@ -769,14 +769,14 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
     return qv, dqv / dr, po
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
                 want_jac: bool) -> int:
     """Time derivative of the 4 reduced states (p_r, p_h, v_fp, v_g) and its Jacobian."""
     return reduced_rhs_xva(y, inp[0], inp[1], inp[2], p, u, f, jac, want_jac)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u: np.ndarray, f: np.ndarray,
                     jac: np.ndarray, want_jac: bool) -> int:
     """``reduced_rhs`` with the kinematic input as scalars."""
@@ -793,7 +793,7 @@ def reduced_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray
 
 # --- outputs -------------------------------------------------------------------------------
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v_g: float, inp: np.ndarray,
                     p: np.ndarray, out: np.ndarray) -> None:
     """Outputs shared by both fidelities: pressures, volumes, forces, gas and piston terms."""
@@ -833,7 +833,7 @@ def _common_outputs(pr: float, ph: float, s_r: float, s_h: float, v_fp: float, v
     out[O_EKIN] = 0.5 * m * v_fp * v_fp
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _valve_energy(po: float, p_bo: float, ad2: float, c_closed: float, c_open: float) -> float:
     """Energy stored in a disk valve's compliance, integral of P_o d(C A_d^2 P_o)."""
     if po <= p_bo:
@@ -841,13 +841,13 @@ def _valve_energy(po: float, p_bo: float, ad2: float, c_closed: float, c_open: f
     return 0.5 * ad2 * (c_closed * p_bo * p_bo + c_open * (po * po - p_bo * p_bo))
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _reynolds(q: float, p: np.ndarray, b: int) -> float:
     d = math.sqrt(4.0 * p[b + D_AP] / math.pi)
     return p[I_RHO] * d * (q / p[b + D_AP]) / p[I_MU]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a full-fidelity state (see ``OUTPUTS`` for names and units)."""
     pr = chamber_pressure(y[0], p)[0]
@@ -877,7 +877,7 @@ def full_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, o
     out[O_RER], out[O_REC] = _reynolds(qr, p, REB), _reynolds(qc, p, COM)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def reduced_outputs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
     """Derived quantities of a reduced-fidelity state (same layout as ``full_outputs``)."""
     pr = chamber_pressure(y[0], p)[0]

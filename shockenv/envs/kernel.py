@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .._jit import CACHE
+from .._jit import NJIT
 from ..damper import model as dm
 from ..solvers.fast import OK, T_HMAX, T_RTOL, ros2_interval, ros2_step
 from ..vehicle import quarter_car as qc
@@ -31,7 +31,7 @@ A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
 M_CHAN, M_LO, M_HI, M_LOG, M_FIXED = range(5)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
     """Physical valve command from the normalised actuator states (0 soft .. 1 firm)."""
     for s in range(4):
@@ -44,7 +44,7 @@ def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
             u[s] = cmd_map[s, M_LO] + (cmd_map[s, M_HI] - cmd_map[s, M_LO]) * c[ch]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> None:
     """First-order lag towards the held target with a rate limit (exact over one substep)."""
     for i in range(c.shape[0]):
@@ -59,7 +59,7 @@ def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> No
         c[i] += dc
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
     """Cascade of biquads (transposed direct form II): the Wk weighting, sample by sample."""
     x = a
@@ -92,7 +92,7 @@ def solver_tolerances(config) -> np.ndarray:
     return tol
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: np.ndarray, p: np.ndarray,
                 target: np.ndarray, c: np.ndarray, act: np.ndarray, cmd_map: np.ndarray, sos: np.ndarray,
                 wk_z: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
@@ -194,7 +194,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     return OK
 
 
-@njit(cache=CACHE, parallel=True)
+@njit(parallel=True, **NJIT)
 def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
                   roads: np.ndarray, ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                   cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
@@ -211,7 +211,7 @@ def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray
                                     reports[i], tol, inps[i])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
                    roads: np.ndarray, ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                    cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
@@ -234,7 +234,7 @@ H_NON_FINITE, H_VOLUME, H_PRESSURE = 16, 17, 18
 VALIDITY_PRESSURE_FRACTION = 0.1
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
     """Status of a car after a step the solver accepted: non-finite state or report row
     (``H_NON_FINITE``), a chamber or the gas at zero volume (``H_VOLUME``), a chamber, valve or
@@ -257,7 +257,7 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
     return OK
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, ps: np.ndarray,
                  status: np.ndarray) -> bool:
     """``car_health`` of every active car whose step the solver accepted, into ``status``;

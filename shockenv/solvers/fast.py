@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._jit import CACHE
+from .._jit import NJIT, NJIT_UNCACHED
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -57,7 +57,7 @@ def tolerances(rtol: float, atol: np.ndarray, relative: np.ndarray | None = None
     return out
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """In-place LU factorisation with partial pivoting; returns SINGULAR on a zero pivot."""
     n = a.shape[0]
@@ -82,7 +82,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     return OK
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve ``A z = b`` in place with the factors of ``lu_factor``."""
     n = a.shape[0]
@@ -115,7 +115,7 @@ class Workspace:
         self.ytmp = np.zeros(n)
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                  u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
                  k2: np.ndarray, ytmp: np.ndarray) -> int:
@@ -154,7 +154,7 @@ def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: 
     return OK
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
               u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
               k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> int:
@@ -175,7 +175,7 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
     return OK
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
                k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray) -> tuple[int, float]:
@@ -203,7 +203,7 @@ def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np
     return OK, err
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
                   p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
                   k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray, inp1: np.ndarray,
@@ -266,7 +266,7 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
                 return (st if st != OK else STEP_UNDERFLOW), h, n_acc, n_rej
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def integrate_adaptive(rhs, project, branches, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray,
                        u: np.ndarray, record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
                        piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray,
@@ -288,7 +288,7 @@ def integrate_adaptive(rhs, project, branches, y: np.ndarray, h: float, inputs: 
     return OK, n_steps
 
 
-@njit(cache=False)  # takes compiled functions as arguments: numba cannot cache those
+@njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def integrate(rhs, project, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray, u: np.ndarray,
               record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
               piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray) -> tuple[int, int]:

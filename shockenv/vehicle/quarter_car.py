@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._jit import CACHE
+from .._jit import NJIT
 from ..damper import model as dm
 from ..damper.params import DamperParams
 from .params import VehicleParams
@@ -78,13 +78,13 @@ def initial_state(damper: DamperParams, fidelity: dm.Fidelity) -> np.ndarray:
     return np.concatenate([np.zeros(N_CAR), dm.initial_state(damper, fidelity)])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def bump_stop_penetration(x: float, p: np.ndarray) -> float:
     """How far the stroke ``x`` is past either bump-stop clearance [m]; 0 between the stops."""
     return max(-x - p[V_CCOMP], x - p[V_CREB], 0.0)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
     """Bump-stop force on the body (+ up) at stroke ``x`` and its derivative d/dx.
 
@@ -98,7 +98,7 @@ def bump_stop_force(x: float, p: np.ndarray) -> tuple[float, float]:
     return 0.0, 0.0
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarray) -> tuple[float, float, float]:
     """Tyre contact force (>= 0: the tyre cannot pull) and its derivatives d/dz_u, d/dzdot_u."""
     f = p[V_FT0] + p[V_KT] * (z_r - z_u) + p[V_CT] * (zdot_r - zdot_u)
@@ -107,7 +107,7 @@ def tyre_force(z_u: float, zdot_u: float, z_r: float, zdot_r: float, p: np.ndarr
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
              want_jac: bool, full: bool) -> int:
     pv = p[:N_VEHICLE]
@@ -138,7 +138,7 @@ def _car_rhs(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np
     return st
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _car_jacobian(jac: np.ndarray, pv: np.ndarray, dfb: float, dft_z: float, dft_v: float, df_r: float, df_h: float,
                   df_v: float, df_d: float, i_m: int, gr: float, gh: float, dvd_v: float) -> None:
     """The car's rows and columns of the Jacobian (the damper's block is already in place): the
@@ -177,7 +177,7 @@ def _car_jacobian(jac: np.ndarray, pv: np.ndarray, dfb: float, dft_z: float, dft
         jac[i_m, 1], jac[i_m, 3] = 1.0 - dvd_v, dvd_v - 1.0
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def _car_rhs_mounted(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray,
                      want_jac: bool, full: bool) -> int:
     """``_car_rhs`` with the mount bushing in series between the rod and the body: its deflection
@@ -214,7 +214,7 @@ def _car_rhs_mounted(y: np.ndarray, inp: np.ndarray, p: np.ndarray, u: np.ndarra
     return st
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def strut_force(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     """Force of the damper (through its mount, if any) on the body [N], + up, and the damper-side
     stroke rate [m/s], at the car's state ``y`` (packed car ``p``)."""
@@ -225,7 +225,7 @@ def strut_force(y: np.ndarray, p: np.ndarray) -> tuple[float, float]:
     return dm.rod_force(y[N_CAR], y[N_CAR + 1], v, pd)[0], v
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def damper_stroke(y: np.ndarray, p: np.ndarray) -> float:
     """The damper's own stroke [m]: ``z_s - z_u`` less a mount's deflection (if any)."""
     x = y[0] - y[2]
@@ -234,35 +234,35 @@ def damper_stroke(y: np.ndarray, p: np.ndarray) -> float:
     return x
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def gas_volume(y: np.ndarray, p: np.ndarray) -> float:
     """The damper's gas volume [m^3] in the car's state ``y`` (``model.gas_index``)."""
     return y[N_CAR + dm.gas_index(y.shape[0] - N_CAR, p[N_VEHICLE:])]
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_rhs_full(y, inp, p, u, f, jac, want_jac):
     """Quarter car with the full (8-state) damper."""
     return _car_rhs(y, inp, p, u, f, jac, want_jac, True)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_rhs_reduced(y, inp, p, u, f, jac, want_jac):
     """Quarter car with the reduced (4-state) damper."""
     return _car_rhs(y, inp, p, u, f, jac, want_jac, False)
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_project_full(y_old, y):
     dm.full_project(y_old[N_CAR:], y[N_CAR:])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_project_reduced(y_old, y):
     dm.reduced_project(y_old[N_CAR:], y[N_CAR:])
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_branches_full(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     """Switch bitmask (event-aware step control) of the car with the full damper
     (``model.full_branches``; bump-stop contact 128)."""
@@ -272,7 +272,7 @@ def car_branches_full(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     return b
 
 
-@njit(cache=CACHE)
+@njit(**NJIT)
 def car_branches_reduced(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     """``car_branches_full`` with the reduced damper (``model.reduced_branches``)."""
     b = dm.reduced_branches(y[N_CAR:], p[N_VEHICLE:], u)
