@@ -40,9 +40,8 @@ on the same road, averaged over the split's scenarios.
     python scripts/tune_baselines.py --controllers hybrid oracle
     python scripts/tune_baselines.py --controllers skyhook_preview --cache tune_cache.pkl
     # (preview law alone, the grid below: 215 coarse points x 27 roads, then fine points on the 51
-    #  tuning roads and 2 x 78 validation: 7 900 episodes with the passive ones, 1 900 s CPU;
-    #  measured as three runs sharing one --cache while the grid was extended, 32 + 17 + 8 min
-    #  wall on 2 cores shared with other jobs)
+    #  tuning roads and 2 x 78 validation: 7 900 episodes with the passive ones; 17 min wall,
+    #  1 590 s CPU, measured from an empty --cache on 2 cores shared with other jobs)
 """
 
 from __future__ import annotations
