@@ -28,8 +28,9 @@
 #    tyre-load ratio falls from 1.12 to 1.08 over the 1M steps): the result is the law's event
 #    handling with part of the way to the reward's optimum, not the optimum itself.
 # Other settings: 16 cars x 512 steps = 8192 transitions per update, gamma 0.99 (0.5 s horizon);
-# fidelity reduced (quasi-static port valves, <1 % force difference, ~1.6x faster physics), the
-# policy evaluated on the full model (scripts/evaluate.py RUN --fidelity full). 1M steps take
+# fidelity reduced (quasi-static port valves, <1 % force difference, ~1.6x faster physics when
+# chosen; scripts/bench_env.py measures ~1.0x since solver v2), the policy evaluated on the full
+# model (scripts/evaluate.py RUN --fidelity full). 1M steps take
 # ~13 minutes here with a second run sharing the machine (warm start 2.7 minutes of it), ~20
 # minutes with three runs at once.
 MonoShock-v0:

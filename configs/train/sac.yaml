@@ -22,7 +22,7 @@
 # - This config trains SAC from scratch; a warm start from a classic law (run.warm_start_controller,
 #   agents/warm_start.py: actor, critics and replay buffer from its demonstrations) exists for SAC
 #   too since, and is what configs/train/sac_sensors.yaml uses.
-# - fidelity reduced (quasi-static port valves, <1 % force difference): ~1.6x faster physics;
+# - fidelity reduced (quasi-static port valves, <1 % force difference): ~1.6x faster physics when chosen (~1.0x since solver v2, scripts/bench_env.py);
 #   normalize observations only (the normalised reward is of order one: -(1 + 1.5) for the
 #   passive damper). learning_rate, batch_size, tau, buffer: SB3/RL Zoo's usual SAC values.
 MonoShock-v0:
