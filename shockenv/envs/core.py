@@ -124,6 +124,7 @@ class SimCore:
         self.cmd_maps = np.tile(self.cmd_map, (n, 1, 1))
         self.y0s = np.tile(self.y0, (n, 1))
         self.ys = self.y0s.copy()  # every car at rest until its first reset
+        self._all_ids = np.arange(n)
         # per car: its configuration when a reset gave it a car of its own (None: the configured
         # car), and the values info reports of it (shockenv.envs.info.CAR_KEYS)
         self.car_configs: list[EnvConfig | None] = [None] * n
@@ -321,7 +322,11 @@ class SimCore:
         else:
             self.steps += active
             steps = self.steps[cars]
-        self.observation_model.push(cars, self._measure(cars))
+        if self.observation_model.compiled:
+            ids = self._all_ids if isinstance(cars, slice) else cars
+            self.observation_model.measure_push(ids, self.reports, self.cs, steps)
+        else:
+            self.observation_model.push(cars, self._measure(cars))
         car_rewards = self.reward_model.step(cars, self.reports, actions, self.last_action, steps)
         if every:
             np.copyto(self.last_action, actions)

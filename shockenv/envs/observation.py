@@ -16,8 +16,10 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from numba import njit
 
 from .. import road as roads
+from .._jit import NJIT
 from . import kernel as kn
 from .config import EnvConfig
 
@@ -148,6 +150,19 @@ class ObservationModel:
             obs += self.noise[ids, np.minimum(steps, self.max_steps)] / self._scales
         return obs
 
+    @property
+    def compiled(self) -> bool:
+        """Whether ``measure_push`` covers this layout: everything but the preview rows (their
+        road profiles are Python objects)."""
+        return self.preview_m.size == 0
+
+    def measure_push(self, ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, steps: np.ndarray) -> None:
+        """``push(cars, measure(cars, ...))`` in one compiled pass for the cars ``ids`` (row k: car
+        ``ids[k]`` at its step ``steps[k]``), the same operations in the same order; layouts
+        without preview only (``compiled``)."""
+        _measure_push_rows(ids, reports, cs, steps, self._index, self._offset, self._gain, self._valves, self.has_noise,
+                           self.noise, self._scales, self.max_steps, self.history)
+
     def start(self, i: int, obs: np.ndarray) -> None:
         """Fill car ``i``'s delay line with its first observation."""
         self.history[i] = obs
@@ -161,3 +176,27 @@ class ObservationModel:
     def observations(self) -> np.ndarray:
         """What every car's agent sees now (the delay line's oldest entry), as float32."""
         return self.history[:, 0].astype(np.float32)
+
+
+@njit(**NJIT)
+def _measure_push_rows(ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, steps: np.ndarray, index: np.ndarray,
+                       offset: np.ndarray, gain: np.ndarray, valves: bool, has_noise: bool, noise: np.ndarray,
+                       scales: np.ndarray, max_steps: int, history: np.ndarray) -> None:
+    """``ObservationModel.measure`` (without preview) and ``push`` for the cars ``ids``."""
+    m = index.shape[0]
+    last = history.shape[1] - 1
+    for k in range(ids.shape[0]):
+        i = ids[k]
+        for d in range(last):  # the delay line moves on by one step
+            for j in range(history.shape[2]):
+                history[i, d, j] = history[i, d + 1, j]
+        row = history[i, last]
+        for j in range(m):
+            row[j] = (reports[i, index[j]] - offset[j]) * gain[j]
+        if valves:
+            for j in range(cs.shape[1]):
+                row[m + j] = 2.0 * cs[i, j] - 1.0
+        if has_noise:
+            s = min(steps[k], max_steps)
+            for j in range(row.shape[0]):
+                row[j] = row[j] + noise[i, s, j] / scales[j]
