@@ -72,7 +72,7 @@ class RewardModel:
     def step(self, cars: Cars, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
              steps: np.ndarray) -> np.ndarray:
         """Store the terms of ``cars`` after their step ``steps`` (>= 1, one per addressed car) and
-        return their rewards (rows): ``reference_terms`` and ``total`` in one compiled pass."""
+        return their rewards (rows), minus the weighted sum of the terms (``_reward_rows``)."""
         ids = self._every if isinstance(cars, slice) else cars
         out = self._rewards[:ids.shape[0]]
         col, comfort2, travel2, relative = self._consts
@@ -80,42 +80,15 @@ class RewardModel:
                      comfort2, travel2, relative, self.terms, out)
         return out.copy()
 
-    def reference_terms(self, cars: Cars, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
-                        steps: np.ndarray) -> np.ndarray:
-        """The terms (rows) of ``cars`` in NumPy, stored: the definition ``step`` compiles (a test
-        holds the two bit for bit)."""
-        r, rc = reports[cars], self.config
-        g = self.gain[cars]
-        da = actions[cars] - last_actions[cars]
-        action_rate = da[:, 0] * da[:, 0]
-        for j in range(1, da.shape[1]):  # in a fixed order: bitwise the same for any batch
-            action_rate += da[:, j] * da[:, j]
-        terms = np.empty((r.shape[0], len(TERMS)))
-        terms[:, 0] = g[:, 0] * r[:, self.comfort_column] / rc.comfort_scale_mps2 ** 2
-        terms[:, 1] = g[:, 1] * r[:, kn.R_TYRE2]
-        if rc.relative_to_passive:
-            ids = np.arange(reports.shape[0])[cars]
-            terms[:, :2] -= self.passive_terms[ids, np.minimum(steps, self.passive_terms.shape[1]) - 1]
-        terms[:, 2] = r[:, kn.R_BUMP2] / rc.travel_scale_m ** 2
-        terms[:, 3] = action_rate
-        self.terms[cars] = terms
-        return terms
-
-    def total(self, terms: np.ndarray) -> np.ndarray:
-        """Rewards of the term rows: minus the weighted sum, added in the order of ``TERMS``."""
-        acc = self.weights[0] * terms[:, 0]
-        for j in range(1, len(TERMS)):
-            acc += self.weights[j] * terms[:, j]
-        return -acc
-
 
 @njit(**NJIT)
 def _reward_rows(ids: np.ndarray, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
                  steps: np.ndarray, gain: np.ndarray, passive_terms: np.ndarray, weights: np.ndarray, comfort_col: int,
                  comfort2: float, travel2: float, relative: bool, terms: np.ndarray, rewards: np.ndarray) -> None:
-    """``RewardModel.reference_terms`` and ``total`` for the cars ``ids`` (row k: car ``ids[k]``
-    after its step ``steps[k]``), the same operations in the same order: terms into
-    ``terms[ids]``, rewards into ``rewards[:len(ids)]``."""
+    """The reward terms of the cars ``ids`` (row k: car ``ids[k]`` after its step ``steps[k]``)
+    into ``terms[ids]`` and their rewards, minus the weighted sum added in the order of ``TERMS``,
+    into ``rewards[:len(ids)]``. Per car one fixed order of operations, so a car in a batch is
+    rewarded bitwise as it would be alone."""
     n_passive = passive_terms.shape[1]
     for k in range(ids.shape[0]):
         i = ids[k]
