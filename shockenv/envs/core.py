@@ -322,11 +322,9 @@ class SimCore:
         else:
             self.steps += active
             steps = self.steps[cars]
-        if self.observation_model.compiled:
-            ids = self._all_ids if isinstance(cars, slice) else cars
-            self.observation_model.measure_push(ids, self.reports, self.cs, steps)
-        else:
-            self.observation_model.push(cars, self._measure(cars))
+        ids = self._all_ids if isinstance(cars, slice) else cars
+        x_m = self.speeds[ids] * self.ks[ids] * self.h if self.observation_model.preview_m.size else None
+        self.observation_model.measure_push(ids, self.reports, self.cs, x_m, self.profiles, steps)
         car_rewards = self.reward_model.step(cars, self.reports, actions, self.last_action, steps)
         if every:
             np.copyto(self.last_action, actions)

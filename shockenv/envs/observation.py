@@ -129,49 +129,40 @@ class ObservationModel:
         if self.has_noise:
             self.noise[i] = rng.standard_normal((self.max_steps + 1, self.size)) * self._noise_std
 
-    def measure(self, cars: Cars, reports: np.ndarray, cs: np.ndarray, x_m: np.ndarray,
+    def _preview_rows(self, ids: np.ndarray, reports: np.ndarray, x_m: np.ndarray | None,
+                      profiles: Sequence[roads.RoadProfile | None]) -> np.ndarray:
+        """Per addressed car (rows), the road ahead relative to the road under the tyre, scaled
+        (the road profiles are Python objects: evaluated here, before the compiled rows)."""
+        out = np.empty((ids.shape[0], self.preview_m.size))
+        if self.preview_m.size:
+            for row, i in enumerate(ids):
+                out[row] = (profiles[i].height(x_m[row] + self.preview_m) - reports[i, kn.R_ZR]) / ROAD_SCALE_M
+        return out
+
+    def measure(self, cars: Cars, reports: np.ndarray, cs: np.ndarray, x_m: np.ndarray | None,
                 profiles: Sequence[roads.RoadProfile | None], steps: np.ndarray) -> np.ndarray:
         """The current observation rows of ``cars``: report entries, valve positions, preview, noise.
 
-        ``x_m`` is each addressed car's road position, ``steps`` its control steps so far."""
-        r = reports[cars]
-        obs = np.empty((r.shape[0], self.size))
-        m = self._index.size
-        obs[:, :m] = (r[:, self._index] - self._offset) * self._gain
-        k = m
-        if self._valves:
-            obs[:, k:k + self.n_act] = 2.0 * cs[cars] - 1.0
-            k += self.n_act
-        ids = np.arange(reports.shape[0])[cars] if (self.preview_m.size or self.has_noise) else None
-        if self.preview_m.size:  # road ahead relative to the road under the tyre
-            for row, i in enumerate(ids):
-                obs[row, k:] = (profiles[i].height(x_m[row] + self.preview_m) - r[row, kn.R_ZR]) / ROAD_SCALE_M
-        if self.has_noise:
-            obs += self.noise[ids, np.minimum(steps, self.max_steps)] / self._scales
-        return obs
+        ``x_m`` is each addressed car's road position (read only for the preview), ``steps`` its
+        control steps so far."""
+        ids = np.arange(reports.shape[0])[cars]
+        obs = np.empty((ids.shape[0], 1, self.size))
+        _observation_rows(ids, reports, cs, steps, self._preview_rows(ids, reports, x_m, profiles), self._index,
+                          self._offset, self._gain, self._valves, self.has_noise, self.noise, self._scales,
+                          self.max_steps, obs, np.arange(ids.shape[0]))
+        return obs[:, 0]
 
-    @property
-    def compiled(self) -> bool:
-        """Whether ``measure_push`` covers this layout: everything but the preview rows (their
-        road profiles are Python objects)."""
-        return self.preview_m.size == 0
-
-    def measure_push(self, ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, steps: np.ndarray) -> None:
-        """``push(cars, measure(cars, ...))`` in one compiled pass for the cars ``ids`` (row k: car
-        ``ids[k]`` at its step ``steps[k]``), the same operations in the same order; layouts
-        without preview only (``compiled``)."""
-        _measure_push_rows(ids, reports, cs, steps, self._index, self._offset, self._gain, self._valves, self.has_noise,
-                           self.noise, self._scales, self.max_steps, self.history)
+    def measure_push(self, ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, x_m: np.ndarray | None,
+                     profiles: Sequence[roads.RoadProfile | None], steps: np.ndarray) -> None:
+        """``push(ids, measure(ids, ...))`` in one compiled pass for the cars ``ids`` (row k: car
+        ``ids[k]`` at its step ``steps[k]``): the delay line moves on and takes the new rows."""
+        _observation_rows(ids, reports, cs, steps, self._preview_rows(ids, reports, x_m, profiles), self._index,
+                          self._offset, self._gain, self._valves, self.has_noise, self.noise, self._scales,
+                          self.max_steps, self.history, ids)
 
     def start(self, i: int, obs: np.ndarray) -> None:
         """Fill car ``i``'s delay line with its first observation."""
         self.history[i] = obs
-
-    def push(self, cars: Cars, obs: np.ndarray) -> None:
-        """Shift the delay line of ``cars`` by one step and append ``obs``."""
-        if self.delay:
-            self.history[cars, :-1] = self.history[cars, 1:]
-        self.history[cars, -1] = obs
 
     def observations(self) -> np.ndarray:
         """What every car's agent sees now (the delay line's oldest entry), as float32."""
@@ -179,23 +170,31 @@ class ObservationModel:
 
 
 @njit(**NJIT)
-def _measure_push_rows(ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, steps: np.ndarray, index: np.ndarray,
-                       offset: np.ndarray, gain: np.ndarray, valves: bool, has_noise: bool, noise: np.ndarray,
-                       scales: np.ndarray, max_steps: int, history: np.ndarray) -> None:
-    """``ObservationModel.measure`` (without preview) and ``push`` for the cars ``ids``."""
+def _observation_rows(ids: np.ndarray, reports: np.ndarray, cs: np.ndarray, steps: np.ndarray, preview: np.ndarray,
+                      index: np.ndarray, offset: np.ndarray, gain: np.ndarray, valves: bool, has_noise: bool,
+                      noise: np.ndarray, scales: np.ndarray, max_steps: int, lines: np.ndarray,
+                      rows: np.ndarray) -> None:
+    """The observations of the cars ``ids`` (row k: car ``ids[k]`` at its step ``steps[k]``,
+    ``preview[k]`` its scaled preview rows) at the end of the delay lines ``lines[rows[k]]``,
+    each line first moved on by one step: the report entries offset and scaled, the valve
+    positions (full mode), the preview, then each row's sensor noise over its scale."""
     m = index.shape[0]
-    last = history.shape[1] - 1
+    last = lines.shape[1] - 1
     for k in range(ids.shape[0]):
-        i = ids[k]
-        for d in range(last):  # the delay line moves on by one step
-            for j in range(history.shape[2]):
-                history[i, d, j] = history[i, d + 1, j]
-        row = history[i, last]
+        i, line = ids[k], lines[rows[k]]
+        for d in range(last):
+            for j in range(line.shape[1]):
+                line[d, j] = line[d + 1, j]
+        row = line[last]
         for j in range(m):
             row[j] = (reports[i, index[j]] - offset[j]) * gain[j]
+        c = m
         if valves:
             for j in range(cs.shape[1]):
-                row[m + j] = 2.0 * cs[i, j] - 1.0
+                row[c + j] = 2.0 * cs[i, j] - 1.0
+            c += cs.shape[1]
+        for j in range(preview.shape[1]):
+            row[c + j] = preview[k, j]
         if has_noise:
             s = min(steps[k], max_steps)
             for j in range(row.shape[0]):
