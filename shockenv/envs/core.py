@@ -45,7 +45,10 @@ from .observation import Cars, ObservationModel
 from .reward import RewardModel
 from .scenario import Scenario, ScenarioSource
 
-__all__ = ["Scenario", "SimCore", "command_map"]
+__all__ = ["PASSIVE_REDRAWS", "Scenario", "SimCore", "command_map"]
+
+#: how often ``SimCore.reset_car`` draws a road again when the passive reference fails on it
+PASSIVE_REDRAWS = 3
 
 
 def command_map(config: EnvConfig) -> np.ndarray:
@@ -184,7 +187,33 @@ class SimCore:
     def reset_car(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
         """Start a new episode of car ``i``: road from ``options`` and ``rng``, then its sensor
         noise, then its car: pinned by ``options['car']`` or the scenario's ``car``, else drawn
-        from ``config.randomisation`` if set, else the configured car (``shockenv.envs.cars``)."""
+        from ``config.randomisation`` if set, else the configured car (``shockenv.envs.cars``).
+
+        When the reward needs the passive damper's run on the episode's road and the physics
+        fails on it (an extreme drawn road or car the passive valves cannot ride), a road drawn
+        from ``rng`` is drawn again, all of it (road, noise, car), up to
+        :data:`PASSIVE_REDRAWS` times: a training run's autoreset does not die on one bad draw,
+        and the same seed still gives the same episodes. A road the caller fixed (a scenario
+        with its profile or road seed, ``road_seed``, ``road_profile``) is never replaced: its
+        failure raises ``SolverError``, as does the last redraw's."""
+        for attempt in range(PASSIVE_REDRAWS + 1):
+            sc = self._start_episode(i, rng, options)
+            if not self.reward_model.needs_passive:
+                self.reward_model.start(i, sc, None)
+                return
+            try:
+                passive = self.passive_series(i)
+            except SolverError as exc:
+                drawn = sc.profile is None and sc.kind == "iso8608" and sc.road_seed is None
+                if not drawn or attempt == PASSIVE_REDRAWS:
+                    tried = f" after {attempt} redraw(s) of the road" if drawn else " (its road is fixed)"
+                    raise SolverError(f"{exc.reason}{tried}", exc.t, exc.state, exc.names) from exc
+                continue
+            self.reward_model.start(i, sc, passive)
+            return
+
+    def _start_episode(self, i: int, rng: np.random.Generator, options: dict | None) -> Scenario:
+        """Car ``i`` at rest at the start of a new road and car (``reset_car``), its reward not started."""
         options, pinned, where = self._car_option(options)
         car_cfg = None if pinned is None else cars.car_config(self.config, pinned, where)  # before any change
         road = self.scenario_source.sample(rng, options)
@@ -214,7 +243,7 @@ class SimCore:
         self.last_action[i] = 2.0 * nominal - 1.0
         self._initial_report(i)
         self.observation_model.start(i, self._measure(np.array([i]))[0])
-        self.reward_model.start(i, sc, self.passive_series(i) if self.reward_model.needs_passive else None)
+        return sc
 
     @staticmethod
     def _car_option(options: dict | None):
@@ -443,7 +472,7 @@ class SimCore:
         return self.observation_model.observations()
 
     def observation(self, i: int) -> np.ndarray:
-        return self.observation_model.history[i, 0].astype(np.float32)
+        return self.observation_model.observation(i)
 
     def info(self, i: int) -> dict:
         """Car ``i``'s flat info (``shockenv.envs.info``): the same keys after a reset and a step."""

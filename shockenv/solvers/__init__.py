@@ -59,8 +59,10 @@ class SolverError(RuntimeError):
     """A numerical failure, with the time and the state where it happened."""
 
     def __init__(self, reason: str, t: float, state: np.ndarray, names: tuple[str, ...]) -> None:
+        self.reason = reason
         self.t = float(t)
         self.state = np.array(state, dtype=float)
+        self.names = tuple(names)
         named = ", ".join(f"{n}={v:.6g}" for n, v in zip(names, self.state))
         super().__init__(f"{reason} at t = {self.t:.6g} s, state: {named}")
 

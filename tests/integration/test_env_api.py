@@ -877,6 +877,56 @@ def test_sb3_vec_env_flags_and_resets_a_failed_car_in_the_same_step():
     assert all(info["time_s"] == 0.0 for info in sb3.reset_infos)
 
 
+def test_a_fixed_road_the_passive_reference_cannot_ride_raises_at_reset():
+    """The reward's passive run on a road the caller fixed fails: the reset raises, saying the
+    road is fixed (it is never swapped for another)."""
+    from shockenv.solvers import SolverError
+
+    env = make(overrides=["reward.relative_to_passive=true"])
+    with pytest.raises(SolverError, match=r"passive reference of car 0.*\(its road is fixed\)"):
+        env.reset(seed=0, options={**SPIKE, "road_profile": _spike(20.0)})
+
+
+def test_a_drawn_road_the_passive_reference_cannot_ride_is_drawn_again(monkeypatch):
+    """An autoreset must not end a training run on one bad draw: when the passive run fails on a
+    road drawn from the car's generator, the whole draw (road, noise, car) is made again, up to
+    PASSIVE_REDRAWS times, reproducibly; then the reset raises, naming the redraws."""
+    from shockenv.envs import core as core_mod
+    from shockenv.solvers import SolverError
+
+    real = core_mod.SimCore.passive_series
+    failures = {"left": 0, "roads": []}
+
+    def flaky(self, i):
+        failures["roads"].append(self.roads[i].copy())
+        if failures["left"] > 0:
+            failures["left"] -= 1
+            raise SolverError("validity bound (test)", 0.1, np.zeros(2), ("a", "b"))
+        return real(self, i)
+
+    monkeypatch.setattr(core_mod.SimCore, "passive_series", flaky)
+    kwargs = {"overrides": ["reward.relative_to_passive=true"], "randomisation": {"sprung_mass": (0.8, 1.2)}}
+    env = make(**kwargs)
+    failures["left"] = 1
+    _, info = env.reset(seed=3)
+    first, second = failures["roads"]
+    assert not np.array_equal(first, second)  # a new road
+    np.testing.assert_array_equal(env.unwrapped.core.roads[0], second)
+    steps = [env.step(a)[:2] for a in actions_for(20, (2,), seed=3)]
+    again = make(**kwargs)  # the same seed and the same failure give the same episode
+    failures.update(left=1, roads=[])
+    _, info_again = again.reset(seed=3)
+    assert info_again["car_sprung_mass_kg"] == info["car_sprung_mass_kg"]
+    for (obs, rew), a in zip(steps, actions_for(20, (2,), seed=3)):
+        obs2, rew2 = again.step(a)[:2]
+        assert_bitwise_equal(obs, obs2)
+        assert rew == rew2
+    failures.update(left=core_mod.PASSIVE_REDRAWS + 1, roads=[])
+    with pytest.raises(SolverError, match=f"after {core_mod.PASSIVE_REDRAWS} redraw"):
+        env.reset(seed=4)
+    assert len(failures["roads"]) == core_mod.PASSIVE_REDRAWS + 1
+
+
 def test_first_vector_reset_with_a_mask_initialises_every_car():
     venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
     ref = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
