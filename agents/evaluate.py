@@ -10,7 +10,9 @@ The policy (:func:`shockenv.agents.sb3_policy.load_run`) joins the baselines in
 metrics (``episode_metrics``), each relative to passive nominal on the same scenario, and the
 same outputs (``results.json``, ``results.csv``, ``summary.md``, plots) in the output
 directory (default ``<run>/evaluation_<suite>_<split>[_<fidelity>]``). The environment is the
-one the policy was trained on (the run's ``config.yaml``), its fidelity optionally changed.
+one the policy was trained on (the run's ``config.yaml``), its fidelity optionally changed,
+without its domain randomisation: every controller meets the suite's cars (the configured one,
+or a scenario's pinned car as in suite ``heldout_cars``).
 """
 
 from __future__ import annotations
@@ -96,6 +98,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     from shockenv.config import ConfigError
     from shockenv.agents.sb3_policy import resolve_run_dir
     from shockenv.envs import make_config
+    from shockenv.envs.config import RandomisationConfig
 
     torch.set_num_threads(1)
     run_dirs = [resolve_run_dir(d) for d in ([run_dir] if isinstance(run_dir, (str, Path)) else run_dir)]
@@ -113,6 +116,10 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     # the benchmark reads its metrics from the physics, not the reward: skip the passive
     # reference run that reward.normalise_by = "passive" or relative_to_passive make at every reset
     env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none", relative_to_passive=False))
+    # and on the suite's cars: the configured car, or a scenario's pinned one (suite heldout_cars),
+    # never a car drawn at reset by the training's domain randomisation (the front and the
+    # baselines would then each meet other cars)
+    env_cfg = replace(env_cfg, randomisation=RandomisationConfig())
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
     for p in policies:
