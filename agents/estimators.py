@@ -5,7 +5,8 @@ Body and wheel velocity come from integrating the body and wheel accelerations t
 first-order high-pass (a leaky integrator: no drift from sensor offset), the damper's relative
 velocity from differentiating the ride height through a first-order low-pass. With a road
 preview (a camera or lidar scanning the road ahead), ``PreviewRoadVelocity`` gives the road
-velocity the tyre is about to meet.
+velocity the tyre is about to meet. The env's ``observation.sensor_estimates`` rows run the
+same filters (``shockenv.envs.observation.velocity_filter_gains``) on the agent's own rows.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from shockenv.envs.observation import DIFFERENTIATOR_CUTOFF_HZ, INTEGRATOR_CUTOFF_HZ, velocity_filter_gains
 
 
 @dataclass
@@ -26,17 +29,16 @@ class VelocityEstimator:
     """
 
     dt_s: float
-    integrator_cutoff_hz: float = 0.1
-    differentiator_cutoff_hz: float = 40.0
+    integrator_cutoff_hz: float = INTEGRATOR_CUTOFF_HZ
+    differentiator_cutoff_hz: float = DIFFERENTIATOR_CUTOFF_HZ
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "integrator_cutoff_hz", "differentiator_cutoff_hz"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v!r}: must be finite and > 0")
-        self._leak = math.exp(-2 * math.pi * self.integrator_cutoff_hz * self.dt_s)
-        tau = 1.0 / (2 * math.pi * self.differentiator_cutoff_hz)
-        self._alpha = self.dt_s / (tau + self.dt_s)
+        self._leak, self._alpha = velocity_filter_gains(self.dt_s, self.integrator_cutoff_hz,
+                                                        self.differentiator_cutoff_hz)
         self.reset()
 
     def reset(self) -> None:

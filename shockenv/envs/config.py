@@ -189,6 +189,11 @@ class ObservationConfig:
 
     mode: Literal["full", "sensors"] = "full"
     sensor_pressures: bool = False  # add rod/head pressure sensors in "sensors" mode
+    # "sensors" mode: add the valves' actual positions (a CDC valve's spool or current feedback)
+    sensor_valves: bool = False
+    # "sensors" mode: add velocity estimates from what the agent sees (the classic laws' leaky
+    # integrator of the accelerometers and filtered derivative of the ride height; observation.py)
+    sensor_estimates: bool = False
     accel_noise_std_mps2: float = 0.0
     height_noise_std_m: float = 0.0
     pressure_noise_std_pa: float = 0.0
@@ -200,8 +205,11 @@ class ObservationConfig:
         plain_fields(self)
         if self.mode not in ("full", "sensors"):
             _fail(self, "mode", "'full' or 'sensors'")
-        if not isinstance(self.sensor_pressures, bool):
-            _fail(self, "sensor_pressures", "true or false")
+        for name in ("sensor_pressures", "sensor_valves", "sensor_estimates"):
+            if not isinstance(getattr(self, name), bool):
+                _fail(self, name, "true or false")
+            if getattr(self, name) and self.mode != "sensors":
+                _fail(self, name, "false unless mode = 'sensors' (the full mode holds the true states)")
         fields_in_range(self, 0.0, MAX_ACCEL_NOISE_MPS2, "accel_noise_std_mps2", unit="m/s^2")
         fields_in_range(self, 0.0, MAX_HEIGHT_NOISE_M, "height_noise_std_m", "preview_noise_std_m", unit="m")
         fields_in_range(self, 0.0, MAX_PRESSURE_NOISE_PA, "pressure_noise_std_pa", unit="Pa")

@@ -4,6 +4,14 @@ The preview rows ``road_ahead_<d>m`` hold the road height ``d`` metres ahead of 
 the height under it, over 0.05 m, with the white noise ``preview_noise_std_m`` (drawn with the
 other sensors' noise at reset, one value per row and control step).
 
+With ``sensor_estimates`` (sensors mode) the last rows are velocity estimates made from what
+the agent sees (the delayed, noisy accelerometer and ride-height rows): body and wheel velocity
+by a leaky integrator of the accelerations, the stroke rate by a low-passed derivative of the
+ride height, the estimator the classic laws run on the same sensors
+(``shockenv.agents.estimators.VelocityEstimator``, whose filter gains are
+:func:`velocity_filter_gains`). A policy without memory cannot integrate an acceleration
+itself; with these rows it reads what a production controller's observer would give it.
+
 ``ObservationModel`` owns the observation layout (``labels``: name, unit, scale), the sensor
 state of ``n`` cars (the delay line ``history`` and each episode's noise draw) and turns the
 stepping core's report rows into observations. Cars are addressed by an index array or a slice
@@ -13,6 +21,7 @@ observes exactly what it would observe alone.
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -32,6 +41,24 @@ BODY_ACC_SCALE_MPS2 = 10.0
 WHEEL_ACC_SCALE_MPS2 = 100.0
 ROAD_SCALE_M = 0.05
 
+#: the velocity estimator's corner frequencies [Hz]: integrator leak (phase error atan(f_c / f),
+#: 5.7 deg at a 1 Hz body mode) and the low-pass on the ride-height derivative
+INTEGRATOR_CUTOFF_HZ = 0.1
+DIFFERENTIATOR_CUTOFF_HZ = 40.0
+#: the estimate rows of ``sensor_estimates``, in this order
+ESTIMATE_ROWS = ("est_zdot_sprung", "est_zdot_unsprung", "est_stroke_rate")
+
+
+def velocity_filter_gains(dt_s: float, integrator_cutoff_hz: float = INTEGRATOR_CUTOFF_HZ,
+                          differentiator_cutoff_hz: float = DIFFERENTIATOR_CUTOFF_HZ) -> tuple[float, float]:
+    """(leak, alpha) of the velocity estimator sampled every ``dt_s``: ``v <- leak v + a dt`` is
+    a first-order high-pass integrator (no drift from a sensor offset), ``r <- r + alpha (dh/dt
+    - r)`` a first-order low-pass (time constant ``1 / (2 pi f_c)``) of the differentiated height."""
+    leak = math.exp(-2 * math.pi * integrator_cutoff_hz * dt_s)
+    tau = 1.0 / (2 * math.pi * differentiator_cutoff_hz)
+    return leak, dt_s / (tau + dt_s)
+
+
 # report entry behind each state quantity of the observation
 _SOURCE = {"p_rod": kn.R_PR, "p_head": kn.R_PH, "p_gas": kn.R_PG, "zdot_sprung": kn.R_VS, "zdot_unsprung": kn.R_VU,
            "stroke_rate": kn.R_V, "stroke": kn.R_X, "acc_sprung": kn.R_AS, "acc_unsprung": kn.R_AU,
@@ -43,7 +70,8 @@ Cars = slice | np.ndarray
 
 #: the signal class (shockenv.agents.base.SIGNALS) of each entry of the ``sensors`` mode
 SENSOR_SIGNALS = {"acc_sprung": "accelerometers", "acc_unsprung": "accelerometers", "ride_height": "ride_height",
-                  "p_rod": "pressures", "p_head": "pressures"}
+                  "p_rod": "pressures", "p_head": "pressures", "est_zdot_sprung": "accelerometers",
+                  "est_zdot_unsprung": "accelerometers", "est_stroke_rate": "ride_height"}
 
 
 def obs_signals(config: EnvConfig) -> tuple[str, ...]:
@@ -57,7 +85,8 @@ def obs_signals(config: EnvConfig) -> tuple[str, ...]:
         return ("oracle",)
     out = []
     for name, _, _ in obs_labels(config):
-        sig = "preview" if name.startswith("road_ahead_") else SENSOR_SIGNALS[name]
+        sig = ("preview" if name.startswith("road_ahead_") else "valve_position" if name.startswith("valve_")
+               else SENSOR_SIGNALS[name])
         if sig not in out:
             out.append(sig)
     return tuple(out)
@@ -77,7 +106,11 @@ def obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
                 ("ride_height", "m", TRAVEL_SCALE_M)]
         if ob.sensor_pressures:
             rows += [("p_rod", "Pa", PRESSURE_SCALE_PA), ("p_head", "Pa", PRESSURE_SCALE_PA)]
+        if ob.sensor_valves:
+            rows += [(f"valve_{lab}", "1", 1.0) for lab in config.action.labels]
     rows += [(f"road_ahead_{d:g}m", "m", ROAD_SCALE_M) for d in ob.preview_distances_m]
+    if ob.mode == "sensors" and ob.sensor_estimates:  # computed from the rows above (not delayed again)
+        rows += [(name, "m/s", VELOCITY_SCALE_MPS) for name in ESTIMATE_ROWS]
     return tuple(rows)
 
 
@@ -90,14 +123,24 @@ class ObservationModel:
         self.size = len(self.labels)
         self.n_act = config.action.size
         self.max_steps = config.max_episode_steps
-        self._valves = ob.mode == "full"
+        self._valves = ob.mode == "full" or ob.sensor_valves
         self.preview_m = np.asarray(ob.preview_distances_m, dtype=float)
         self.delay = ob.delay_steps if ob.mode == "sensors" else 0
-        self.history = np.zeros((n, self.delay + 1, self.size))  # row 0: what the agent sees now
-        self.noise = np.zeros((n, self.max_steps + 1, self.size))
+        # the measured rows go through the delay line; the estimates are made from its output
+        self.n_estimates = len(ESTIMATE_ROWS) if ob.mode == "sensors" and ob.sensor_estimates else 0
+        self.n_measured = self.size - self.n_estimates
+        self.history = np.zeros((n, self.delay + 1, self.n_measured))  # row 0: what the agent sees now
+        self.noise = np.zeros((n, self.max_steps + 1, self.n_measured))
         self._noise_std = self._noise_scale(config)
         self.has_noise = bool(np.any(self._noise_std > 0))
-        self._scales = np.array([s for _, _, s in self.labels])
+        self._scales = np.array([s for _, _, s in self.labels[:self.n_measured]])
+        # estimator state per car: body, wheel and stroke-rate estimates [m/s], last ride height [m]
+        self.estimates = np.zeros((n, 4))
+        if self.n_estimates:
+            names = [name for name, _, _ in self.labels]
+            self._est_rows = np.array([names.index(k) for k in ("acc_sprung", "acc_unsprung", "ride_height")])
+            self._est_dt = 1.0 / config.control_rate_hz
+            self._leak, self._alpha = velocity_filter_gains(self._est_dt)
         p0 = config.damper.gas.pressure_pa
         names = [name for name, _, _ in self.labels if name in _SOURCE]
         self._index = np.array([_SOURCE[name] for name in names], dtype=np.int64)
@@ -110,8 +153,8 @@ class ObservationModel:
         The preview rows are noisy in either mode (the preview is a sensor even beside the full
         mode's true states); the other sensors' noise belongs to the ``sensors`` mode."""
         ob = config.observation
-        std = np.zeros(self.size)
-        for i, (name, _, _) in enumerate(self.labels):
+        std = np.zeros(self.n_measured)
+        for i, (name, _, _) in enumerate(self.labels[:self.n_measured]):
             if name.startswith("road_ahead_"):
                 std[i] = ob.preview_noise_std_m
             elif ob.mode != "sensors":
@@ -127,7 +170,7 @@ class ObservationModel:
     def draw_noise(self, i: int, rng: np.random.Generator) -> None:
         """Car ``i``'s sensor noise for a new episode (nothing is drawn without noise)."""
         if self.has_noise:
-            self.noise[i] = rng.standard_normal((self.max_steps + 1, self.size)) * self._noise_std
+            self.noise[i] = rng.standard_normal((self.max_steps + 1, self.n_measured)) * self._noise_std
 
     def _preview_rows(self, ids: np.ndarray, reports: np.ndarray, x_m: np.ndarray | None,
                       profiles: Sequence[roads.RoadProfile | None]) -> np.ndarray:
@@ -146,7 +189,7 @@ class ObservationModel:
         ``x_m`` is each addressed car's road position (read only for the preview), ``steps`` its
         control steps so far."""
         ids = np.arange(reports.shape[0])[cars]
-        obs = np.empty((ids.shape[0], 1, self.size))
+        obs = np.empty((ids.shape[0], 1, self.n_measured))
         _observation_rows(ids, reports, cs, steps, self._preview_rows(ids, reports, x_m, profiles), self._index,
                           self._offset, self._gain, self._valves, self.has_noise, self.noise, self._scales,
                           self.max_steps, obs, np.arange(ids.shape[0]))
@@ -159,13 +202,40 @@ class ObservationModel:
         _observation_rows(ids, reports, cs, steps, self._preview_rows(ids, reports, x_m, profiles), self._index,
                           self._offset, self._gain, self._valves, self.has_noise, self.noise, self._scales,
                           self.max_steps, self.history, ids)
+        if self.n_estimates:
+            self._estimate(ids)
 
     def start(self, i: int, obs: np.ndarray) -> None:
-        """Fill car ``i``'s delay line with its first observation."""
+        """Fill car ``i``'s delay line with its first measured rows (``measure``); its estimator
+        starts at rest on the ride height it sees."""
         self.history[i] = obs
+        if self.n_estimates:
+            self.estimates[i, :3] = 0.0
+            self.estimates[i, 3] = self.history[i, 0, self._est_rows[2]] * TRAVEL_SCALE_M
+
+    def _estimate(self, ids: np.ndarray) -> None:
+        """One step of the cars' velocity estimators on what their agents now see (see the
+        module docstring; ``VelocityEstimator.update``'s arithmetic, on the rows in SI)."""
+        seen = self.history[ids, 0][:, self._est_rows]
+        e, dt = self.estimates, self._est_dt
+        height = seen[:, 2] * TRAVEL_SCALE_M
+        e[ids, 0] = self._leak * e[ids, 0] + seen[:, 0] * BODY_ACC_SCALE_MPS2 * dt
+        e[ids, 1] = self._leak * e[ids, 1] + seen[:, 1] * WHEEL_ACC_SCALE_MPS2 * dt
+        e[ids, 2] += self._alpha * ((height - e[ids, 3]) / dt - e[ids, 2])
+        e[ids, 3] = height
+
+    def observation(self, i: int) -> np.ndarray:
+        """What car ``i``'s agent sees now, as float32."""
+        row = self.history[i, 0]
+        if self.n_estimates:
+            row = np.concatenate((row, self.estimates[i, :3] / VELOCITY_SCALE_MPS))
+        return row.astype(np.float32)
 
     def observations(self) -> np.ndarray:
-        """What every car's agent sees now (the delay line's oldest entry), as float32."""
+        """What every car's agent sees now (the delay line's oldest entry, then the estimates), as float32."""
+        if self.n_estimates:
+            return np.concatenate((self.history[:, 0], self.estimates[:, :3] / VELOCITY_SCALE_MPS),
+                                  axis=1).astype(np.float32)
         return self.history[:, 0].astype(np.float32)
 
 

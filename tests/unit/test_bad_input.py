@@ -181,7 +181,8 @@ def test_numpy_scalars_are_accepted_and_stored_as_python_scalars() -> None:
     cfg = make_config(control_rate_hz=np.float32(100.0), physics_step_s=np.float64(2.5e-4),
                       episode_duration_s=np.float32(0.5), speed_mps=np.float32(20.0),
                       road_classes=np.array(["B", "C"]), reward_weights={"comfort": np.float32(2.0)},
-                      overrides={"observation.delay_steps": np.int64(2), "observation.sensor_pressures": np.bool_(True),
+                      overrides={"observation.mode": "sensors", "observation.delay_steps": np.int64(2),
+                                 "observation.sensor_pressures": np.bool_(True),
                                  "damper.rebound_port.count": np.int64(3), "road.events_per_km": np.float32(5.0)})
     assert cfg.control_rate_hz == 100.0 and type(cfg.control_rate_hz) is float
     assert type(cfg.observation.delay_steps) is int and cfg.observation.sensor_pressures is True
