@@ -1,0 +1,52 @@
+# PPO on the road-preview task (issue 13, item 3): MonoShock-v0 with the sensors observation plus
+# the noisy road preview of MonoShockPreview-v0 (shockenv.PREVIEW_OBSERVATION: road heights 0.5 to
+# 5 m ahead every 0.5 m, 2 mm noise), domain randomisation as configs/train/ppo_sensors.yaml.
+#   shockenv train --algo ppo --config configs/train/ppo_preview.yaml
+# Warm start from the classic preview law (skyhook_preview, configs/agents/skyhook_preview.yaml),
+# the opponent this policy has to beat. Everything else is ppo_sensors.yaml's.
+MonoShock-v0:
+  n_timesteps: 1000000
+  policy: 'MlpPolicy'
+  n_envs: 16
+  normalize: true
+  env_kwargs:
+    fidelity: reduced
+    obs_mode: sensors
+    reward_weights: {road_holding: 2.0}
+    randomisation:
+      sprung_mass: [0.8, 1.2]
+      tyre_stiffness: [0.9, 1.1]
+      gas_charge: [0.75, 1.0]
+      valve_wear: [0.85, 1.1]
+      entrained_air_fraction: [0.0, 0.02]
+    overrides: [observation.sensor_estimates=true, observation.sensor_valves=true, observation.accel_noise_std_mps2=0.05,
+                observation.height_noise_std_m=0.0005,
+                observation.delay_steps=1,
+                "observation.preview_distances_m=[0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0]",
+                observation.preview_noise_std_m=0.002, reward.normalise_by=passive, reward.relative_to_passive=true,
+                road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 0.0001
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.5)"
+
+# Not read by RL Zoo: how shockenv train runs and checks the training (agents.training.RunSettings).
+# Evaluation roads from the benchmark's tuning split (road seed 1), not its held-out ones.
+training:
+  eval_freq: 100000
+  checkpoint_freq: 400000
+  eval_scenarios:
+    - {name: iso_B_30mps_s1, road_class: B, speed_mps: 30.0, road_seed: 1}
+    - {name: iso_C_20mps_s1, road_class: C, speed_mps: 20.0, road_seed: 1}
+    - {name: iso_D_10mps_s1, road_class: D, speed_mps: 10.0, road_seed: 1}
+  baselines: [passive_nominal, skyhook]
+  warm_start_controller: skyhook_preview
+  warm_start_episodes: 64
+  warm_start_epochs: 50
