@@ -71,13 +71,13 @@ class FixedScenarioVecEnv(MonoShockSB3VecEnv):
             self._reset_car(i)
         self._reset_seeds()
         self._reset_options()
-        return self.core.history[:, 0].astype(np.float32)
+        return self.core.observations()
 
     def step_wait(self):
         obs, rewards, dones, infos = super().step_wait()  # finished cars were reset onto random roads:
         for i in np.flatnonzero(dones):  # put them back on their own
             self._reset_car(int(i))
-            obs[i] = self.core.history[i, 0]
+            obs[i] = self.core.observation(int(i))
         return obs, rewards, dones, infos
 
 

@@ -277,3 +277,20 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     assert env.randomisation.enabled and cfg.run.warm_start_controller == "hybrid"
     shipped = load_train_config(algo="ppo").env_config()  # the shipped PPO's reward
     assert env.reward == shipped.reward and env.road == shipped.road
+
+
+def test_preview_config_trains_and_evaluates_on_its_own_observation(train_script, tmp_path):
+    """configs/train/ppo_preview.yaml, shrunk: the warm start from skyhook_preview runs on the
+    training env's observation (sensors, estimates, preview), and the evaluations during training
+    see the same rows as the policy (a layout mismatch fails in VecNormalize)."""
+    path = ROOT / "configs" / "train" / "ppo_preview.yaml"
+    config = load_train_config(path, algo="ppo", overrides={
+        **TINY, **TINY_ALGO["ppo"], "run.warm_start_episodes": 2, "run.warm_start_epochs": 1, "run.eval_freq": 256},
+        seed=1, n_envs=2, total_timesteps=512)
+    env = config.env_config()
+    assert env.observation.sensor_estimates and env.observation.preview_distances_m
+    assert config.run.warm_start_controller == "skyhook_preview"
+    run_dir = train_script.run(config, tmp_path, progress_bar=False)
+    ev = json.loads((run_dir / "eval.json").read_text())
+    assert ev["training"]["timesteps"] >= 512
+    assert math.isfinite(ev["controllers"]["sb3_ppo"]["mean"]["wk_rms_mps2"])
