@@ -19,7 +19,7 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.accel_noise_std_mps2=0.05,
+    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.accel_noise_std_mps2=0.05,
                 observation.height_noise_std_m=0.0005,
                 observation.delay_steps=1,
                 "observation.preview_distances_m=[0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0]",

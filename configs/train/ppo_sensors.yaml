@@ -37,7 +37,7 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.sensor_valves=true, observation.accel_noise_std_mps2=0.05,
+    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, observation.accel_noise_std_mps2=0.05,
                 observation.height_noise_std_m=0.0005,
                 observation.delay_steps=1, reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]

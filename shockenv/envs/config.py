@@ -194,6 +194,8 @@ class ObservationConfig:
     # "sensors" mode: add velocity estimates from what the agent sees (the classic laws' leaky
     # integrator of the accelerometers and filtered derivative of the ride height; observation.py)
     sensor_estimates: bool = False
+    # "sensors" mode: add the car's speed (its speedometer; every controller may read it)
+    sensor_speed: bool = False
     accel_noise_std_mps2: float = 0.0
     height_noise_std_m: float = 0.0
     pressure_noise_std_pa: float = 0.0
@@ -205,7 +207,7 @@ class ObservationConfig:
         plain_fields(self)
         if self.mode not in ("full", "sensors"):
             _fail(self, "mode", "'full' or 'sensors'")
-        for name in ("sensor_pressures", "sensor_valves", "sensor_estimates"):
+        for name in ("sensor_pressures", "sensor_valves", "sensor_estimates", "sensor_speed"):
             if not isinstance(getattr(self, name), bool):
                 _fail(self, name, "true or false")
             if getattr(self, name) and self.mode != "sensors":

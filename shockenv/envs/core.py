@@ -242,7 +242,7 @@ class SimCore:
         self.targets[i] = nominal
         self.last_action[i] = 2.0 * nominal - 1.0
         self._initial_report(i)
-        self.observation_model.start(i, self._measure(np.array([i]))[0])
+        self.observation_model.start(i, self._measure(np.array([i]))[0], sc.speed_mps)
         return sc
 
     @staticmethod

@@ -4,7 +4,8 @@ The preview rows ``road_ahead_<d>m`` hold the road height ``d`` metres ahead of 
 the height under it, over 0.05 m, with the white noise ``preview_noise_std_m`` (drawn with the
 other sensors' noise at reset, one value per row and control step).
 
-With ``sensor_estimates`` (sensors mode) the last rows are velocity estimates made from what
+With ``sensor_speed`` (sensors mode) a row reads the car's speed (its speedometer: what turns a
+preview distance into a time ahead). With ``sensor_estimates`` (sensors mode) the last rows are velocity estimates made from what
 the agent sees (the delayed, noisy accelerometer and ride-height rows): body and wheel velocity
 by a leaky integrator of the accelerations, the stroke rate by a low-passed derivative of the
 ride height, the estimator the classic laws run on the same sensors
@@ -40,6 +41,7 @@ TRAVEL_SCALE_M = 0.1
 BODY_ACC_SCALE_MPS2 = 10.0
 WHEEL_ACC_SCALE_MPS2 = 100.0
 ROAD_SCALE_M = 0.05
+SPEED_SCALE_MPS = 30.0
 
 #: the velocity estimator's corner frequencies [Hz]: integrator leak (phase error atan(f_c / f),
 #: 5.7 deg at a 1 Hz body mode) and the low-pass on the ride-height derivative
@@ -85,6 +87,8 @@ def obs_signals(config: EnvConfig) -> tuple[str, ...]:
         return ("oracle",)
     out = []
     for name, _, _ in obs_labels(config):
+        if name == "speed":  # the speedometer: readable by every controller (agents.base.ALWAYS_READABLE)
+            continue
         sig = ("preview" if name.startswith("road_ahead_") else "valve_position" if name.startswith("valve_")
                else SENSOR_SIGNALS[name])
         if sig not in out:
@@ -109,7 +113,10 @@ def obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
         if ob.sensor_valves:
             rows += [(f"valve_{lab}", "1", 1.0) for lab in config.action.labels]
     rows += [(f"road_ahead_{d:g}m", "m", ROAD_SCALE_M) for d in ob.preview_distances_m]
-    if ob.mode == "sensors" and ob.sensor_estimates:  # computed from the rows above (not delayed again)
+    # rows made after the delay line: the speedometer, and the estimates from the rows above
+    if ob.mode == "sensors" and ob.sensor_speed:
+        rows += [("speed", "m/s", SPEED_SCALE_MPS)]
+    if ob.mode == "sensors" and ob.sensor_estimates:
         rows += [(name, "m/s", VELOCITY_SCALE_MPS) for name in ESTIMATE_ROWS]
     return tuple(rows)
 
@@ -126,9 +133,12 @@ class ObservationModel:
         self._valves = ob.mode == "full" or ob.sensor_valves
         self.preview_m = np.asarray(ob.preview_distances_m, dtype=float)
         self.delay = ob.delay_steps if ob.mode == "sensors" else 0
-        # the measured rows go through the delay line; the estimates are made from its output
+        # the measured rows go through the delay line; the speed and the estimates (the derived
+        # rows, last) are set at reset and made from the line's output
         self.n_estimates = len(ESTIMATE_ROWS) if ob.mode == "sensors" and ob.sensor_estimates else 0
-        self.n_measured = self.size - self.n_estimates
+        self._speed_row = ob.mode == "sensors" and ob.sensor_speed
+        self.n_measured = self.size - self.n_estimates - int(self._speed_row)
+        self.derived = np.zeros((n, self.size - self.n_measured))  # scaled, as the agent sees them
         self.history = np.zeros((n, self.delay + 1, self.n_measured))  # row 0: what the agent sees now
         self.noise = np.zeros((n, self.max_steps + 1, self.n_measured))
         self._noise_std = self._noise_scale(config)
@@ -136,6 +146,7 @@ class ObservationModel:
         self._scales = np.array([s for _, _, s in self.labels[:self.n_measured]])
         # estimator state per car: body, wheel and stroke-rate estimates [m/s], last ride height [m]
         self.estimates = np.zeros((n, 4))
+        self._est_col = int(self._speed_row)  # the estimates' first column in ``derived``
         if self.n_estimates:
             names = [name for name, _, _ in self.labels]
             self._est_rows = np.array([names.index(k) for k in ("acc_sprung", "acc_unsprung", "ride_height")])
@@ -205,10 +216,13 @@ class ObservationModel:
         if self.n_estimates:
             self._estimate(ids)
 
-    def start(self, i: int, obs: np.ndarray) -> None:
+    def start(self, i: int, obs: np.ndarray, speed_mps: float) -> None:
         """Fill car ``i``'s delay line with its first measured rows (``measure``); its estimator
-        starts at rest on the ride height it sees."""
+        starts at rest on the ride height it sees; its speed row reads the episode's speed."""
         self.history[i] = obs
+        self.derived[i] = 0.0
+        if self._speed_row:
+            self.derived[i, 0] = speed_mps / SPEED_SCALE_MPS
         if self.n_estimates:
             self.estimates[i, :3] = 0.0
             self.estimates[i, 3] = self.history[i, 0, self._est_rows[2]] * TRAVEL_SCALE_M
@@ -223,19 +237,20 @@ class ObservationModel:
         e[ids, 1] = self._leak * e[ids, 1] + seen[:, 1] * WHEEL_ACC_SCALE_MPS2 * dt
         e[ids, 2] += self._alpha * ((height - e[ids, 3]) / dt - e[ids, 2])
         e[ids, 3] = height
+        c = self._est_col
+        self.derived[ids, c:c + 3] = e[ids, :3] / VELOCITY_SCALE_MPS
 
     def observation(self, i: int) -> np.ndarray:
         """What car ``i``'s agent sees now, as float32."""
         row = self.history[i, 0]
-        if self.n_estimates:
-            row = np.concatenate((row, self.estimates[i, :3] / VELOCITY_SCALE_MPS))
+        if self.derived.shape[1]:
+            row = np.concatenate((row, self.derived[i]))
         return row.astype(np.float32)
 
     def observations(self) -> np.ndarray:
-        """What every car's agent sees now (the delay line's oldest entry, then the estimates), as float32."""
-        if self.n_estimates:
-            return np.concatenate((self.history[:, 0], self.estimates[:, :3] / VELOCITY_SCALE_MPS),
-                                  axis=1).astype(np.float32)
+        """What every car's agent sees now (the delay line's oldest entry, then the derived rows), as float32."""
+        if self.derived.shape[1]:
+            return np.concatenate((self.history[:, 0], self.derived), axis=1).astype(np.float32)
         return self.history[:, 0].astype(np.float32)
 
 

@@ -63,8 +63,8 @@ def test_compiled_observation_is_the_numpy_definition(overrides, seed, n, subset
         compiled.draw_noise(i, np.random.default_rng(seed + i))
         reference.draw_noise(i, np.random.default_rng(seed + i))
         first = rng.normal(size=compiled.size)
-        compiled.start(i, first)
-        reference.start(i, first)
+        compiled.start(i, first, 20.0)
+        reference.start(i, first, 20.0)
     for _ in range(pushes):
         reports = rng.uniform(0.0, 3e6, (n, kn.N_REPORT))
         cs = rng.uniform(0.0, 1.0, (n, cfg.action.size))

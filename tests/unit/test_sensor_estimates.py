@@ -105,7 +105,19 @@ def test_vector_env_estimates_equal_the_single_envs():
             np.testing.assert_array_equal(obs[i], e.step(a[i])[0])
 
 
-@pytest.mark.parametrize("flag", ["sensor_estimates", "sensor_valves", "sensor_pressures"])
+@pytest.mark.parametrize("flag", ["sensor_estimates", "sensor_valves", "sensor_pressures", "sensor_speed"])
 def test_sensor_rows_outside_the_sensors_mode_are_refused(flag):
     with pytest.raises(ValueError, match=flag):
         make_config(overrides=[f"observation.{flag}=true"])
+
+
+def test_speed_row_reads_the_episode_speed_and_is_no_signal_class():
+    env = _env("observation.sensor_speed=true", "observation.delay_steps=2")
+    names = [n for n, _, _ in env.unwrapped.observation_labels]
+    assert names[-4:] == ["speed", *ESTIMATE_ROWS]
+    assert obs_signals(env.unwrapped.config) == ("accelerometers", "ride_height")
+    for speed in (12.5, 27.0):
+        obs, _ = env.reset(seed=0, options={**OPTIONS, "speed_mps": speed})
+        assert obs[names.index("speed")] * 30.0 == pytest.approx(speed, rel=1e-6)
+        obs = env.step(np.zeros(2, np.float32))[0]
+        assert obs[names.index("speed")] * 30.0 == pytest.approx(speed, rel=1e-6)
