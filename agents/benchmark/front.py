@@ -18,6 +18,9 @@ rises and ``y`` falls strictly along it; between neighbours it is interpolated l
 * ``aw_gain`` = ``x_F(y_c) - x_c``: the front's a_w at the controller's tyre load, minus its own;
 * ``tyre_gain`` = ``y_F(x_c) - y_c``: the front's tyre load at the controller's a_w, minus its own.
 
+Two controllers are compared by the difference of their a_w gains (``aw_gain_minus``), its
+interval from the same resamples of the roads and of the front (paired).
+
 Outside the front's range the end point is used (``clamped``), which understates a gain.
 A gain is the mean of per-scenario paired differences: with the compared front point the mix
 ``(1 - w) p_i + w p_j`` of two neighbours, ``aw_gain = mean_s 100 [(1 - w) a_w(p_i, s) +
@@ -228,10 +231,12 @@ def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
     fronts = [plane.front(row) for row in idx]
     out: dict[str, dict[str, Any]] = {}
     alpha = 0.5 * (1.0 - stats.CONFIDENCE)
+    reps_aw: dict[str, np.ndarray] = {}
     for name, (xs, ys, travel, bump) in controllers.items():
         xc, yc = float(xs.mean()), float(ys.mean())
         rep_aw = np.array([interpolate(bx, by, at_y=ys[row].mean()) - xs[row].mean()
                            for row, (_, bx, by) in zip(idx, fronts)])
+        reps_aw[name] = rep_aw
         rep_ty = np.array([interpolate(bx, by, at_x=xs[row].mean()) - ys[row].mean()
                            for row, (_, bx, by) in zip(idx, fronts)])
         entry: dict[str, Any] = {"aw_pct": stats.mean_ci(xs, seed=seed).as_dict(),
@@ -260,6 +265,19 @@ def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
                           "bump_stop_new_scenarios": new_bump,
                           "flag": bool(travel_pct.mean > TRAVEL_FLAG_PCT or new_bump)}
         out[name] = entry
+    # paired differences of the a_w gains, on the same resamples of the roads (and of the front)
+    for a in out:
+        out[a]["aw_gain_minus"] = {}
+        for b in out:
+            if b == a:
+                continue
+            d = reps_aw[a] - reps_aw[b]
+            lo = hi = math.nan
+            if d.size >= 2 and np.all(np.isfinite(d)):
+                lo, hi = (float(v) for v in np.quantile(d, [alpha, 1 - alpha]))
+            est = stats.Estimate(out[a]["aw_gain_pts"]["mean"] - out[b]["aw_gain_pts"]["mean"], lo, hi, n,
+                                 method="paired bootstrap, front recomputed")
+            out[a]["aw_gain_minus"][b] = {**est.as_dict(), "excludes_zero": est.excludes_zero}
     return out
 
 

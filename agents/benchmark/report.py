@@ -111,7 +111,7 @@ def headline_markdown(result: Any) -> str:
     split = result.report_split()
     lines = [f"# suite `{result.suite.name}`, split {split}", ""]
     if split in result.front_gains:
-        lines += [FRONT_LEGEND, ""] + front_table(result, split) + class_table(result, split)
+        lines += [FRONT_LEGEND, ""] + front_table(result, split) + difference_table(result, split) + class_table(result, split)
     elif split in result.vs_reference:
         lines += reference_table(result, split)
     return "\n".join(lines)
@@ -132,6 +132,34 @@ def front_table(result: Any, split: str) -> list[str]:
         flags = "; ".join(dict.fromkeys(f for f in (*_flags(a).split("; "), *_flags(t).split("; ")) if f))
         lines.append(f"| {_label(result, c)} | {result.signals[c]['signal_class']} | {_ci(a)} | {_ci(t)} "
                      f"| {_ci(a['travel_vs_compared_pct'], '+.0f')} | {flags} |")
+    lines.append("")
+    return lines
+
+
+#: name prefixes of learned policies (shockenv evaluate: SB3 and RLlib runs)
+LEARNED_PREFIXES = ("sb3_", "rllib_")
+
+
+def difference_table(result: Any, split: str) -> list[str]:
+    """Each learned policy's a_w gain at equal tyre load minus each other controller's (paired
+    over the roads, the front recomputed on each resample); empty without a learned policy."""
+    gains = result.front_gains[split]
+    learned = [c for c in result.controllers if c.startswith(LEARNED_PREFIXES)]
+    if not learned:
+        return []
+    others = [c for c in result.controllers if c not in learned and c != "passive_nominal"]
+    lines = [f"## {split}: learned policy minus each law, a_w gain at equal tyre load [pts]", "",
+             "Mean [95 % CI] of the paired difference (the same resamples of the roads and of the front); "
+             "an interval above 0 is a measured win.", "",
+             "| policy | " + " | ".join(f"- {o}" for o in others) + " |",
+             "|---|" + "---:|" * len(others)]
+    for c in learned:
+        cells = []
+        for o in others:
+            d = gains[c]["aw_gain_minus"][o]
+            cell = _ci(d)
+            cells.append(f"**{cell}**" if d.get("excludes_zero") and d["ci_lo"] > 0 else cell)
+        lines.append(f"| {c} | " + " | ".join(cells) + " |")
     lines.append("")
     return lines
 
@@ -186,7 +214,7 @@ def summary_markdown(result: Any) -> str:
         lines += [FRONT_LEGEND, ""]
     for split in order:
         if split in result.front_gains:
-            lines += front_table(result, split) + class_table(result, split)
+            lines += front_table(result, split) + difference_table(result, split) + class_table(result, split)
         lines += reference_table(result, split)
         if split in result.front:
             fr = result.front[split]

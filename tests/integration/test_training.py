@@ -151,6 +151,11 @@ def test_evaluate(trained, tmp_path):
     assert math.isfinite(result.relative_pct[name][SCENARIO["name"]]["wk_rms_mps2"])
     summary = (tmp_path / "evaluation" / "summary.md").read_text()
     assert f"| {name} |" in summary and "| passive_nominal |" in summary
+    # the policy against each law, paired over the roads (one road here: no interval)
+    assert "learned policy minus each law" in summary and "| - skyhook |" in summary
+    diff = result.front_gains["validation"][name]["aw_gain_minus"]["skyhook"]
+    assert diff["mean"] == pytest.approx(result.front_gains["validation"][name]["aw_gain_pts"]["mean"]
+                                         - result.front_gains["validation"]["skyhook"]["aw_gain_pts"]["mean"])
 
 
 def test_evaluate_several_runs_gives_mean_and_std(trained, tmp_path):

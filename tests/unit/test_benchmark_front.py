@@ -85,6 +85,25 @@ def test_gains_are_paired_means_and_their_intervals_cover() -> None:
     assert t["mean"] == pytest.approx(interpolate(fx, fy, at_x=xs.mean()) - ys.mean())
 
 
+def test_paired_gain_differences_are_antisymmetric_and_see_a_shared_road_effect() -> None:
+    """Two controllers whose per-road a_w differ by a constant 2 pts (a road effect both share):
+    the paired difference is 2 with a narrow interval, even though each gain alone is uncertain."""
+    plane, _, _ = _plane(seed=5)
+    n = len(plane.scenarios)
+    rng = np.random.default_rng(4)
+    road = rng.normal(0, 6, n)  # a large per-road effect shared by both
+    ys = np.full(n, 110.0)
+    a = (np.full(n, 70.0) + road, ys, np.full(n, 0.03), np.zeros(n))
+    b = (np.full(n, 72.0) + road, ys, np.full(n, 0.03), np.zeros(n))
+    out = front_gains(plane, {"a": a, "b": b}, n_resamples=400)
+    d, back = out["a"]["aw_gain_minus"]["b"], out["b"]["aw_gain_minus"]["a"]
+    assert d["mean"] == pytest.approx(out["a"]["aw_gain_pts"]["mean"] - out["b"]["aw_gain_pts"]["mean"])
+    assert d["mean"] == pytest.approx(2.0) and back["mean"] == pytest.approx(-2.0)
+    assert d["ci_lo"] == pytest.approx(-back["ci_hi"]) and d["excludes_zero"]
+    width_alone = out["a"]["aw_gain_pts"]["ci_hi"] - out["a"]["aw_gain_pts"]["ci_lo"]
+    assert d["ci_hi"] - d["ci_lo"] < 0.1 * width_alone
+
+
 def test_a_point_on_the_front_gains_nothing() -> None:
     plane, _, _ = _plane(seed=3)
     i = plane.names.index("mid")
