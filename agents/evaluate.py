@@ -11,8 +11,10 @@ metrics (``episode_metrics``), each relative to passive nominal on the same scen
 same outputs (``results.json``, ``results.csv``, ``summary.md``, plots) in the output
 directory (default ``<run>/evaluation_<suite>_<split>[_<fidelity>]``). The environment is the
 one the policy was trained on (the run's ``config.yaml``), its fidelity optionally changed,
-without its domain randomisation: every controller meets the suite's cars (the configured one,
-or a scenario's pinned car as in suite ``heldout_cars``).
+without its domain randomisation and on the default road settings: every controller meets the
+suite's cars (the configured one, or a scenario's pinned car as in suite ``heldout_cars``) and the
+suite's roads as ``shockenv benchmark`` drives them (the training's ``road.events_per_km`` would
+scatter events over them).
 """
 
 from __future__ import annotations
@@ -98,7 +100,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     from shockenv.config import ConfigError
     from shockenv.agents.sb3_policy import resolve_run_dir
     from shockenv.envs import make_config
-    from shockenv.envs.config import RandomisationConfig
+    from shockenv.envs.config import RandomisationConfig, RoadConfig
 
     torch.set_num_threads(1)
     run_dirs = [resolve_run_dir(d) for d in ([run_dir] if isinstance(run_dir, (str, Path)) else run_dir)]
@@ -120,6 +122,9 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     # never a car drawn at reset by the training's domain randomisation (the front and the
     # baselines would then each meet other cars)
     env_cfg = replace(env_cfg, randomisation=RandomisationConfig())
+    # and on the suite's roads: its scenarios fix class, speed and seed, but the training's road
+    # settings would still change them (events scattered over each ISO road at events_per_km)
+    env_cfg = replace(env_cfg, road=RoadConfig())
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
     for p in policies:
