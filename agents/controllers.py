@@ -163,10 +163,12 @@ class MixedSHADD(_SemiActive):
 
 
 def _preview_overrides() -> tuple[str, ...]:
-    """Env overrides giving the benchmark's env MonoShockPreview-v0's observation."""
+    """Env overrides giving the benchmark's env MonoShockPreview-v0's observation, without the
+    optional rows of signals the law does not declare (a policy's env may carry them)."""
     from shockenv import PREVIEW_OBSERVATION
 
-    return tuple(f"observation.{k}={list(v) if isinstance(v, tuple) else v}" for k, v in PREVIEW_OBSERVATION.items())
+    rows = tuple(f"observation.{k}={list(v) if isinstance(v, tuple) else v}" for k, v in PREVIEW_OBSERVATION.items())
+    return rows + ("observation.sensor_pressures=false", "observation.sensor_valves=false")
 
 
 @dataclass

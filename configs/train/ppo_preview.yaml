@@ -3,7 +3,10 @@
 # 5 m ahead every 0.5 m, 2 mm noise), domain randomisation as configs/train/ppo_sensors.yaml.
 #   shockenv train --algo ppo --config configs/train/ppo_preview.yaml
 # Warm start from the classic preview law (skyhook_preview, configs/agents/skyhook_preview.yaml),
-# the opponent this policy has to beat. Everything else is ppo_sensors.yaml's.
+# the opponent this policy has to beat. Everything else is ppo_sensors.yaml's (see its header for
+# the observation, noise, delay and learning-rate choices), but for the valve rows, which the
+# preview law does not declare (its demonstrations come from an env without them).
+# NOT YET TUNED OR VALIDATED: no run of this file is shipped yet.
 MonoShock-v0:
   n_timesteps: 1000000
   policy: 'MlpPolicy'
@@ -19,16 +22,14 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.accel_noise_std_mps2=0.05,
-                observation.height_noise_std_m=0.0005,
-                observation.delay_steps=1,
+    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, 
                 "observation.preview_distances_m=[0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0]",
                 observation.preview_noise_std_m=0.002, reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  learning_rate: 0.0001
+  learning_rate: lin_0.0001
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2

@@ -3,21 +3,20 @@
 #   shockenv train --algo ppo --config configs/train/ppo_sensors.yaml
 # and by RL Zoo (the MonoShock-v0 block only: it trains from scratch, without the warm start).
 #
-# NOT YET TUNED OR VALIDATED. No run of this file has been judged on the benchmark; nothing
-# here is a shipped policy. The hyperparameters, reward and warm start are those of the shipped
-# PPO (configs/train/ppo.yaml, chosen with obs_mode full on the configured car); only the
-# observation and the cars are new. Still to be chosen on the benchmark's `validation` split
-# (never on `test`), each choice then recorded here:
-# - sensor noise and delay (below: assumed, not measured): body/wheel accelerometer noise
-#   0.05 m/s^2 r.m.s. per control step (a MEMS sensor's ~1-3 mg over 100 Hz plus mounting
-#   vibration), ride-height noise 0.5 mm (a Hall-effect height sensor through its linkage),
-#   one control step (5 ms) of delay (filtering and CAN);
-# - whether to add the chamber-pressure sensors (observation.sensor_pressures);
-# - the road_holding weight (2.0 was chosen for the oracle observation) and gamma;
-# - the warm start (hybrid on its own estimators; the demonstrations are of this env: noisy
-#   sensors, randomised cars), its episodes and epochs, and the checkpoint (final or best/);
-# - n_timesteps: 1M took ~13 minutes on the oracle observation; the randomised car repacks at
-#   every reset and relative_to_passive simulates the passive car once per reset, so measure.
+# NOT YET TUNED OR VALIDATED: no run of this file is shipped yet. Choices so far, and on what:
+# - the observation: the sensors (accelerometers, ride height) plus the valves' positions, the
+#   speed and the velocity estimates (observation.sensor_valves / sensor_speed /
+#   sensor_estimates). Without the estimates a memoryless policy cannot form the body velocity
+#   the classic laws integrate: the warm start's fit to the hybrid law's actions (mean squared
+#   error on its training episodes) fell from 0.23 to 0.076 with them;
+# - no sensor noise and no delay: the classic laws of the benchmark read the same sensors exact
+#   and undelayed (agents.base.sensors), so the policy reads what they read. A first run with
+#   assumed noise (0.05 m/s^2, 0.5 mm) and one 5 ms step of delay on the policy alone was no
+#   fair match (on `validation` the preview law lost 4.4 pts in that env);
+# - learning rate lin_0.0001 (linear decay): at a constant 1e-4 the evaluation return on the
+#   training's evaluation roads (tuning split) peaked half-way through 3M steps and fell after;
+# - still to choose on `validation`: the checkpoint (final or best/), the road_holding weight
+#   (2.0, chosen with the oracle observation) and the pressure sensors.
 # The randomisation ranges are those of configs/env/monoshock_randomised.yaml (the held-out car
 # suite's training ranges: its test cars lie at or beyond their edges); a test checks they agree.
 # With randomisation on, each evaluation road below also draws its car from the road's seed
@@ -37,14 +36,13 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, observation.accel_noise_std_mps2=0.05,
-                observation.height_noise_std_m=0.0005,
-                observation.delay_steps=1, reward.normalise_by=passive, reward.relative_to_passive=true,
+    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, 
+                 reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  learning_rate: 0.0001
+  learning_rate: lin_0.0001
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2

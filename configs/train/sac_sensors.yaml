@@ -11,9 +11,12 @@
 # the warm start from the hybrid law (agents/warm_start.py warm_start_sac: actor, both critics,
 # demonstrations in the replay buffer). Still to be chosen on the benchmark's `validation`
 # split (never on `test`), each choice then recorded here:
-# - sensor noise and delay (assumed, as in ppo_sensors.yaml: 0.05 m/s^2, 0.5 mm, one 5 ms step)
-#   and whether to add the pressure sensors;
-# - the reward weight and gamma (0.95 was sac.yaml's with another reward; PPO's is 0.99);
+# - the observation, noise and delay are ppo_sensors.yaml's (see its header: sensors read as the
+#   classic laws read them, plus valve positions, speed and velocity estimates); the pressure
+#   sensors are still to choose;
+# - gamma 0.99, PPO's: a horizon of ~100 steps (0.5 s) spans half a body period, where sac.yaml's
+#   0.95 (20 steps, 0.1 s) sees little of the body's response (reasoned, not tuned);
+# - the reward weight;
 # - the warm start: its controller, episodes, epochs and the actor's log_std (-1.5); whether SAC
 #   needs it at all (issue 13: "or SAC is shown to learn without it");
 # - ent_coef: 'auto_0.1' starts the entropy weight at 0.1 instead of SB3's 1.0, so the first
@@ -37,16 +40,15 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, observation.accel_noise_std_mps2=0.05,
-                observation.height_noise_std_m=0.0005,
-                observation.delay_steps=1, reward.normalise_by=passive, reward.relative_to_passive=true,
+    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, 
+                 reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
   learning_rate: 0.0003
   buffer_size: 1000000
   learning_starts: 1000
   batch_size: 256
   tau: 0.005
-  gamma: 0.95
+  gamma: 0.99
   train_freq: 1
   gradient_steps: 1
   ent_coef: 'auto_0.1'

@@ -248,3 +248,18 @@ def test_benchmark_worker_gives_the_preview_law_its_preview_env():
     assert worker.env.config.observation.preview_distances_m == ()
     assert env.config.observation.preview_distances_m == DISTANCES
     assert env.config.vehicle == worker.env.config.vehicle and env.config.damper == worker.env.config.damper
+
+
+def test_preview_law_runs_beside_a_policy_whose_env_has_more_sensor_rows():
+    """A policy's env may carry valve, pressure, speed and estimate rows; the law's own env keeps
+    the declared ones (estimates come from accelerometers and ride height) and drops the others."""
+    from shockenv.agents.benchmark.runner import Worker
+
+    policy_env = make_config(obs_mode="sensors", episode_duration_s=0.1, overrides=[
+        "observation.sensor_valves=true", "observation.sensor_pressures=true", "observation.sensor_speed=true",
+        "observation.sensor_estimates=true"])
+    worker = Worker({"config": policy_env})
+    env = worker.env_for(tuple(SkyhookPreview.env_overrides))
+    ob = env.config.observation
+    assert not ob.sensor_valves and not ob.sensor_pressures and ob.sensor_speed and ob.sensor_estimates
+    rollout(env, make_controller("skyhook_preview"), seed=0, options=ISO)

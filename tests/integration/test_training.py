@@ -265,9 +265,10 @@ def test_a_randomised_heavy_cars_tyre_load_is_normalised_by_its_own_static_load(
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
-    """configs/train/<algo>_sensors.yaml: sensors only (noisy, delayed), the warm start for the
-    algorithm, and exactly the randomisation ranges of configs/env/monoshock_randomised.yaml;
-    the header says the file is not yet validated."""
+    """configs/train/<algo>_sensors.yaml: sensors only, read as the classic laws read them (exact
+    and undelayed: ``agents.base.sensors``), with the velocity estimates a memoryless policy
+    needs; the warm start for the algorithm, and exactly the randomisation ranges of
+    configs/env/monoshock_randomised.yaml; the header says the file is not yet validated."""
     from shockenv.envs import make_config
     from shockenv.envs.observation import obs_signals
 
@@ -276,8 +277,9 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     cfg = load_train_config(path, algo=algo)
     env = cfg.env_config()
     assert "oracle" not in obs_signals(env) and env.observation.mode == "sensors"
-    assert env.observation.accel_noise_std_mps2 > 0 and env.observation.height_noise_std_m > 0
-    assert env.observation.delay_steps >= 1
+    ob = env.observation
+    assert ob.accel_noise_std_mps2 == ob.height_noise_std_m == 0 and ob.delay_steps == 0
+    assert ob.sensor_estimates and ob.sensor_speed
     assert env.randomisation == make_config(ROOT / "configs" / "env" / "monoshock_randomised.yaml").randomisation
     assert env.randomisation.enabled and cfg.run.warm_start_controller == "hybrid"
     shipped = load_train_config(algo="ppo").env_config()  # the shipped PPO's reward
