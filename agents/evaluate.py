@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -83,7 +84,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     or ``rllib_<algo>`` for a run of ``shockenv train --engine rllib``: :func:`load_policy`).
 
     ``run_dir``: one run directory, or several (training seeds of one config): their policies
-    are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` in the output directory gives the
+    are then named ``sb3_<algo>_s<seed>``, and ``seeds.md`` (``seeds.json``: its front-relative
+    part, :func:`seed_front_gains`) in the output directory gives the
     mean and standard deviation over the runs (:func:`seed_summary_markdown`).
     ``suite``: a suite name in ``configs/benchmark/``, a YAML path or a ``Suite``, restricted to
     ``split`` (``validation`` for choices, ``test`` for the final report only, ``tuning`` or ``all``); or ``scenarios``: a list of
@@ -149,7 +151,13 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress,
                                front=front)
         if write:
-            extra = {"seeds.md": seed_summary_markdown(result, names, run_dirs)} if len(policies) > 1 else {}
+            extra = {}
+            if len(policies) > 1:
+                extra["seeds.md"] = seed_summary_markdown(result, names, run_dirs)
+                split_ = next((s for s in ("test", "validation", "tuning") if s in result.front_gains), None)
+                fg = seed_front_gains(result, names, split_) if split_ else None
+                if fg is not None:
+                    extra["seeds.json"] = json.dumps(fg, indent=1) + "\n"
             write_results(result, out, extra_files=extra)  # replaces the directory whole
             if progress:
                 print(f"results written to {out}", file=sys.stderr)
@@ -175,6 +183,41 @@ def seed_statistics(result: Any, names: Sequence[str], split: str = "validation"
     return stats
 
 
+def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str, Any] | None:
+    """The runs ``names`` as one policy family on the passive front of ``split``: per road the
+    mean over the runs of the a_w gain at equal tyre load (each against its own compared front
+    point, held fixed), its mean with a BCa interval over the roads, each run's own gain, and the
+    same for the family minus each other controller (paired by road). None without a front."""
+    import numpy as np
+
+    from shockenv.agents.benchmark import stats
+
+    gains = result.front_gains.get(split)
+    if not gains:
+        return None
+    per_road = np.mean([gains[n]["aw_gain_pts"]["per_scenario_pts"] for n in names], axis=0)
+    others = [c for c in result.controllers if c not in names and c != "passive_nominal"]
+    return {"split": split, "runs": list(names),
+            "aw_gain_pts": stats.mean_ci(per_road).as_dict(),
+            "per_run_aw_gain_pts": {n: gains[n]["aw_gain_pts"]["mean"] for n in names},
+            "minus": {c: stats.mean_ci(per_road - np.asarray(gains[c]["aw_gain_pts"]["per_scenario_pts"])).as_dict()
+                      for c in others}}
+
+
+def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
+    from shockenv.agents.benchmark.report import _ci
+
+    others = list(fg["minus"])
+    runs = ", ".join(f"{n} {v:+.1f}" for n, v in fg["per_run_aw_gain_pts"].items())
+    return ["", f"## a_w gain at equal tyre load vs the passive front, split {fg['split']} [pts]", "",
+            "The runs' mean per road (each against its own compared front point, held fixed here), then its "
+            "mean over the roads with a BCa 95 % interval; the differences are paired by road.", "",
+            "| policy | a_w gain | " + " | ".join(f"- {o}" for o in others) + " |",
+            "|---|---:|" + "---:|" * len(others),
+            f"| **{label}** | **{_ci(fg['aw_gain_pts'])}** | " + " | ".join(_ci(fg["minus"][o]) for o in others)
+            + " |", "", f"Each run alone: {runs}."]
+
+
 def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[Path] = ()) -> str:
     """A table of the policies' mean +- std over training seeds next to each baseline."""
     split = next((s for s in ("test", "validation", "tuning") if s in result.aggregates), "all")
@@ -196,6 +239,9 @@ def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[
     for n in names:
         lines.append(f"| {n} | " + " | ".join(f"{agg[n]['mean_relative_pct'][k]:+.1f}" for k, _ in SEED_METRICS)
                      + " |")
+    fg = seed_front_gains(result, names, split)
+    if fg is not None:
+        lines += _seed_front_lines(fg, f"{algo}, {len(names)} runs")
     if run_dirs:
         lines += ["", "Runs: " + ", ".join(f"`{d}`" for d in run_dirs)]
     return "\n".join(lines) + "\n"

@@ -174,6 +174,13 @@ def test_evaluate_several_runs_gives_mean_and_std(trained, tmp_path):
     assert stats["wk_rms_mps2"]["mean"] == pytest.approx(single) and stats["wk_rms_mps2"]["std"] == 0.0
     table = (tmp_path / "seeds" / "seeds.md").read_text()
     assert f"{algo}, 2 runs" in table and f"| {names[1]} |" in table and "| passive_nominal |" in table
+    # the runs as one family on the front: identical runs give the run's own gain (one road: no interval)
+    from shockenv.agents.evaluate import seed_front_gains
+
+    fg = seed_front_gains(result, names, "validation")
+    assert fg["aw_gain_pts"]["mean"] == pytest.approx(result.front_gains["validation"][names[0]]["aw_gain_pts"]["mean"])
+    assert "a_w gain at equal tyre load vs the passive front" in table
+    assert json.loads((tmp_path / "seeds" / "seeds.json").read_text())["runs"] == names
 
 
 def _zoo_file(tmp_path: Path, body: str) -> Path:
