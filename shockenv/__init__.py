@@ -65,9 +65,12 @@ from . import _jit  # noqa: E402,F401  (numba's cache location, chosen before nu
 #: millimetre order of a stereo camera's or lidar's road-height estimate a few metres ahead
 #: (white here; a real sensor's error is also correlated and biased). agents/controllers.py
 #: (skyhook_preview) runs on the same observation.
+#: The speed row turns a preview distance into a time ahead, and the velocity estimates give a
+#: policy without memory the body velocity skyhook integrates (observation.sensor_speed,
+#: sensor_estimates: both made from what every controller may read).
 PREVIEW_OBSERVATION: dict = {"mode": "sensors",
                              "preview_distances_m": (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0),
-                             "preview_noise_std_m": 0.002}
+                             "preview_noise_std_m": 0.002, "sensor_speed": True, "sensor_estimates": True}
 
 
 def _register() -> None:

@@ -127,19 +127,19 @@ def test_registered_variant_defaults_and_kwargs_on_top():
     assert ob.mode == "sensors" and ob.preview_distances_m == DISTANCES
     assert ob.preview_noise_std_m == shockenv.PREVIEW_OBSERVATION["preview_noise_std_m"] > 0
     assert env.spec.max_episode_steps == 2000
-    assert env.observation_space.shape == (3 + len(DISTANCES),)
+    assert env.observation_space.shape == (3 + len(DISTANCES) + 4,)  # + speed and three estimates
     assert obs_signals(env.unwrapped.config) == ("accelerometers", "ride_height", "preview")
     # kwargs change the defaults, they do not replace them
     two = gym.make(ENV_ID, overrides=["observation.preview_distances_m=[1.0, 3.0]"], fidelity="reduced")
     assert two.unwrapped.config.observation.preview_distances_m == (1.0, 3.0)
     assert two.unwrapped.config.observation.mode == "sensors" and two.unwrapped.config.fidelity == "reduced"
-    assert two.observation_space.shape == (5,)
+    assert two.observation_space.shape == (3 + 2 + 4,)
     # the plain env is untouched, and the vector entry point gives the same layout
     assert gym.make("MonoShock-v0").unwrapped.config.observation.preview_distances_m == ()
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
-    assert venv.single_observation_space.shape == (3 + len(DISTANCES),)
+    assert venv.single_observation_space.shape == (3 + len(DISTANCES) + 4,)
     obs, _ = venv.reset(seed=0)
-    assert obs.shape == (2, 3 + len(DISTANCES)) and np.isfinite(obs).all()
+    assert obs.shape == (2, 3 + len(DISTANCES) + 4) and np.isfinite(obs).all()
     venv.close()
 
 
@@ -164,7 +164,7 @@ def test_registered_variant_with_module_prefix_in_fresh_interpreter():
             "print('OK', obs.shape)\n")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180)
     assert res.returncode == 0, res.stderr
-    assert f"OK ({3 + len(DISTANCES)},)" in res.stdout
+    assert f"OK ({3 + len(DISTANCES) + 4},)" in res.stdout
 
 
 # --- the preview law -----------------------------------------------------------------------------------
