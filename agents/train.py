@@ -236,11 +236,24 @@ def read_monitor(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(data[:, 1]), data[:, 0]
 
 
-def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | None = None) -> Path:
+def _monitor_wall_clock(path: Path) -> np.ndarray | None:
+    """Seconds since the monitor's start at each episode end (its ``t`` column), or None."""
+    if not path.is_file():
+        return None
+    rows = [line.split(",") for line in path.read_text(encoding="utf-8").splitlines()[2:] if line.strip()]
+    if not rows or len(rows[0]) < 3:
+        return None
+    return np.asarray(rows, dtype=float)[:, 2]
+
+
+def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | None = None,
+                        name: str | None = None) -> Path:
     """Top: training episode returns (random roads) and EvalCallback returns (evaluation roads)
-    against timesteps. Bottom (when ``eval/metrics.npz`` exists): the policy's Wk r.m.s. body
-    acceleration and r.m.s. dynamic tyre load on the evaluation roads, as mean ratios to passive
-    nominal, with the baselines' ratios as dashed lines."""
+    against timesteps, with the wall-clock (the monitor's episode end times) on a top axis and
+    the throughput in the title (``evaluation["training"]``). Bottom (when ``eval/metrics.npz``
+    exists): the policy's Wk r.m.s. body acceleration and r.m.s. dynamic tyre load on the
+    evaluation roads, as mean ratios to passive nominal, with the baselines' ratios as dashed
+    lines. ``name``: the run's name in the title (default the directory's)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -271,7 +284,18 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
             ax.axhline(row["mean"]["return"], color=f"C{i + 1}", ls="--", lw=1.0,
                        label=f"{cname}, evaluation roads")
     ax.set_ylabel("episode return")
-    ax.set_title(f"{run_dir.name}: learning curve")
+    title = f"{name or run_dir.name}: learning curve"
+    tr = (evaluation or {}).get("training", {})
+    if tr.get("timesteps") and tr.get("elapsed_s"):
+        title += (f"\n{tr['timesteps']:,} steps in {tr['elapsed_s'] / 60:.1f} min wall-clock"
+                  + (f", {tr['timesteps_per_s']:,.0f} steps/s learning" if tr.get("timesteps_per_s") else ""))
+    ax.set_title(title)
+    wall = _monitor_wall_clock(run_dir / "monitor.csv")
+    if wall is not None and t.size >= 2:  # timesteps -> wall-clock minutes since the first episode's start
+        steps, minutes = t, wall / 60.0
+        top = ax.secondary_xaxis("top", functions=(lambda x: np.interp(x, steps, minutes),
+                                                    lambda m: np.interp(m, minutes, steps)))
+        top.set_xlabel("wall-clock [min]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small")
     if with_metrics:
@@ -381,7 +405,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     if warm is not None:
         evaluation["training"]["warm_start"] = warm
     (run_dir / "eval.json").write_text(json.dumps(evaluation, indent=1) + "\n", encoding="utf-8")
-    plot_learning_curve(run_dir, run_dir / "learning_curve.png", evaluation)
+    plot_learning_curve(run_dir, run_dir / "learning_curve.png", evaluation, name=final_dir.name)
     os.replace(run_dir, final_dir)  # a run directory is complete or absent
     return final_dir
 
