@@ -8,7 +8,7 @@
 # preview law does not declare (its demonstrations come from an env without them).
 # NOT YET TUNED OR VALIDATED: no run of this file is shipped yet.
 MonoShock-v0:
-  n_timesteps: 1000000
+  n_timesteps: 3000000
   policy: 'MlpPolicy'
   n_envs: 16
   normalize: true

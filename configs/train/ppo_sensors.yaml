@@ -15,14 +15,15 @@
 #   fair match (on `validation` the preview law lost 4.4 pts in that env);
 # - learning rate lin_0.0001 (linear decay): at a constant 1e-4 the evaluation return on the
 #   training's evaluation roads (tuning split) peaked half-way through 3M steps and fell after;
-# - still to choose on `validation`: the checkpoint (final or best/), the road_holding weight
+# - 3M steps (about 18 minutes of one core here); still to choose on `validation`: the
+#   checkpoint (final or best/), the road_holding weight
 #   (2.0, chosen with the oracle observation) and the pressure sensors.
 # The randomisation ranges are those of configs/env/monoshock_randomised.yaml (the held-out car
 # suite's training ranges: its test cars lie at or beyond their edges); a test checks they agree.
 # With randomisation on, each evaluation road below also draws its car from the road's seed
 # (reproducible); the held-out cars are the heldout_cars suite's (shockenv evaluate --suite heldout_cars).
 MonoShock-v0:
-  n_timesteps: 1000000
+  n_timesteps: 3000000
   policy: 'MlpPolicy'
   n_envs: 16
   normalize: true
