@@ -18,6 +18,10 @@
 # - 3M steps (about 18 minutes of one core here); still to choose on `validation`: the
 #   checkpoint (final or best/), the road_holding weight
 #   (2.0, chosen with the oracle observation) and the pressure sensors.
+# Result of seed 0 (3M steps, 18 minutes): on `validation` (suite full) +2.0 [+1.6, +2.3] pts of
+# a_w at equal tyre load, below mixed_sh_add (-0.8 [-1.1, -0.5] paired) and the hybrid law it
+# started from (-0.2 [-0.6, -0.0]); on `test` (suite quick, a report, no choice) +1.5 [+0.9, +2.0].
+# Without preview this recipe does not get past the classic laws.
 # The randomisation ranges are those of configs/env/monoshock_randomised.yaml (the held-out car
 # suite's training ranges: its test cars lie at or beyond their edges); a test checks they agree.
 # With randomisation on, each evaluation road below also draws its car from the road's seed

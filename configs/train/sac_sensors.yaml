@@ -24,6 +24,11 @@
 #   learning_starts 1000: SAC's first steps are uniformly random actions, kept few since the
 #   buffer already holds the demonstrations;
 # - n_timesteps within the 60-minute budget (one SAC update is ~20-30 ms here: measure).
+# Result of seed 0 (600k steps, 15 minutes): the warm start clones the law (action error 0.05)
+# but SAC drifts off it within the first 40k steps and ends below the passive front: -2.1
+# [-2.7, -1.5] pts of a_w at equal tyre load on `validation` (suite full). A second run with
+# learning rate 1e-4, a fixed entropy weight of 0.001 and 50 critic epochs drifted the same way
+# (a_w 0.80, tyre load 1.10 of passive nominal on the training's evaluation roads).
 # Randomisation ranges: configs/env/monoshock_randomised.yaml's (a test checks they agree).
 MonoShock-v0:
   n_timesteps: 600000
