@@ -6,7 +6,7 @@ first-order high-pass (a leaky integrator: no drift from sensor offset), the dam
 velocity from differentiating the ride height through a first-order low-pass. With a road
 preview (a camera or lidar scanning the road ahead), ``PreviewRoadVelocity`` gives the road
 velocity the tyre is about to meet. The env's ``observation.sensor_estimates`` rows run the
-same filters (``shockenv.envs.observation.velocity_filter_gains``) on the agent's own rows.
+same filter (``shockenv.envs.observation.velocity_filter_step``) on the agent's own rows.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shockenv.envs.observation import DIFFERENTIATOR_CUTOFF_HZ, INTEGRATOR_CUTOFF_HZ, velocity_filter_gains
+from shockenv.envs.observation import (DIFFERENTIATOR_CUTOFF_HZ, INTEGRATOR_CUTOFF_HZ, velocity_filter_gains,
+                                       velocity_filter_step)
 
 
 @dataclass
@@ -48,11 +49,12 @@ class VelocityEstimator:
         self._height: float | None = None
 
     def update(self, acc_sprung_mps2: float, acc_unsprung_mps2: float, ride_height_m: float) -> None:
-        self.body_velocity = self._leak * self.body_velocity + acc_sprung_mps2 * self.dt_s
-        self.wheel_velocity = self._leak * self.wheel_velocity + acc_unsprung_mps2 * self.dt_s
-        if self._height is not None:
-            raw = (ride_height_m - self._height) / self.dt_s
-            self.relative_velocity += self._alpha * (raw - self.relative_velocity)
+        last = ride_height_m if self._height is None else self._height
+        self.body_velocity, self.wheel_velocity, relative = velocity_filter_step(
+            self.body_velocity, self.wheel_velocity, self.relative_velocity, last, acc_sprung_mps2,
+            acc_unsprung_mps2, ride_height_m, self._leak, self._alpha, self.dt_s)
+        if self._height is not None:  # the first sample gives no derivative
+            self.relative_velocity = relative
         self._height = ride_height_m
 
 

@@ -61,6 +61,15 @@ def velocity_filter_gains(dt_s: float, integrator_cutoff_hz: float = INTEGRATOR_
     return leak, dt_s / (tau + dt_s)
 
 
+def velocity_filter_step(v_body, v_wheel, v_rel, last_height, acc_sprung, acc_unsprung, height,
+                         leak: float, alpha: float, dt_s: float):
+    """One sample of the velocity estimator, on floats or arrays alike (SI): the new body, wheel
+    and relative velocity from the last ones, the last ride height and this sample's
+    accelerations and ride height (gains from :func:`velocity_filter_gains`)."""
+    return (leak * v_body + acc_sprung * dt_s, leak * v_wheel + acc_unsprung * dt_s,
+            v_rel + alpha * ((height - last_height) / dt_s - v_rel))
+
+
 # report entry behind each state quantity of the observation
 _SOURCE = {"p_rod": kn.R_PR, "p_head": kn.R_PH, "p_gas": kn.R_PG, "zdot_sprung": kn.R_VS, "zdot_unsprung": kn.R_VU,
            "stroke_rate": kn.R_V, "stroke": kn.R_X, "acc_sprung": kn.R_AS, "acc_unsprung": kn.R_AU,
@@ -229,13 +238,13 @@ class ObservationModel:
 
     def _estimate(self, ids: np.ndarray) -> None:
         """One step of the cars' velocity estimators on what their agents now see (see the
-        module docstring; ``VelocityEstimator.update``'s arithmetic, on the rows in SI)."""
+        module docstring), on the rows in SI."""
         seen = self.history[ids, 0][:, self._est_rows]
-        e, dt = self.estimates, self._est_dt
+        e = self.estimates
         height = seen[:, 2] * TRAVEL_SCALE_M
-        e[ids, 0] = self._leak * e[ids, 0] + seen[:, 0] * BODY_ACC_SCALE_MPS2 * dt
-        e[ids, 1] = self._leak * e[ids, 1] + seen[:, 1] * WHEEL_ACC_SCALE_MPS2 * dt
-        e[ids, 2] += self._alpha * ((height - e[ids, 3]) / dt - e[ids, 2])
+        e[ids, 0], e[ids, 1], e[ids, 2] = velocity_filter_step(
+            e[ids, 0], e[ids, 1], e[ids, 2], e[ids, 3], seen[:, 0] * BODY_ACC_SCALE_MPS2,
+            seen[:, 1] * WHEEL_ACC_SCALE_MPS2, height, self._leak, self._alpha, self._est_dt)
         e[ids, 3] = height
         c = self._est_col
         self.derived[ids, c:c + 3] = e[ids, :3] / VELOCITY_SCALE_MPS
