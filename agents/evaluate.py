@@ -119,14 +119,13 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     env_cfg = make_config(policies[0].env_config, fidelity=fidelity)
     # the benchmark reads its metrics from the physics, not the reward: skip the passive
     # reference run that reward.normalise_by = "passive" or relative_to_passive make at every reset
-    env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none", relative_to_passive=False))
-    # and on the suite's cars: the configured car, or a scenario's pinned one (suite heldout_cars),
-    # never a car drawn at reset by the training's domain randomisation (the front and the
-    # baselines would then each meet other cars)
-    env_cfg = replace(env_cfg, randomisation=RandomisationConfig())
-    # and on the suite's roads: its scenarios fix class, speed and seed, but the training's road
-    # settings would still change them (events scattered over each ISO road at events_per_km)
-    env_cfg = replace(env_cfg, road=RoadConfig())
+    # It runs on the suite's cars: the configured car, or a scenario's pinned one (suite
+    # heldout_cars), never one drawn at reset by the training's domain randomisation (the front
+    # and the baselines would each meet other cars). And on the suite's roads: its scenarios fix
+    # class, speed and seed, but the training's road settings would still change them (events
+    # scattered over each ISO road at events_per_km).
+    env_cfg = replace(env_cfg, reward=replace(env_cfg.reward, normalise_by="none", relative_to_passive=False),
+                      randomisation=RandomisationConfig(), road=RoadConfig())
     lineup: dict[str, Any] = (dict(controllers) if isinstance(controllers, Mapping)
                               else {name: None for name in controllers})
     for p in policies:
@@ -153,9 +152,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         if write:
             extra = {}
             if len(policies) > 1:
-                extra["seeds.md"] = seed_summary_markdown(result, names, run_dirs)
-                split_ = next((s for s in ("test", "validation", "tuning") if s in result.front_gains), None)
-                fg = seed_front_gains(result, names, split_) if split_ else None
+                fg = seed_front_gains(result, names, _seed_split(result))
+                extra["seeds.md"] = seed_summary_markdown(result, names, run_dirs, front_gains=fg)
                 if fg is not None:
                     extra["seeds.json"] = json.dumps(fg, indent=1) + "\n"
             write_results(result, out, extra_files=extra)  # replaces the directory whole
@@ -218,9 +216,17 @@ def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
             + " |", "", f"Each run alone: {runs}."]
 
 
-def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[Path] = ()) -> str:
-    """A table of the policies' mean +- std over training seeds next to each baseline."""
-    split = next((s for s in ("test", "validation", "tuning") if s in result.aggregates), "all")
+def _seed_split(result: Any) -> str:
+    """The split the seed summary reports: test if run, else validation, else tuning, else all."""
+    return next((s for s in ("test", "validation", "tuning") if s in result.aggregates), "all")
+
+
+def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[Path] = (), *,
+                          front_gains: dict[str, Any] | None = None) -> str:
+    """A table of the policies' mean +- std over training seeds next to each baseline, and their
+    front-relative gain as one family (``front_gains``: :func:`seed_front_gains` of the same
+    split, computed here if not given)."""
+    split = _seed_split(result)
     agg = result.aggregates[split]
     stats = seed_statistics(result, names, split)
     header = "| controller | " + " | ".join(f"{label} vs passive nominal [%]" for _, label in SEED_METRICS) + " |"
@@ -239,7 +245,7 @@ def seed_summary_markdown(result: Any, names: Sequence[str], run_dirs: Sequence[
     for n in names:
         lines.append(f"| {n} | " + " | ".join(f"{agg[n]['mean_relative_pct'][k]:+.1f}" for k, _ in SEED_METRICS)
                      + " |")
-    fg = seed_front_gains(result, names, split)
+    fg = front_gains if front_gains is not None else seed_front_gains(result, names, split)
     if fg is not None:
         lines += _seed_front_lines(fg, f"{algo}, {len(names)} runs")
     if run_dirs:
