@@ -225,25 +225,18 @@ def evaluate_final(run_dir: Path, config: TrainConfig, checkpoint: str = MODEL_F
 
 
 # --------------------------------------------------------------------------- learning curve
+def _monitor_rows(path: Path) -> np.ndarray:
+    """A VecMonitor CSV's rows (return, length, wall time [s]; no rows: shape (0, 3))."""
+    if not path.is_file():
+        return np.zeros((0, 3))
+    rows = [line.split(",") for line in path.read_text(encoding="utf-8").splitlines()[2:] if line.strip()]
+    return np.asarray(rows, dtype=float) if rows else np.zeros((0, 3))
+
+
 def read_monitor(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(timesteps at episode end, episode return) from a VecMonitor CSV (cumulative episode lengths)."""
-    if not path.is_file():
-        return np.zeros(0), np.zeros(0)
-    rows = [line.split(",") for line in path.read_text(encoding="utf-8").splitlines()[2:] if line.strip()]
-    if not rows:
-        return np.zeros(0), np.zeros(0)
-    data = np.asarray(rows, dtype=float)
+    data = _monitor_rows(path)
     return np.cumsum(data[:, 1]), data[:, 0]
-
-
-def _monitor_wall_clock(path: Path) -> np.ndarray | None:
-    """Seconds since the monitor's start at each episode end (its ``t`` column), or None."""
-    if not path.is_file():
-        return None
-    rows = [line.split(",") for line in path.read_text(encoding="utf-8").splitlines()[2:] if line.strip()]
-    if not rows or len(rows[0]) < 3:
-        return None
-    return np.asarray(rows, dtype=float)[:, 2]
 
 
 def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | None = None,
@@ -263,7 +256,8 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
     FigureCanvasAgg(fig)
     axes = fig.subplots(2 if with_metrics else 1, 1, sharex=True, squeeze=False)[:, 0]
     ax = axes[0]
-    t, r = read_monitor(run_dir / "monitor.csv")
+    rows = _monitor_rows(run_dir / "monitor.csv")
+    t, r = np.cumsum(rows[:, 1]), rows[:, 0]
     if t.size:
         ax.plot(t, r, ".", color="0.7", ms=3, label="training episodes (random roads)")
         k = max(1, min(20, t.size // 5))
@@ -290,9 +284,8 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
         title += (f"\n{tr['timesteps']:,} steps in {tr['elapsed_s'] / 60:.1f} min wall-clock"
                   + (f", {tr['timesteps_per_s']:,.0f} steps/s learning" if tr.get("timesteps_per_s") else ""))
     ax.set_title(title)
-    wall = _monitor_wall_clock(run_dir / "monitor.csv")
-    if wall is not None and t.size >= 2:  # timesteps -> wall-clock minutes since the first episode's start
-        steps, minutes = t, wall / 60.0
+    if t.size >= 2:  # timesteps -> wall-clock minutes since the monitor's start (its episode end times)
+        steps, minutes = t, rows[:, 2] / 60.0
         top = ax.secondary_xaxis("top", functions=(lambda x: np.interp(x, steps, minutes),
                                                     lambda m: np.interp(m, minutes, steps)))
         top.set_xlabel("wall-clock [min]")
