@@ -124,6 +124,22 @@ def _normalised_targets(venv, demos: Demonstrations, gamma: float) -> tuple[np.n
     return obs, np.concatenate(values), np.concatenate(keep)
 
 
+def _fit_minibatches(policy, optimiser, batch_loss, n: int, *, epochs: int, batch_size: int, seed: int) -> None:
+    """``epochs`` passes over ``n`` samples in shuffled minibatches (seeded), one optimiser step on
+    ``batch_loss(indices)`` each, with ``policy`` in training mode meanwhile."""
+    import torch as th
+
+    rng = np.random.default_rng(seed)
+    policy.set_training_mode(True)
+    for _ in range(epochs):
+        for idx in np.array_split(rng.permutation(n), max(n // batch_size, 1)):
+            loss = batch_loss(th.as_tensor(idx, device=policy.device))
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+    policy.set_training_mode(False)
+
+
 def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
                    learning_rate: float = 1e-3, seed: int = 0) -> dict[str, float]:
     """Fit ``model``'s (SB3 PPO) actor mean and critic to ``demos``; ``venv`` is the training
@@ -148,23 +164,16 @@ def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     t_keep = th.as_tensor(keep, dtype=th.float32, device=device)
     params = [p for name, p in policy.named_parameters() if name != "log_std"]
     optimiser = th.optim.Adam(params, lr=learning_rate)
-    rng = np.random.default_rng(seed)
-    n = len(t_obs)
-    policy.set_training_mode(True)
-    for _ in range(epochs):
-        for idx in np.array_split(rng.permutation(n), max(n // batch_size, 1)):
-            i = th.as_tensor(idx, device=device)
-            dist = policy.get_distribution(t_obs[i])
-            act_loss = ((dist.distribution.mean - t_act[i]) ** 2).mean()
-            loss = act_loss
-            if fit_values:
-                v = policy.predict_values(t_obs[i]).flatten()
-                w = t_keep[i]
-                loss = loss + (w * (v - t_val[i]) ** 2).sum() / w.sum().clamp(min=1.0)
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-    policy.set_training_mode(False)
+
+    def batch_loss(i):
+        loss = ((policy.get_distribution(t_obs[i]).distribution.mean - t_act[i]) ** 2).mean()
+        if fit_values:
+            v = policy.predict_values(t_obs[i]).flatten()
+            w = t_keep[i]
+            loss = loss + (w * (v - t_val[i]) ** 2).sum() / w.sum().clamp(min=1.0)
+        return loss
+
+    _fit_minibatches(policy, optimiser, batch_loss, len(t_obs), epochs=epochs, batch_size=batch_size, seed=seed)
     with th.no_grad():
         mean = policy.get_distribution(t_obs).distribution.mean
         act_mse = float(((mean - t_act) ** 2).mean())
@@ -173,7 +182,7 @@ def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
             v = policy.predict_values(t_obs).flatten()
             val_mse = float(((v - t_val) ** 2 * t_keep).sum() / t_keep.sum())
             val_var = float(values[keep].var())
-    return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": int(n)}
+    return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": len(t_obs)}
 
 
 def fill_replay_buffer(buffer, demos: Demonstrations, n_envs: int) -> int:
@@ -247,22 +256,17 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     critic_params = [p for name, p in critic.named_parameters()
                      if not (policy.share_features_extractor and "features_extractor" in name)]
     optimiser = th.optim.Adam([{"params": actor_params}, {"params": critic_params}], lr=learning_rate)
-    rng = np.random.default_rng(seed)
-    n = len(t_obs)
-    policy.set_training_mode(True)
-    for _ in range(epochs):
-        for idx in np.array_split(rng.permutation(n), max(n // batch_size, 1)):
-            i = th.as_tensor(idx, device=device)
-            mean, _, _ = actor.get_action_dist_params(t_obs[i])
-            loss = ((mean - t_pre[i]) ** 2).mean()
-            if fit_values:
-                w = t_keep[i]
-                for q in critic(t_obs[i], t_act[i]):
-                    loss = loss + (w * (q - t_val[i]) ** 2).sum() / w.sum().clamp(min=1.0)
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-    policy.set_training_mode(False)
+
+    def batch_loss(i):
+        mean, _, _ = actor.get_action_dist_params(t_obs[i])
+        loss = ((mean - t_pre[i]) ** 2).mean()
+        if fit_values:
+            w = t_keep[i]
+            for q in critic(t_obs[i], t_act[i]):
+                loss = loss + (w * (q - t_val[i]) ** 2).sum() / w.sum().clamp(min=1.0)
+        return loss
+
+    _fit_minibatches(policy, optimiser, batch_loss, len(t_obs), epochs=epochs, batch_size=batch_size, seed=seed)
     policy.critic_target.load_state_dict(critic.state_dict())
     stored = fill_replay_buffer(model.replay_buffer, demos, model.n_envs)
     with th.no_grad():
@@ -273,5 +277,5 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
             qs = critic(t_obs, t_act)
             val_mse = float(np.mean([float(((q - t_val) ** 2 * t_keep).sum() / t_keep.sum()) for q in qs]))
             val_var = float(values[keep].var())
-    return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": int(n),
+    return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": len(t_obs),
             "buffer_transitions": int(stored), "log_std": float(log_std)}
