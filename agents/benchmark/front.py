@@ -221,6 +221,15 @@ def _compared(plane: Plane, f: np.ndarray, fx: np.ndarray, fy: np.ndarray, xc: f
     return int(f[i]), int(f[j]), w, clamped
 
 
+def _percentile_interval(reps: np.ndarray, alpha: float) -> tuple[float, float]:
+    """The ``alpha`` and ``1 - alpha`` quantiles of bootstrap replicates (NaN unless there are at
+    least two, all finite)."""
+    if reps.size >= 2 and np.all(np.isfinite(reps)):
+        lo, hi = np.quantile(reps, [alpha, 1 - alpha])
+        return float(lo), float(hi)
+    return math.nan, math.nan
+
+
 def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]], *,
                 seed: int = stats.SEED, n_resamples: int = stats.N_RESAMPLES) -> dict[str, dict[str, Any]]:
     """Per controller: its point, both front-relative gains with paired-bootstrap intervals, the compared
@@ -247,10 +256,8 @@ def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
                 per_road = (1 - w) * plane.x[i] + w * plane.x[j] - xs
             else:
                 per_road = (1 - w) * plane.y[i] + w * plane.y[j] - ys
-            lo = hi = math.nan
-            if reps.size >= 2 and np.all(np.isfinite(reps)):
-                lo, hi = (float(v) for v in np.quantile(reps, [alpha, 1 - alpha]))
-            gain = stats.Estimate(float(per_road.mean()), lo, hi, n, method="paired bootstrap, front recomputed")
+            gain = stats.Estimate(float(per_road.mean()), *_percentile_interval(reps, alpha), n,
+                                  method="paired bootstrap, front recomputed")
             ref_travel = (1 - w) * plane.travel[i] + w * plane.travel[j]
             with np.errstate(divide="ignore", invalid="ignore"):
                 travel_pct = stats.mean_ci(100.0 * (travel / ref_travel - 1.0), seed=seed)
@@ -271,11 +278,8 @@ def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
         for b in out:
             if b == a:
                 continue
-            d = reps_aw[a] - reps_aw[b]
-            lo = hi = math.nan
-            if d.size >= 2 and np.all(np.isfinite(d)):
-                lo, hi = (float(v) for v in np.quantile(d, [alpha, 1 - alpha]))
-            est = stats.Estimate(out[a]["aw_gain_pts"]["mean"] - out[b]["aw_gain_pts"]["mean"], lo, hi, n,
+            est = stats.Estimate(out[a]["aw_gain_pts"]["mean"] - out[b]["aw_gain_pts"]["mean"],
+                                 *_percentile_interval(reps_aw[a] - reps_aw[b], alpha), n,
                                  method="paired bootstrap, front recomputed")
             out[a]["aw_gain_minus"][b] = {**est.as_dict(), "excludes_zero": est.excludes_zero}
     return out

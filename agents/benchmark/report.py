@@ -111,7 +111,7 @@ def headline_markdown(result: Any) -> str:
     split = result.report_split()
     lines = [f"# suite `{result.suite.name}`, split {split}", ""]
     if split in result.front_gains:
-        lines += [FRONT_LEGEND, ""] + front_table(result, split) + difference_table(result, split) + class_table(result, split)
+        lines += [FRONT_LEGEND, ""] + front_sections(result, split)
     elif split in result.vs_reference:
         lines += reference_table(result, split)
     return "\n".join(lines)
@@ -164,6 +164,11 @@ def difference_table(result: Any, split: str) -> list[str]:
     return lines
 
 
+def front_sections(result: Any, split: str) -> list[str]:
+    """The split's front-relative tables: gains, learned policies minus laws, gains per ISO class."""
+    return front_table(result, split) + difference_table(result, split) + class_table(result, split)
+
+
 def class_table(result: Any, split: str) -> list[str]:
     per = result.class_gains.get(split, {})
     if not per:
@@ -214,7 +219,7 @@ def summary_markdown(result: Any) -> str:
         lines += [FRONT_LEGEND, ""]
     for split in order:
         if split in result.front_gains:
-            lines += front_table(result, split) + difference_table(result, split) + class_table(result, split)
+            lines += front_sections(result, split)
         lines += reference_table(result, split)
         if split in result.front:
             fr = result.front[split]
