@@ -204,7 +204,7 @@ class SimCore:
             try:
                 passive = self.passive_series(i)
             except SolverError as exc:
-                drawn = sc.profile is None and sc.kind == "iso8608" and sc.road_seed is None
+                drawn = self.scenario_source.draws_road(sc)
                 if not drawn or attempt == PASSIVE_REDRAWS:
                     tried = f" after {attempt} redraw(s) of the road" if drawn else " (its road is fixed)"
                     raise SolverError(f"{exc.reason}{tried}", exc.t, exc.state, exc.names) from exc

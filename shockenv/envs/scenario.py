@@ -72,6 +72,12 @@ class ScenarioSource:
         return Scenario(speed_mps=float(speed), road_class=road_class, road_seed=options.get("road_seed"),
                         profile=profile)
 
+    @staticmethod
+    def draws_road(sc: Scenario) -> bool:
+        """Does :meth:`profile` draw the scenario's road from the episode's generator (an ISO
+        road with neither a profile nor a road seed), rather than take a fixed one?"""
+        return sc.profile is None and sc.kind == "iso8608" and sc.road_seed is None
+
     def profile(self, sc: Scenario, rng: np.random.Generator) -> roads.RoadProfile:
         """The scenario's road profile: its own or its event's (``Scenario.road_profile``), or an
         ISO 8608 road generated from ``road_seed`` if set, else from ``rng``."""
@@ -81,7 +87,7 @@ class ScenarioSource:
             raise ValueError("a Scenario needs a road_class or a profile")
         rc = self.road
         length = sc.speed_mps * (self.n_samples * self.h) + self.lookahead_m + 1.0
-        gen = np.random.default_rng(sc.road_seed) if sc.road_seed is not None else rng
+        gen = rng if self.draws_road(sc) else np.random.default_rng(sc.road_seed)
         profile = roads.iso8608_road(gen, sc.road_class, length, n_min=rc.n_min_cycles_per_m,
                                      n_max=rc.n_max_cycles_per_m)
         if rc.events_per_km > 0:  # drawn after the road from the same generator: fixed by road_seed too
