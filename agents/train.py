@@ -343,9 +343,13 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
 
         started = time.perf_counter()
         demos = collect_demonstrations(rs.warm_start_controller, env_cfg, rs.warm_start_episodes,
-                                       seed=10_000 + config.seed)  # roads apart from the training env's
-        fit = {"ppo": warm_start_ppo, "sac": warm_start_sac}[config.algo]
-        warm = fit(model, venv, demos, epochs=rs.warm_start_epochs, seed=config.seed)
+                                       seed=10_000 + config.seed,  # roads apart from the training env's
+                                       action_noise_std=rs.warm_start_action_noise)
+        if config.algo == "sac":
+            warm = warm_start_sac(model, venv, demos, epochs=rs.warm_start_epochs, td_steps=rs.warm_start_td_steps,
+                                  seed=config.seed)
+        else:
+            warm = warm_start_ppo(model, venv, demos, epochs=rs.warm_start_epochs, seed=config.seed)
         warm = {"controller": rs.warm_start_controller, **warm, "elapsed_s": round(time.perf_counter() - started, 2)}
         print(f"warm start from {rs.warm_start_controller}: {warm}", file=sys.stderr)
 

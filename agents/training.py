@@ -215,6 +215,10 @@ class RunSettings:
     is first fitted to ``warm_start_episodes`` episodes of that controller on training roads,
     ``warm_start_epochs`` passes over them (``shockenv.agents.warm_start``; for SAC the critics
     too, and the episodes pre-fill its replay buffer); "" trains from scratch.
+    ``warm_start_action_noise``: Gaussian noise on the controller's commands in those episodes
+    (action units; the actor is still fitted to the commands), so that SAC's critics see the
+    action vary; ``warm_start_td_steps``: SAC only, soft Bellman updates of the critics alone
+    after the fit, before SAC's own updates.
     """
 
     eval_freq: int = 50_000
@@ -229,6 +233,8 @@ class RunSettings:
     warm_start_controller: str = ""
     warm_start_episodes: int = 64
     warm_start_epochs: int = 20
+    warm_start_action_noise: float = 0.0
+    warm_start_td_steps: int = 0
 
     def __post_init__(self) -> None:
         for name in ("eval_freq", "checkpoint_freq"):
@@ -237,6 +243,15 @@ class RunSettings:
         for name in ("numba_threads", "torch_threads", "warm_start_episodes", "warm_start_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"RunSettings.{name} = {getattr(self, name)!r}: must be >= 1")
+        if self.warm_start_td_steps < 0:
+            raise ValueError(f"RunSettings.warm_start_td_steps = {self.warm_start_td_steps!r}: must be >= 0")
+        noise = self.warm_start_action_noise
+        if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not 0.0 <= noise <= 1.0:
+            raise ValueError(f"RunSettings.warm_start_action_noise = {noise!r}: must be a number within [0, 1] "
+                             "(action units)")
+        if (noise or self.warm_start_td_steps) and not self.warm_start_controller:
+            raise ValueError("RunSettings.warm_start_action_noise / warm_start_td_steps: set only with a "
+                             "warm_start_controller")
         if not self.eval_scenarios:
             raise ValueError("RunSettings.eval_scenarios must not be empty")
         for i, sc in enumerate(self.eval_scenarios):  # fixed roads, each the env's whole episode
@@ -296,6 +311,9 @@ class TrainConfig:
         if self.run.warm_start_controller and self.algo not in WARM_START_ALGOS:
             raise ConfigError(f"run.warm_start_controller = {self.run.warm_start_controller!r}: the warm start "
                               f"is implemented for {', '.join(WARM_START_ALGOS)}, not {self.algo}")
+        if self.run.warm_start_td_steps and self.algo != "sac":
+            raise ConfigError(f"run.warm_start_td_steps = {self.run.warm_start_td_steps!r}: the critic-only TD "
+                              f"phase is SAC's (Q critics), not {self.algo}'s")
 
     def _check_hyperparams(self) -> None:
         valid = hyperparameter_names(self.algo)

@@ -32,6 +32,18 @@ The Monte Carlo returns leave out SAC's entropy bonus (the soft value's ``-alpha
 SAC's first updates add it. Set ``learning_starts`` low in a warm-started run: before it SAC
 collects uniformly random actions and makes no update.
 
+Two options serve SAC's critic, whose actor follows the critic's slope in the action:
+
+* ``action_noise_std`` (:func:`collect_demonstrations`): the controller's commands plus seeded
+  Gaussian noise drive the demonstration episodes. Without it every demonstrated action is the
+  law's, so the critics see no variation in the action and their slope ``dQ/da`` (what SAC's
+  actor climbs) is whatever the network makes of it; with it they can learn which way is better.
+  The actor (PPO's and SAC's) is still fitted to the law's own commands.
+* ``td_steps`` (:func:`warm_start_sac`): after the Monte Carlo fit, that many soft Bellman updates
+  of the critics alone (SAC's own critic loss and Polyak update, on the pre-filled replay
+  buffer, the actor held fixed), so the critics agree with the cloned actor before the actor
+  starts to follow them.
+
 The policy that results is an ordinary SB3 policy of the observation alone: the controller is
 not needed to run it.
 """
@@ -48,7 +60,8 @@ from shockenv.envs import MonoShockEnv
 from .base import rollout
 from .controllers import make_controller
 
-__all__ = ["Demonstrations", "collect_demonstrations", "fill_replay_buffer", "warm_start_ppo", "warm_start_sac"]
+__all__ = ["Demonstrations", "collect_demonstrations", "critic_td_updates", "fill_replay_buffer", "warm_start_ppo",
+           "warm_start_sac"]
 
 #: actions are clipped to this magnitude before atanh (the SAC actor's pre-tanh mean)
 SAC_ACTION_CLIP = 0.995
@@ -56,34 +69,71 @@ SAC_ACTION_CLIP = 0.995
 
 @dataclass(frozen=True)
 class Demonstrations:
-    """Per episode (list entries): raw observations (steps, obs), actions (steps, act), rewards
-    (steps,), and the observation after the last step (obs,): every episode ends by truncation
-    (MonoShock-v0 has no terminal state; a physics failure raises in the single env)."""
+    """Per episode (list entries): raw observations (steps, obs), the actions the env was given
+    (steps, act), rewards (steps,), the observation after the last step (obs,), and the
+    controller's own commands (steps, act; the actions less any exploration noise, empty: the
+    actions themselves). Every episode ends by truncation (MonoShock-v0 has no terminal state; a
+    physics failure raises in the single env)."""
 
     observations: list[np.ndarray]
     actions: list[np.ndarray]
     rewards: list[np.ndarray]
     final_observations: list[np.ndarray] = field(default_factory=list)
+    commands: list[np.ndarray] = field(default_factory=list)
+
+    @property
+    def law_actions(self) -> np.ndarray:
+        """The controller's commands of every step (what the actor is fitted to)."""
+        return np.concatenate(self.commands if self.commands else self.actions)
 
     @property
     def n_steps(self) -> int:
         return sum(len(r) for r in self.rewards)
 
 
-def collect_demonstrations(controller_name: str, env_config, episodes: int, seed: int) -> Demonstrations:
-    """``episodes`` episodes of ``controller_name`` on roads drawn as in training (seeded by ``seed``)."""
+class _Explored:
+    """A controller whose commands get seeded Gaussian noise (clipped to the action space
+    [-1, 1]); it keeps the commands of its episode, before the noise, in ``commands``."""
+
+    def __init__(self, law, std: float, rng: np.random.Generator) -> None:
+        self.law, self.std, self.rng = law, std, rng
+        self.name, self.signals = law.name, law.signals
+        self.commands: list[np.ndarray] = []
+
+    def reset(self, env, dt_s: float) -> None:
+        self.law.reset(env, dt_s)
+        self.commands = []
+
+    def act(self, obs, info) -> np.ndarray:
+        command = np.asarray(self.law.act(obs, info), dtype=np.float32)
+        self.commands.append(command)
+        return np.clip(command + self.std * self.rng.standard_normal(command.shape), -1.0, 1.0).astype(np.float32)
+
+
+def collect_demonstrations(controller_name: str, env_config, episodes: int, seed: int,
+                           action_noise_std: float = 0.0) -> Demonstrations:
+    """``episodes`` episodes of ``controller_name`` on roads drawn as in training (seeded by
+    ``seed``); with ``action_noise_std`` > 0 the env gets the commands plus that much Gaussian
+    noise (action units, seeded by ``seed`` too; see the module docstring)."""
     if episodes < 1:
         raise ValueError(f"episodes = {episodes!r}: must be >= 1")
+    if not np.isfinite(action_noise_std) or not 0.0 <= action_noise_std <= 1.0:
+        raise ValueError(f"action_noise_std = {action_noise_std!r}: must be within [0, 1] (action units)")
     env = MonoShockEnv(config=env_config)
-    runs, finals = [], []
+    rng = np.random.default_rng([seed, 0x5EED])
+    runs, finals, commands = [], [], []
     try:
         for k in range(episodes):
-            runs.append(rollout(env, make_controller(controller_name), seed=seed + k))
+            law = make_controller(controller_name)
+            driver = _Explored(law, action_noise_std, rng) if action_noise_std > 0 else law
+            runs.append(rollout(env, driver, seed=seed + k))
             finals.append(np.asarray(env.core.observation(0), dtype=np.float32).copy())  # after the last step
+            if action_noise_std > 0:
+                commands.append(np.asarray(driver.commands, dtype=np.float32))
     finally:
         env.close()
     return Demonstrations([ep.observations.astype(np.float32) for ep in runs], [ep.actions for ep in runs],
-                          [ep.rewards.astype(np.float64) for ep in runs], finals)
+                          [ep.rewards.astype(np.float64) for ep in runs], finals, commands)
 
 
 def _running_return(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -154,7 +204,7 @@ def warm_start_ppo(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     gamma = float(model.gamma)
     obs, values, keep = _normalised_targets(venv, demos, gamma)
     fit_values = bool(keep.any())
-    actions = np.concatenate(demos.actions)
+    actions = demos.law_actions
 
     policy = model.policy
     device = policy.device
@@ -216,20 +266,25 @@ def fill_replay_buffer(buffer, demos: Demonstrations, n_envs: int) -> int:
 
 
 def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
-                   learning_rate: float = 1e-3, log_std: float = -1.5, seed: int = 0) -> dict[str, float]:
+                   learning_rate: float = 1e-3, log_std: float = -1.5, td_steps: int = 0,
+                   seed: int = 0) -> dict[str, float]:
     """Fit ``model``'s (SB3 SAC) actor and both critics to ``demos``, copy the critics to the
     target critics and pre-fill the replay buffer (see the module docstring). ``venv``: the
     training env, a ``VecNormalize`` whose statistics are set from ``demos`` first (or any other
     VecEnv). ``log_std``: the constant the log standard deviation head is set to (pre-tanh; -1.5
-    is a spread of about +-0.2 around the demonstrated command). Returns the final mean squared
-    errors of the deterministic action and of the critics' Q (``None`` when no step has a whole
-    return, as for PPO), the returns' variance, the samples and the transitions in the buffer."""
+    is a spread of about +-0.2 around the demonstrated command). ``td_steps``: soft Bellman
+    updates of the critics alone after the fit (:func:`critic_td_updates`). Returns the final
+    mean squared errors of the deterministic action (against the law's commands) and of the
+    critics' Q (``None`` when no step has a whole return, as for PPO), the returns' variance,
+    the samples, the transitions in the buffer and the last TD loss (``None`` without TD)."""
     import torch as th
 
     if epochs < 1:
         raise ValueError(f"epochs = {epochs!r}: must be >= 1")
     if not np.isfinite(log_std) or not -5.0 <= log_std <= 1.0:
         raise ValueError(f"log_std = {log_std!r}: must be within [-5, 1] (a collapsed or exploding spread)")
+    if td_steps < 0:
+        raise ValueError(f"td_steps = {td_steps!r}: must be >= 0")
     policy = model.policy
     actor, critic = policy.actor, policy.critic
     if actor.use_sde:
@@ -238,11 +293,13 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     obs, values, keep = _normalised_targets(venv, demos, gamma)
     fit_values = bool(keep.any())
     actions = policy.scale_action(np.concatenate(demos.actions).astype(np.float32))  # to SAC's [-1, 1]
-    pre_tanh = np.arctanh(np.clip(actions, -SAC_ACTION_CLIP, SAC_ACTION_CLIP))
+    commands = policy.scale_action(demos.law_actions.astype(np.float32))
+    pre_tanh = np.arctanh(np.clip(commands, -SAC_ACTION_CLIP, SAC_ACTION_CLIP))
 
     device = policy.device
     t_obs = th.as_tensor(obs, dtype=th.float32, device=device)
     t_act = th.as_tensor(actions, dtype=th.float32, device=device)
+    t_cmd = th.as_tensor(commands, dtype=th.float32, device=device)
     t_pre = th.as_tensor(pre_tanh, dtype=th.float32, device=device)
     t_val = th.as_tensor(values, dtype=th.float32, device=device)[:, None]
     t_keep = th.as_tensor(keep, dtype=th.float32, device=device)[:, None]
@@ -269,13 +326,57 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     _fit_minibatches(policy, optimiser, batch_loss, len(t_obs), epochs=epochs, batch_size=batch_size, seed=seed)
     policy.critic_target.load_state_dict(critic.state_dict())
     stored = fill_replay_buffer(model.replay_buffer, demos, model.n_envs)
+    td_loss = critic_td_updates(model, td_steps) if td_steps else None
     with th.no_grad():
         deterministic = actor(t_obs, deterministic=True)
-        act_mse = float(((deterministic - t_act) ** 2).mean())
+        act_mse = float(((deterministic - t_cmd) ** 2).mean())
         val_mse = val_var = None
         if fit_values:
             qs = critic(t_obs, t_act)
             val_mse = float(np.mean([float(((q - t_val) ** 2 * t_keep).sum() / t_keep.sum()) for q in qs]))
             val_var = float(values[keep].var())
     return {"action_mse": act_mse, "value_mse": val_mse, "value_var": val_var, "samples": len(t_obs),
-            "buffer_transitions": int(stored), "log_std": float(log_std)}
+            "buffer_transitions": int(stored), "log_std": float(log_std), "td_steps": int(td_steps),
+            "td_loss": td_loss}
+
+
+def critic_td_updates(model, steps: int) -> float:
+    """``steps`` updates of an SB3 SAC ``model``'s critics alone: SAC's soft Bellman loss on
+    minibatches of its replay buffer (``model.batch_size``, normalised by its VecNormalize as
+    SAC samples them), the target ``r + gamma (1 - done) (min Q'(s', a') - alpha log pi(a'|s'))``
+    with ``a'`` drawn from the current actor, then the Polyak update of the target critics
+    (``model.tau``, every ``model.target_update_interval`` updates). The actor and the entropy
+    weight are left as they are. Minibatches and the actor's samples come from numpy's and
+    torch's global generators, which SB3 seeds with the model. Returns the mean critic loss of
+    the last 100 updates."""
+    import torch as th
+    from stable_baselines3.common.utils import polyak_update
+
+    if steps < 1:
+        raise ValueError(f"steps = {steps!r}: must be >= 1")
+    policy = model.policy
+    actor, critic, target = policy.actor, policy.critic, policy.critic_target
+    if model.ent_coef_optimizer is not None:
+        alpha = th.exp(model.log_ent_coef.detach())
+    else:
+        alpha = model.ent_coef_tensor
+    losses = []
+    policy.set_training_mode(True)
+    for k in range(steps):
+        data = model.replay_buffer.sample(model.batch_size, env=model._vec_normalize_env)
+        discounts = data.discounts if getattr(data, "discounts", None) is not None else model.gamma
+        with th.no_grad():
+            next_actions, next_log_prob = actor.action_log_prob(data.next_observations)
+            next_q = th.min(th.cat(target(data.next_observations, next_actions), dim=1), dim=1, keepdim=True)[0]
+            next_q = next_q - alpha * next_log_prob.reshape(-1, 1)
+            target_q = data.rewards + (1 - data.dones) * discounts * next_q
+        loss = 0.5 * sum(th.nn.functional.mse_loss(q, target_q) for q in critic(data.observations, data.actions))
+        critic.optimizer.zero_grad()
+        loss.backward()
+        critic.optimizer.step()
+        if k % model.target_update_interval == 0:
+            polyak_update(critic.parameters(), target.parameters(), model.tau)
+            polyak_update(model.batch_norm_stats, model.batch_norm_stats_target, 1.0)
+        losses.append(float(loss.detach()))
+    policy.set_training_mode(False)
+    return float(np.mean(losses[-100:]))

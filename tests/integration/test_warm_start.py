@@ -5,6 +5,7 @@ reproducible as any other."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -210,3 +211,81 @@ def test_sac_warm_started_run_through_train(tmp_path):
     with pytest.raises(ValueError, match="optimize_memory_usage"):
         warm_start_sac(mem, venv, demos, epochs=1)
     assert 0 < SAC_ACTION_CLIP < 1
+
+
+def test_noisy_demonstrations_keep_the_law_commands_and_replay():
+    """With action noise the env gets the law's commands plus the noise (clipped to the action
+    space, spread as asked where not clipped), the commands are kept apart and are what
+    ``law_actions`` gives; replaying the noisy actions reproduces the episodes; a spread outside
+    [0, 1] is refused by name."""
+    env_cfg = _config().env_config()
+    demos = collect_demonstrations("hybrid", env_cfg, episodes=2, seed=5, action_noise_std=0.2)
+    actions, commands = np.concatenate(demos.actions), demos.law_actions
+    assert commands.shape == actions.shape and np.all(np.abs(actions) <= 1.0)
+    inner = np.abs(commands) < 0.4  # commands whose noise the clip at +-1 (3 sigma away) leaves whole
+    assert inner.sum() > 50
+    noise = (actions - commands)[inner]
+    assert abs(noise.std() - 0.2) < 0.03 and abs(noise.mean()) < 0.04, (noise.mean(), noise.std())
+    assert np.array_equal(actions, np.clip(actions, -1.0, 1.0)) and np.any(np.abs(actions) == 1.0)
+    env = MonoShockEnv(config=env_cfg)
+    obs, _ = env.reset(seed=6)
+    for t, action in enumerate(demos.actions[1]):
+        np.testing.assert_array_equal(obs, demos.observations[1][t])
+        obs, reward, *_ = env.step(action)
+        assert reward == demos.rewards[1][t]
+    again = collect_demonstrations("hybrid", env_cfg, episodes=2, seed=5, action_noise_std=0.2)
+    np.testing.assert_array_equal(np.concatenate(again.actions), actions)  # seeded
+    clean = collect_demonstrations("hybrid", env_cfg, episodes=1, seed=5)
+    assert not clean.commands and np.array_equal(clean.law_actions, clean.actions[0])
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="action_noise_std"):
+            collect_demonstrations("hybrid", env_cfg, episodes=1, seed=0, action_noise_std=bad)
+
+
+def test_sac_td_phase_lowers_the_bellman_residual_and_holds_the_actor():
+    """The critic-only TD phase after the Monte Carlo fit: the soft Bellman residual of the
+    critics on the demonstrations (actor's next actions, deterministic) falls, the actor's
+    parameters and the entropy weight do not move, the target critics trail the critics, and
+    the actor is fitted to the law's commands, not to the noisy actions."""
+    import torch as th
+
+    # a small fixed entropy weight: the soft Bellman target is then the plain one measured below
+    config = _sac_config(**{"hyperparams.gamma": 0.9, "hyperparams.ent_coef": 1e-4})
+    env_cfg = config.env_config()
+    demos = collect_demonstrations("skyhook", env_cfg, episodes=6, seed=0, action_noise_std=0.3)
+    venv = VecNormalize(MonoShockSB3VecEnv(2, config=env_cfg), **config.vecnormalize_kwargs())
+
+    def residual(model) -> float:
+        buf, rows = model.replay_buffer, model.replay_buffer.pos
+        obs = th.as_tensor(venv.normalize_obs(buf.observations[:rows].reshape(-1, buf.obs_shape[0])))
+        nxt = th.as_tensor(venv.normalize_obs(buf.next_observations[:rows].reshape(-1, buf.obs_shape[0])))
+        act = th.as_tensor(buf.actions[:rows].reshape(-1, 2))
+        rew = th.as_tensor(buf.rewards[:rows].reshape(-1, 1))
+        end = th.as_tensor((buf.dones[:rows] * (1 - buf.timeouts[:rows])).reshape(-1, 1))
+        with th.no_grad():
+            a_next = model.policy.actor(nxt, deterministic=True)
+            target = rew + (1 - end) * model.gamma * th.min(*model.policy.critic(nxt, a_next))
+            return float(sum(((q - target) ** 2).mean() for q in model.policy.critic(obs, act)))
+
+    plain_venv = VecNormalize(MonoShockSB3VecEnv(2, config=env_cfg), **config.vecnormalize_kwargs())
+    plain = algo_class("sac")(config.policy, plain_venv, seed=0, **config.model_kwargs())
+    warm_start_sac(plain, plain_venv, demos, epochs=100, batch_size=128, seed=0)  # the statistics: venv's too
+    model = algo_class("sac")(config.policy, venv, seed=0, **config.model_kwargs())
+    fit = warm_start_sac(model, venv, demos, epochs=100, batch_size=128, seed=0, td_steps=1500)
+    assert fit["td_steps"] == 1500 and np.isfinite(fit["td_loss"])
+    for a, b in zip(plain.policy.actor.parameters(), model.policy.actor.parameters()):
+        assert th.equal(a, b)  # the same fit, and the TD phase leaves the actor alone
+    assert model.ent_coef_optimizer is None and float(model.ent_coef_tensor) == pytest.approx(1e-4)
+    assert residual(model) < 0.75 * residual(plain), (residual(plain), residual(model))
+    same = [th.equal(p, q) for p, q in zip(model.policy.critic.parameters(), model.policy.critic_target.parameters())]
+    assert not all(same)  # Polyak: the targets trail
+    # the actor's fit reads the commands only: with the noise taken out of the actions it is the same
+    quiet = dataclasses.replace(demos, actions=list(demos.commands))
+    quiet_venv = VecNormalize(MonoShockSB3VecEnv(2, config=env_cfg), **config.vecnormalize_kwargs())
+    other = algo_class("sac")(config.policy, quiet_venv, seed=0, **config.model_kwargs())
+    warm_start_sac(other, quiet_venv, quiet, epochs=100, batch_size=128, seed=0)
+    for a, b in zip(plain.policy.actor.parameters(), other.policy.actor.parameters()):
+        assert th.allclose(a, b, atol=1e-6)
+    assert not all(th.equal(a, b) for a, b in zip(plain.policy.critic.parameters(), other.policy.critic.parameters()))
+    with pytest.raises(ValueError, match="td_steps"):
+        warm_start_sac(model, venv, demos, epochs=1, td_steps=-1)
