@@ -371,6 +371,10 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     if rs.checkpoint_freq > 0:
         callbacks.append(CheckpointCallback(max(rs.checkpoint_freq // n_envs, 1), str(run_dir / "checkpoints"),
                                             name_prefix=config.algo, save_vecnormalize=config.normalize.enabled))
+    if rs.warm_start_bc_weight:
+        from .warm_start import demonstration_regulariser
+
+        callbacks.append(demonstration_regulariser(demos, rs.warm_start_bc_weight, seed=config.seed))
     callbacks.extend(extra_callbacks)
 
     started = time.perf_counter()

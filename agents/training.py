@@ -218,7 +218,9 @@ class RunSettings:
     ``warm_start_action_noise``: Gaussian noise on the controller's commands in those episodes
     (action units; the actor is still fitted to the commands), so that SAC's critics see the
     action vary; ``warm_start_td_steps``: SAC only, soft Bellman updates of the critics alone
-    after the fit, before SAC's own updates.
+    after the fit, before SAC's own updates; ``warm_start_bc_weight``: SAC only, > 0 keeps
+    pulling the actor back to the law's commands during training, at that fraction of SAC's
+    step (``warm_start.demonstration_regulariser``).
     """
 
     eval_freq: int = 50_000
@@ -235,6 +237,7 @@ class RunSettings:
     warm_start_epochs: int = 20
     warm_start_action_noise: float = 0.0
     warm_start_td_steps: int = 0
+    warm_start_bc_weight: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("eval_freq", "checkpoint_freq"):
@@ -249,9 +252,12 @@ class RunSettings:
         if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not 0.0 <= noise <= 1.0:
             raise ValueError(f"RunSettings.warm_start_action_noise = {noise!r}: must be a number within [0, 1] "
                              "(action units)")
-        if (noise or self.warm_start_td_steps) and not self.warm_start_controller:
-            raise ValueError("RunSettings.warm_start_action_noise / warm_start_td_steps: set only with a "
-                             "warm_start_controller")
+        bc = self.warm_start_bc_weight
+        if isinstance(bc, bool) or not isinstance(bc, (int, float)) or not 0.0 <= bc < float("inf"):
+            raise ValueError(f"RunSettings.warm_start_bc_weight = {bc!r}: must be a finite number >= 0")
+        if (noise or self.warm_start_td_steps or bc) and not self.warm_start_controller:
+            raise ValueError("RunSettings.warm_start_action_noise / warm_start_td_steps / warm_start_bc_weight: "
+                             "set only with a warm_start_controller")
         if not self.eval_scenarios:
             raise ValueError("RunSettings.eval_scenarios must not be empty")
         for i, sc in enumerate(self.eval_scenarios):  # fixed roads, each the env's whole episode
@@ -314,6 +320,9 @@ class TrainConfig:
         if self.run.warm_start_td_steps and self.algo != "sac":
             raise ConfigError(f"run.warm_start_td_steps = {self.run.warm_start_td_steps!r}: the critic-only TD "
                               f"phase is SAC's (Q critics), not {self.algo}'s")
+        if self.run.warm_start_bc_weight and self.algo != "sac":
+            raise ConfigError(f"run.warm_start_bc_weight = {self.run.warm_start_bc_weight!r}: the demonstration "
+                              f"regulariser is SAC's, not {self.algo}'s (PPO's clipped steps stay near the law)")
 
     def _check_hyperparams(self) -> None:
         valid = hyperparameter_names(self.algo)

@@ -44,6 +44,13 @@ Two options serve SAC's critic, whose actor follows the critic's slope in the ac
   buffer, the actor held fixed), so the critics agree with the cloned actor before the actor
   starts to follow them.
 
+* ``bc_weight`` (:func:`demonstration_regulariser`, an SB3 callback): during SAC's training, after
+  each of SAC's own updates, one step of the actor towards the law's commands on a minibatch of
+  the demonstrations (TD3+BC's remedy for an actor that follows an untrained critic away from
+  good demonstrations, Fujimoto & Gu 2021, as an alternating step). It has an Adam of its own
+  at ``bc_weight`` times SAC's learning rate, so the weight is the size of the pull back to the
+  law relative to SAC's step, whatever the scale of Q.
+
 The policy that results is an ordinary SB3 policy of the observation alone: the controller is
 not needed to run it.
 """
@@ -60,8 +67,8 @@ from shockenv.envs import MonoShockEnv
 from .base import rollout
 from .controllers import make_controller
 
-__all__ = ["Demonstrations", "collect_demonstrations", "critic_td_updates", "fill_replay_buffer", "warm_start_ppo",
-           "warm_start_sac"]
+__all__ = ["Demonstrations", "demonstration_regulariser", "collect_demonstrations", "critic_td_updates",
+           "fill_replay_buffer", "warm_start_ppo", "warm_start_sac"]
 
 #: actions are clipped to this magnitude before atanh (the SAC actor's pre-tanh mean)
 SAC_ACTION_CLIP = 0.995
@@ -380,3 +387,60 @@ def critic_td_updates(model, steps: int) -> float:
         losses.append(float(loss.detach()))
     policy.set_training_mode(False)
     return float(np.mean(losses[-100:]))
+
+
+def demonstration_regulariser(demos: Demonstrations, weight: float, *, batch_size: int = 256, seed: int = 0):
+    """A :class:`DemonstrationRegulariser` (an SB3 callback; ``stable_baselines3`` imported here)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class DemonstrationRegulariser(BaseCallback):
+        """After each rollout of an SB3 SAC run (one ``train`` call per rollout), one Adam step of
+        the actor's pre-tanh mean towards ``atanh`` of the law's commands on a seeded minibatch of
+        ``demos`` (observations normalised by the run's VecNormalize as they are now), at
+        ``weight`` times SAC's current learning rate (see the module docstring). Steps start
+        with SAC's own updates (after ``learning_starts``). ``self.loss``: the last step's loss."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            if not np.isfinite(weight) or weight <= 0.0:
+                raise ValueError(f"bc_weight = {weight!r}: must be > 0 (leave the regulariser out for none)")
+            self.obs = np.concatenate(demos.observations)
+            commands = np.clip(demos.law_actions.astype(np.float32), -SAC_ACTION_CLIP, SAC_ACTION_CLIP)
+            self.pre_tanh = np.arctanh(commands)  # MonoShock-v0's actions are SAC's [-1, 1] already
+            self.rng = np.random.default_rng([seed, 0xBC])
+            self.optimiser = None
+            self.loss = None
+
+        def _on_training_start(self) -> None:
+            import torch as th
+
+            if not hasattr(self.model, "replay_buffer") or not hasattr(self.model.policy, "actor"):
+                raise ValueError("DemonstrationRegulariser: the model must be SB3 SAC (an actor with a pre-tanh mean)")
+            actor = self.model.policy.actor
+            params = [p for n, p in actor.named_parameters() if not n.startswith("log_std.")]
+            self.optimiser = th.optim.Adam(params, lr=1.0)  # lr set at each step
+
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_end(self) -> None:
+            import torch as th
+
+            model = self.model
+            if model.num_timesteps <= model.learning_starts:
+                return
+            lr = weight * model.lr_schedule(model._current_progress_remaining)
+            for g in self.optimiser.param_groups:
+                g["lr"] = lr
+            idx = self.rng.integers(0, len(self.obs), batch_size)
+            norm = model._vec_normalize_env
+            obs = self.obs[idx] if norm is None else norm.normalize_obs(self.obs[idx])
+            device = model.policy.device
+            mean, _, _ = model.policy.actor.get_action_dist_params(th.as_tensor(obs, dtype=th.float32, device=device))
+            loss = ((mean - th.as_tensor(self.pre_tanh[idx], device=device)) ** 2).mean()
+            self.optimiser.zero_grad()
+            loss.backward()
+            self.optimiser.step()
+            self.loss = float(loss.detach())
+
+    return DemonstrationRegulariser()

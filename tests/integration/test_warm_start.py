@@ -289,3 +289,35 @@ def test_sac_td_phase_lowers_the_bellman_residual_and_holds_the_actor():
     assert not all(th.equal(a, b) for a, b in zip(plain.policy.critic.parameters(), other.policy.critic.parameters()))
     with pytest.raises(ValueError, match="td_steps"):
         warm_start_sac(model, venv, demos, epochs=1, td_steps=-1)
+
+
+def test_demonstration_regulariser_keeps_sac_near_the_law():
+    """SAC from the same warm start, with and without the regulariser: the same number of SAC
+    updates leave the actor closer to the law's commands with it; it steps only once SAC
+    updates; a weight <= 0 and a PPO model are refused by name."""
+    from shockenv.agents.warm_start import demonstration_regulariser
+
+    config = _sac_config(**{"hyperparams.learning_rate": 3e-3})  # large steps: a drift within 300 updates
+    env_cfg = config.env_config()
+    demos = collect_demonstrations("skyhook", env_cfg, episodes=4, seed=0)
+    obs = np.concatenate(demos.observations)
+
+    def drift(bc_weight: float) -> tuple[float, object]:
+        venv = VecNormalize(MonoShockSB3VecEnv(2, config=env_cfg), **config.vecnormalize_kwargs())
+        model = algo_class("sac")(config.policy, venv, seed=0, **config.model_kwargs())
+        warm_start_sac(model, venv, demos, epochs=100, batch_size=128, seed=0)
+        before, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+        callback = demonstration_regulariser(demos, bc_weight, batch_size=128) if bc_weight else None
+        model.learn(600, callback=callback)
+        after, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+        assert model._n_updates >= 250
+        return float(np.mean((after - demos.law_actions) ** 2) - np.mean((before - demos.law_actions) ** 2)), callback
+
+    free, _ = drift(0.0)
+    held, callback = drift(3.0)
+    assert callback.loss is not None and np.isfinite(callback.loss)
+    assert held < 0.5 * free and free > 0.0, (free, held)
+    with pytest.raises(ValueError, match="bc_weight"):
+        demonstration_regulariser(demos, 0.0)
+    with pytest.raises((ConfigError, ValueError), match="warm_start_bc_weight"):
+        _config(**{"run.warm_start_controller": "hybrid", "run.warm_start_bc_weight": 1.0})
