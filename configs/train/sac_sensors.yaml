@@ -3,42 +3,41 @@
 #   shockenv train --algo sac --config configs/train/sac_sensors.yaml
 # and by RL Zoo (the MonoShock-v0 block only: it trains from scratch, without the warm start).
 #
-# NOT YET TUNED OR VALIDATED. No run of this file has been judged on the benchmark; nothing
-# here is a shipped policy. The env (observation, noise, delay, cars, reward) is that of
-# configs/train/ppo_sensors.yaml: the shipped PPO's reward (road_holding 2.0, ratios to passive
-# per road, minus passive step by step, events 5/km, equal road classes); the hyperparameters are
-# configs/train/sac.yaml's, which never got SAC past the classic laws from scratch. New here is
-# the warm start from the hybrid law (agents/warm_start.py warm_start_sac: actor, both critics,
-# demonstrations in the replay buffer). Still to be chosen on the benchmark's `validation`
-# split (never on `test`), each choice then recorded here:
-# - the observation, noise and delay are ppo_sensors.yaml's (see its header: sensors read as the
-#   classic laws read them, plus valve positions, speed and velocity estimates); the pressure
-#   sensors are still to choose;
-# - gamma 0.99, PPO's: a horizon of ~100 steps (0.5 s) spans half a body period, where sac.yaml's
-#   0.95 (20 steps, 0.1 s) sees little of the body's response (reasoned, not tuned);
-# - the reward weight;
-# - the warm start: its controller, episodes, epochs and the actor's log_std (-1.5); whether SAC
-#   needs it at all (issue 13: "or SAC is shown to learn without it");
-# - ent_coef: 'auto_0.1' starts the entropy weight at 0.1 instead of SB3's 1.0, so the first
-#   updates do not spread the warm-started actor far from the law (an assumption to test);
-#   learning_starts 1000: SAC's first steps are uniformly random actions, kept few since the
-#   buffer already holds the demonstrations;
-# - n_timesteps within the 60-minute budget (one SAC update is ~20-30 ms here: measure).
-# Result of seed 0 (600k steps, 15 minutes): the warm start clones the law (action error 0.05)
-# but SAC drifts off it within the first 40k steps and ends below the passive front: -2.1
-# [-2.7, -1.5] pts of a_w at equal tyre load on `validation` (suite full). A second run with
-# learning rate 1e-4, a fixed entropy weight of 0.001 and 50 critic epochs drifted the same way
-# (a_w 0.80, tyre load 1.10 of passive nominal on the training's evaluation roads).
+# NOT YET TUNED OR VALIDATED. Nothing here is a shipped policy. The env (observation, noise,
+# delay, cars, reward form) is that of configs/train/ppo_sensors.yaml: sensors read as the
+# classic laws read them, plus valve positions, speed and velocity estimates; per road ratios to
+# passive, minus passive step by step, events 5/km, equal road classes. Choices so far, each on
+# the benchmark's `validation` split (suite full, full damper model) or by the reason given:
+# - the warm start from mixed_sh_add, the best law without preview (its two-level commands are
+#   cloned to a mean squared error of 0.03), driven with 0.2 of action noise in its 64
+#   demonstration episodes, then 20,000 critic-only soft Bellman updates (agents/warm_start.py).
+#   Without the noise and the TD phase, and without the regulariser below, SAC left the law
+#   within 40k steps and ended below the passive front: -2.1 [-2.7, -1.5] pts (hybrid warm
+#   start, 600k steps); the noise and TD phase alone did not stop that drift (on the preview
+#   task it left the law on both axes, a_w and tyre load worse);
+# - warm_start_bc_weight 1.0: after each SAC update the actor takes a step of the same size back
+#   to the law's commands on the demonstrations. With it SAC stays at the law: +1.9 [+1.7, +2.2]
+#   pts of a_w at equal tyre load on `validation` (seed 0, 400k steps, 13 minutes here with two
+#   other runs, 620 steps/s), still below mixed_sh_add: -0.8 [-1.0, -0.6] paired. It ends at
+#   the front's soft end (a_w x0.65, tyre load x1.32 of passive nominal on its evaluation roads);
+# - road_holding 0.2: the weight whose lines of equal reward run along the passive front at
+#   mixed_sh_add's point (python scripts/front_weight.py on a validation benchmark: 0.21);
+# - gamma 0.95, learning rate 1e-4, a fixed entropy weight of 0.001 (reasoned, not tuned: a
+#   shorter horizon and smaller steps for a critic that must first learn the action's effect);
+# - n_timesteps 400k (SAC learns 620-720 steps/s here: 11-13 minutes).
+# Without preview neither SAC nor PPO got past the classic laws yet (see ppo_sensors.yaml); the
+# room is small (the oracle LQR bound, full true state: +3.5 [+2.8, +4.4] pts on `test`, against
+# mixed_sh_add's +2.4).
 # Randomisation ranges: configs/env/monoshock_randomised.yaml's (a test checks they agree).
 MonoShock-v0:
-  n_timesteps: 600000
+  n_timesteps: 400000
   policy: 'MlpPolicy'
   n_envs: 8
   normalize: "dict(norm_obs=True, norm_reward=False)"
   env_kwargs:
     fidelity: reduced
     obs_mode: sensors
-    reward_weights: {road_holding: 2.0}
+    reward_weights: {road_holding: 0.2}
     randomisation:
       sprung_mass: [0.8, 1.2]
       tyre_stiffness: [0.9, 1.1]
@@ -48,15 +47,15 @@ MonoShock-v0:
     overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, observation.sensor_valves=true, 
                  reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]
-  learning_rate: 0.0003
+  learning_rate: 0.0001
   buffer_size: 1000000
   learning_starts: 1000
   batch_size: 256
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.95
   train_freq: 1
   gradient_steps: 1
-  ent_coef: 'auto_0.1'
+  ent_coef: 0.001
   policy_kwargs: "dict(net_arch=[64, 64])"
 
 # Not read by RL Zoo: how shockenv train runs and checks the training (agents.training.RunSettings).
@@ -69,6 +68,9 @@ training:
     - {name: iso_C_20mps_s1, road_class: C, speed_mps: 20.0, road_seed: 1}
     - {name: iso_D_10mps_s1, road_class: D, speed_mps: 10.0, road_seed: 1}
   baselines: [passive_nominal, skyhook]
-  warm_start_controller: hybrid
+  warm_start_controller: mixed_sh_add
   warm_start_episodes: 64
-  warm_start_epochs: 20
+  warm_start_epochs: 50
+  warm_start_action_noise: 0.2
+  warm_start_td_steps: 20000
+  warm_start_bc_weight: 1.0
