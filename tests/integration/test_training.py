@@ -275,7 +275,12 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     """configs/train/<algo>_sensors.yaml: sensors only, read as the classic laws read them (exact
     and undelayed: ``agents.base.sensors``), with the velocity estimates a memoryless policy
     needs; the warm start for the algorithm, and exactly the randomisation ranges of
-    configs/env/monoshock_randomised.yaml; the header says the file is not yet validated."""
+    configs/env/monoshock_randomised.yaml; the warm start from a law without preview; the
+    shipped PPO's reward but for the road-holding weight (chosen per config, e.g. by
+    scripts/front_weight.py); the header says the file is not yet validated."""
+    import dataclasses
+
+    from shockenv.agents.controllers import make_controller
     from shockenv.envs import make_config
     from shockenv.envs.observation import obs_signals
 
@@ -288,9 +293,11 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     assert ob.accel_noise_std_mps2 == ob.height_noise_std_m == 0 and ob.delay_steps == 0
     assert ob.sensor_estimates and ob.sensor_speed
     assert env.randomisation == make_config(ROOT / "configs" / "env" / "monoshock_randomised.yaml").randomisation
-    assert env.randomisation.enabled and cfg.run.warm_start_controller == "hybrid"
+    assert env.randomisation.enabled
+    assert set(make_controller(cfg.run.warm_start_controller).signals) <= {"accelerometers", "ride_height"}
     shipped = load_train_config(algo="ppo").env_config()  # the shipped PPO's reward
-    assert env.reward == shipped.reward and env.road == shipped.road
+    assert env.reward == dataclasses.replace(shipped.reward, road_holding=env.reward.road_holding)
+    assert env.road == shipped.road
 
 
 def test_preview_config_trains_and_evaluates_on_its_own_observation(train_script, tmp_path):
