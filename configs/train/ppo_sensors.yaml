@@ -22,6 +22,12 @@
 # a_w at equal tyre load, below mixed_sh_add (-0.8 [-1.1, -0.5] paired) and the hybrid law it
 # started from (-0.2 [-0.6, -0.0]); on `test` (suite quick, a report, no choice) +1.5 [+0.9, +2.0].
 # Without preview this recipe does not get past the classic laws.
+# Tried since (seed 0, not adopted): a warm start from mixed_sh_add (cloned to 0.010 mean squared
+# error), road_holding 0.2 (front-aligned at its point, scripts/front_weight.py), gamma 0.95,
+# gae_lambda 0.9, learning rate 3e-4 and log_std_init -1.0 (PPO moves off the law with these;
+# with the settings below it hardly moves): at 800k steps +2.3 [+2.0, +2.6] on `validation`,
+# minus mixed_sh_add -0.4 [-0.5, -0.3]; on its evaluation roads it then slid along the front
+# towards softer settings (a_w -0.7 %, tyre load +1.5 % by 1.5M steps) and was stopped.
 # The randomisation ranges are those of configs/env/monoshock_randomised.yaml (the held-out car
 # suite's training ranges: its test cars lie at or beyond their edges); a test checks they agree.
 # With randomisation on, each evaluation road below also draws its car from the road's seed
