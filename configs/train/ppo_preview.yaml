@@ -7,6 +7,17 @@
 # the observation, noise, delay and learning-rate choices), but for the valve rows, which the
 # preview law does not declare (its demonstrations come from an env without them).
 # NOT YET TUNED OR VALIDATED: no run of this file is shipped yet.
+# (Seed 1 of this file is shipped since: agents/policies/ppo_preview/, chosen on `validation`.)
+# Tried since, on `validation` (suite full), not adopted:
+# - road_holding 2.5, the front-aligned weight at skyhook_preview's point (scripts/front_weight.py),
+#   with gamma 0.95, gae_lambda 0.9, a constant learning rate 3e-4 and log_std_init -1.0 (with
+#   this file's settings PPO hardly moves off the law: the evaluation return stays flat). Seeds
+#   0/1/2: +16.0 / +14.0 / +8.1 pts (seed 2 slid to softer settings, tyre load +2 %); as a family
+#   +12.7 [+12.0, +13.4], minus skyhook_preview +0.6 [-0.0, +1.2], where this file's three seeds
+#   give +3.4 [+2.8, +3.9];
+# - road_holding 4.5 with the same settings: beyond the front's firm end, +1.0 [-1.8, +3.8] over
+#   skyhook_preview at 800k steps; road_holding 0.5 and 1.0 with this file's settings: no
+#   movement off the law in 1.1M steps.
 MonoShock-v0:
   n_timesteps: 3000000
   policy: 'MlpPolicy'
