@@ -6,8 +6,8 @@
 # the opponent this policy has to beat. Everything else is ppo_sensors.yaml's (see its header for
 # the observation, noise, delay and learning-rate choices), but for the valve rows, which the
 # preview law does not declare (its demonstrations come from an env without them).
-# NOT YET TUNED OR VALIDATED: no run of this file is shipped yet.
-# (Seed 1 of this file is shipped since: agents/policies/ppo_preview/, chosen on `validation`.)
+# Seed 1 of this file is shipped: agents/policies/ppo_preview/ (the seed chosen on `validation`;
+# its README has the results on `test` and on held-out cars).
 # Tried since, on `validation` (suite full), not adopted:
 # - road_holding 2.5, the front-aligned weight at skyhook_preview's point (scripts/front_weight.py),
 #   with gamma 0.95, gae_lambda 0.9, a constant learning rate 3e-4 and log_std_init -1.0 (with
