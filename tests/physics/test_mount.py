@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -51,9 +52,9 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
             assert d.packed[model.I_MOUNT_K] == 0.0
 
 
-#: sha256 (first 16 hex digits) of the rig states and env observations/rewards of the thesis set,
-#: recorded at commit 459a6cb, before the mount and the thermal state existed (the same runs as
-#: below; /tmp/h1-hash.py of the issue-14 work). Off, both elements must leave these bytes alone.
+#: sha256 (first 16 hex digits) of the rig states of the thesis set, recorded at commit 459a6cb,
+#: before the mount and the thermal state existed (the same runs as below; /tmp/h1-hash.py of the
+#: issue-14 work). Off, both elements must leave these bytes alone.
 #: The model then had the thesis's volume continuity, so the runs below select it
 #: (``FluidParams.continuity = "volume"``; the default conserves the oil's mass, docs/model.md,
 #: "Mass-conserving continuity").
@@ -61,8 +62,6 @@ RIG_BYTES = {("full", "adaptive"): "16dd2e749d6c48c2", ("full", "fixed"): "c7662
              ("reduced", "adaptive"): "0e526507058b2159", ("reduced", "fixed"): "720b4b21e75ae58f"}
 VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
                                                                                 continuity="volume"))
-ENV_BYTES = {("full", "adaptive"): "b17e2bc72e621f85", ("full", "fixed"): "6a4c156ba8e5823b",
-             ("reduced", "adaptive"): "68b00300b6927e0f", ("reduced", "fixed"): "9b970af82401a7e5"}
 
 
 @pytest.mark.parametrize("fidelity", FIDELITIES)
@@ -74,21 +73,34 @@ def test_thesis_rig_run_is_bit_for_bit_what_it_was(fidelity, mode):
     assert digest == RIG_BYTES[(fidelity, mode)]
 
 
+#: the env episodes below (observations, rewards), recorded at the commit that added this file
+#: on a machine where the rig bytes above still matched 459a6cb. The env's own bytes were pinned
+#: like the rig's (and matched 459a6cb on earlier machines) until a new machine (an AMD EPYC,
+#: numpy's X86_V3 level) gave other last bits for the same code while the rig bytes held; so the
+#: env is compared to within 1e-7 of each row's scale: far below any model change (the
+#: mass-conserving continuity moved forces by 0.15 %).
+ENV_EPISODES = Path(__file__).resolve().parents[1] / "data" / "thesis_env_episode.npz"
+
+
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 @pytest.mark.parametrize("mode", ["adaptive", "fixed"])
-def test_thesis_env_episode_is_bit_for_bit_what_it_was(fidelity, mode):
+def test_thesis_env_episode_is_what_it_was(fidelity, mode):
     import gymnasium as gym
 
     env = gym.make("MonoShock-v0", fidelity=fidelity, episode_duration_s=0.25,
                    overrides=[f"solver_mode={mode}", "damper.fluid.continuity=volume"])
     env.reset(seed=5)
-    h = hashlib.sha256()
+    obs, rewards = [], []
     for _ in range(50):
-        obs, r, *_ = env.step(np.full(env.action_space.shape, 0.3, dtype=env.action_space.dtype))
-        h.update(np.asarray(obs).tobytes())
-        h.update(np.float64(r).tobytes())
+        o, r, *_ = env.step(np.full(env.action_space.shape, 0.3, dtype=env.action_space.dtype))
+        obs.append(np.asarray(o, dtype=np.float64))
+        rewards.append(float(r))
     env.close()
-    assert h.hexdigest()[:16] == ENV_BYTES[(fidelity, mode)]
+    with np.load(ENV_EPISODES) as ref:
+        want_obs, want_rewards = ref[f"{fidelity}_{mode}_obs"], ref[f"{fidelity}_{mode}_reward"]
+    scale = np.maximum(np.abs(want_obs).max(axis=0), 1e-12)
+    assert np.all(np.abs(np.array(obs) - want_obs) <= 1e-7 * scale), np.max(np.abs(np.array(obs) - want_obs) / scale)
+    np.testing.assert_allclose(rewards, want_rewards, rtol=1e-7, atol=1e-7 * np.abs(want_rewards).max())
 
 
 @pytest.mark.parametrize("fidelity", FIDELITIES)
