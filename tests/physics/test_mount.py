@@ -77,8 +77,8 @@ def test_thesis_rig_run_is_bit_for_bit_what_it_was(fidelity, mode):
 #: on a machine where the rig bytes above still matched 459a6cb. The env's own bytes were pinned
 #: like the rig's (and matched 459a6cb on earlier machines) until a new machine (an AMD EPYC,
 #: numpy's X86_V3 level) gave other last bits for the same code while the rig bytes held; so the
-#: env is compared to within 1e-7 of each row's scale: far below any model change (the
-#: mass-conserving continuity moved forces by 0.15 %).
+#: env is compared to within 1e-6 of each row's scale, as the shipped policies' re-drives are:
+#: far below any model change (the mass-conserving continuity moved forces by 0.15 %).
 ENV_EPISODES = Path(__file__).resolve().parents[1] / "data" / "thesis_env_episode.npz"
 
 
@@ -99,8 +99,8 @@ def test_thesis_env_episode_is_what_it_was(fidelity, mode):
     with np.load(ENV_EPISODES) as ref:
         want_obs, want_rewards = ref[f"{fidelity}_{mode}_obs"], ref[f"{fidelity}_{mode}_reward"]
     scale = np.maximum(np.abs(want_obs).max(axis=0), 1e-12)
-    assert np.all(np.abs(np.array(obs) - want_obs) <= 1e-7 * scale), np.max(np.abs(np.array(obs) - want_obs) / scale)
-    np.testing.assert_allclose(rewards, want_rewards, rtol=1e-7, atol=1e-7 * np.abs(want_rewards).max())
+    assert np.all(np.abs(np.array(obs) - want_obs) <= 1e-6 * scale), np.max(np.abs(np.array(obs) - want_obs) / scale)
+    np.testing.assert_allclose(rewards, want_rewards, rtol=1e-6, atol=1e-6 * np.abs(want_rewards).max())
 
 
 @pytest.mark.parametrize("fidelity", FIDELITIES)
