@@ -28,6 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
+from shockenv.agents.benchmark import interpolate
+
+BENCHMARK_FILE = "results.json"
+
 
 def aligned_weights(results: dict, controllers: list[str] | None = None, window: float = 3.0) -> list[dict]:
     """Per controller of ``results`` (a benchmark's results.json, loaded): its mean point, the
@@ -46,15 +50,12 @@ def aligned_weights(results: dict, controllers: list[str] | None = None, window:
         slope = weight = None
         if inside:
             lo, hi = max(lo, fy.min()), min(hi, fy.max())
-            a_lo, a_hi = (float(np.interp(t, fy[::-1], fx[::-1])) for t in (lo, hi))
+            a_lo, a_hi = (interpolate(fx, fy, at_y=t) for t in (lo, hi))
             slope = (a_hi - a_lo) / (hi - lo)
             weight = -slope * aw / tyre
         rows.append({"controller": name, "aw_pct": aw, "tyre_pct": tyre, "inside_front": inside,
                      "slope_aw_per_tyre": slope, "road_holding_weight": weight})
     return rows
-
-
-BENCHMARK_FILE = "results.json"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -66,8 +67,9 @@ def main(argv: list[str] | None = None) -> None:
     if not args.window > 0:
         ap.error(f"--window = {args.window!r}: must be > 0")
     results = json.loads((args.benchmark_dir / BENCHMARK_FILE).read_text())
-    print(f"split {results['report_split']}; front tyre load {min(results['passive_front'][results['report_split']]['front_tyre_pct']):.1f}"
-          f" .. {max(results['passive_front'][results['report_split']]['front_tyre_pct']):.1f} % of passive_nominal")
+    split = results["report_split"]
+    tyre = results["passive_front"][split]["front_tyre_pct"]
+    print(f"split {split}; front tyre load {min(tyre):.1f} .. {max(tyre):.1f} % of passive_nominal")
     print(f"{'controller':<20} {'a_w %':>7} {'tyre %':>7} {'slope':>8} {'weight':>7}")
     for r in aligned_weights(results, args.controllers, args.window):
         if r["inside_front"]:
