@@ -32,7 +32,7 @@ The Monte Carlo returns leave out SAC's entropy bonus (the soft value's ``-alpha
 SAC's first updates add it. Set ``learning_starts`` low in a warm-started run: before it SAC
 collects uniformly random actions and makes no update.
 
-Two options serve SAC's critic, whose actor follows the critic's slope in the action:
+Three options serve SAC, whose actor follows its critics' slope in the action:
 
 * ``action_noise_std`` (:func:`collect_demonstrations`): the controller's commands plus seeded
   Gaussian noise drive the demonstration episodes. Without it every demonstrated action is the
@@ -43,7 +43,6 @@ Two options serve SAC's critic, whose actor follows the critic's slope in the ac
   of the critics alone (SAC's own critic loss and Polyak update, on the pre-filled replay
   buffer, the actor held fixed), so the critics agree with the cloned actor before the actor
   starts to follow them.
-
 * ``bc_weight`` (:func:`demonstration_regulariser`, an SB3 callback): during SAC's training, after
   each of SAC's own updates, one step of the actor towards the law's commands on a minibatch of
   the demonstrations (TD3+BC's remedy for an actor that follows an untrained critic away from
@@ -67,7 +66,7 @@ from shockenv.envs import MonoShockEnv
 from .base import rollout
 from .controllers import make_controller
 
-__all__ = ["Demonstrations", "demonstration_regulariser", "collect_demonstrations", "critic_td_updates",
+__all__ = ["Demonstrations", "collect_demonstrations", "critic_td_updates", "demonstration_regulariser",
            "fill_replay_buffer", "warm_start_ppo", "warm_start_sac"]
 
 #: actions are clipped to this magnitude before atanh (the SAC actor's pre-tanh mean)
@@ -272,6 +271,19 @@ def fill_replay_buffer(buffer, demos: Demonstrations, n_envs: int) -> int:
     return rows * n_envs
 
 
+def _sac_clone_targets(policy, demos: Demonstrations) -> tuple[np.ndarray, np.ndarray]:
+    """The law's commands in SAC's [-1, 1] and the pre-tanh means that give them (clipped to
+    ``SAC_ACTION_CLIP``: a bang-bang law's +-1 has no finite pre-image)."""
+    commands = policy.scale_action(demos.law_actions.astype(np.float32))
+    return commands, np.arctanh(np.clip(commands, -SAC_ACTION_CLIP, SAC_ACTION_CLIP))
+
+
+def _sac_clone_loss(actor, obs, pre_tanh):
+    """Mean squared distance of the SAC actor's pre-tanh mean at ``obs`` from ``pre_tanh`` (tensors)."""
+    mean, _, _ = actor.get_action_dist_params(obs)
+    return ((mean - pre_tanh) ** 2).mean()
+
+
 def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_size: int = 1024,
                    learning_rate: float = 1e-3, log_std: float = -1.5, td_steps: int = 0,
                    seed: int = 0) -> dict[str, float]:
@@ -300,8 +312,7 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     obs, values, keep = _normalised_targets(venv, demos, gamma)
     fit_values = bool(keep.any())
     actions = policy.scale_action(np.concatenate(demos.actions).astype(np.float32))  # to SAC's [-1, 1]
-    commands = policy.scale_action(demos.law_actions.astype(np.float32))
-    pre_tanh = np.arctanh(np.clip(commands, -SAC_ACTION_CLIP, SAC_ACTION_CLIP))
+    commands, pre_tanh = _sac_clone_targets(policy, demos)
 
     device = policy.device
     t_obs = th.as_tensor(obs, dtype=th.float32, device=device)
@@ -322,8 +333,7 @@ def warm_start_sac(model, venv, demos: Demonstrations, *, epochs: int, batch_siz
     optimiser = th.optim.Adam([{"params": actor_params}, {"params": critic_params}], lr=learning_rate)
 
     def batch_loss(i):
-        mean, _, _ = actor.get_action_dist_params(t_obs[i])
-        loss = ((mean - t_pre[i]) ** 2).mean()
+        loss = _sac_clone_loss(actor, t_obs[i], t_pre[i])
         if fit_values:
             w = t_keep[i]
             for q in critic(t_obs[i], t_act[i]):
@@ -405,8 +415,7 @@ def demonstration_regulariser(demos: Demonstrations, weight: float, *, batch_siz
             if not np.isfinite(weight) or weight <= 0.0:
                 raise ValueError(f"bc_weight = {weight!r}: must be > 0 (leave the regulariser out for none)")
             self.obs = np.concatenate(demos.observations)
-            commands = np.clip(demos.law_actions.astype(np.float32), -SAC_ACTION_CLIP, SAC_ACTION_CLIP)
-            self.pre_tanh = np.arctanh(commands)  # MonoShock-v0's actions are SAC's [-1, 1] already
+            self.pre_tanh = None  # the clone's targets, from the model's action space (training start)
             self.rng = np.random.default_rng([seed, 0xBC])
             self.optimiser = None
             self.loss = None
@@ -417,6 +426,7 @@ def demonstration_regulariser(demos: Demonstrations, weight: float, *, batch_siz
             if not hasattr(self.model, "replay_buffer") or not hasattr(self.model.policy, "actor"):
                 raise ValueError("DemonstrationRegulariser: the model must be SB3 SAC (an actor with a pre-tanh mean)")
             actor = self.model.policy.actor
+            _, self.pre_tanh = _sac_clone_targets(self.model.policy, demos)
             params = [p for n, p in actor.named_parameters() if not n.startswith("log_std.")]
             self.optimiser = th.optim.Adam(params, lr=1.0)  # lr set at each step
 
@@ -436,8 +446,8 @@ def demonstration_regulariser(demos: Demonstrations, weight: float, *, batch_siz
             norm = model._vec_normalize_env
             obs = self.obs[idx] if norm is None else norm.normalize_obs(self.obs[idx])
             device = model.policy.device
-            mean, _, _ = model.policy.actor.get_action_dist_params(th.as_tensor(obs, dtype=th.float32, device=device))
-            loss = ((mean - th.as_tensor(self.pre_tanh[idx], device=device)) ** 2).mean()
+            loss = _sac_clone_loss(model.policy.actor, th.as_tensor(obs, dtype=th.float32, device=device),
+                                   th.as_tensor(self.pre_tanh[idx], device=device))
             self.optimiser.zero_grad()
             loss.backward()
             self.optimiser.step()
