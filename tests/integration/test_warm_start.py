@@ -317,6 +317,12 @@ def test_demonstration_regulariser_keeps_sac_near_the_law():
     held, callback = drift(3.0)
     assert callback.loss is not None and np.isfinite(callback.loss)
     assert held < 0.5 * free and free > 0.0, (free, held)
+    # before learning_starts SAC makes no update, and neither does the regulariser
+    late = _sac_config(**{"hyperparams.learning_starts": 10_000})
+    model = algo_class("sac")(late.policy, MonoShockSB3VecEnv(2, config=env_cfg), seed=0, **late.model_kwargs())
+    idle = demonstration_regulariser(demos, 1.0)
+    model.learn(200, callback=idle)
+    assert model._n_updates == 0 and idle.loss is None
     with pytest.raises(ValueError, match="bc_weight"):
         demonstration_regulariser(demos, 0.0)
     with pytest.raises((ConfigError, ValueError), match="warm_start_bc_weight"):
