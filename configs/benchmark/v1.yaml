@@ -1,5 +1,6 @@
-# Controller benchmark v1 (the suite of shockenv <= 0.x, kept to reproduce shipped records such as
-# agents/policies/ppo/benchmark/; its "heldout" split is called "test" here). One road realisation per
+# Controller benchmark v1 (the suite of shockenv <= 0.x, kept to reproduce earlier records such as
+# the first shipped PPO's, `git show 18479bf:agents/policies/ppo/benchmark/summary.md`; its
+# "heldout" split is called "test" here). One road realisation per
 # split: do not report from it, use `full`. Original header:
 #
 # tuning: the roads gains may be tuned on (ISO 8608 A-D at 10, 20, 30 m/s, road seed 1, as

@@ -1,5 +1,9 @@
-# PPO on MonoShock-v0: the shipped policy's configuration (agents/policies/ppo/), in RL
-# Baselines3 Zoo's hyperparameter format. Read by scripts/train.py (agents/training.py) and by
+# PPO on MonoShock-v0 on the full observation (true absolute velocities included: signal class
+# `oracle`, which no car measures), in RL Baselines3 Zoo's hyperparameter format: the recipe of the
+# first shipped policy, which configs/train/ppo_sensors.yaml's measurable-signal policy replaced
+# in agents/policies/ppo/ (issue 13; the old run: git show 18479bf:agents/policies/ppo/README.md).
+# Kept as the default of `shockenv train --algo ppo` and as a labelled oracle-signal experiment.
+# Read by scripts/train.py (agents/training.py) and by
 #   python -m rl_zoo3.train --algo ppo --env MonoShock-v0 --gym-packages shockenv -conf configs/train/ppo.yaml
 # (RL Zoo reads the MonoShock-v0 block only, so it trains from scratch, without the warm start below).
 #

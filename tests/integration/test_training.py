@@ -276,8 +276,8 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     and undelayed: ``agents.base.sensors``), with the velocity estimates a memoryless policy
     needs; the warm start for the algorithm, and exactly the randomisation ranges of
     configs/env/monoshock_randomised.yaml; the warm start from a law without preview; the
-    shipped PPO's reward but for the road-holding weight (chosen per config, e.g. by
-    scripts/front_weight.py); the header says the file is not yet validated."""
+    reward of configs/train/ppo.yaml but for the road-holding weight (chosen per config, e.g. by
+    scripts/front_weight.py); the header names the shipped policy it made."""
     import dataclasses
 
     from shockenv.agents.controllers import make_controller
@@ -285,7 +285,7 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     from shockenv.envs.observation import obs_signals
 
     path = ROOT / "configs" / "train" / f"{algo}_sensors.yaml"
-    assert "NOT YET TUNED OR VALIDATED" in path.read_text()
+    assert f"agents/policies/{algo}/" in path.read_text()
     cfg = load_train_config(path, algo=algo)
     env = cfg.env_config()
     assert "oracle" not in obs_signals(env) and env.observation.mode == "sensors"
@@ -295,9 +295,9 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     assert env.randomisation == make_config(ROOT / "configs" / "env" / "monoshock_randomised.yaml").randomisation
     assert env.randomisation.enabled
     assert set(make_controller(cfg.run.warm_start_controller).signals) <= {"accelerometers", "ride_height"}
-    shipped = load_train_config(algo="ppo").env_config()  # the shipped PPO's reward
-    assert env.reward == dataclasses.replace(shipped.reward, road_holding=env.reward.road_holding)
-    assert env.road == shipped.road
+    full_state = load_train_config(algo="ppo").env_config()  # the first PPO recipe's reward and roads
+    assert env.reward == dataclasses.replace(full_state.reward, road_holding=env.reward.road_holding)
+    assert env.road == full_state.road
 
 
 def test_preview_config_trains_and_evaluates_on_its_own_observation(train_script, tmp_path):

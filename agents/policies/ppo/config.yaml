@@ -1,9 +1,9 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-15 10:18
+# resolved training configuration, written by scripts/train.py on 2026-12-23 16:33
 train:
   algo: ppo
-  total_timesteps: 1000000
+  total_timesteps: 800000
   n_envs: 16
-  seed: 0
+  seed: 1
   policy: MlpPolicy
   normalize:
     enabled: true
@@ -13,9 +13,29 @@ train:
     clip_reward: 10.0
   env_kwargs:
     fidelity: reduced
+    obs_mode: sensors
     reward_weights:
-      road_holding: 2.0
+      road_holding: 0.2
+    randomisation:
+      sprung_mass:
+      - 0.8
+      - 1.2
+      tyre_stiffness:
+      - 0.9
+      - 1.1
+      gas_charge:
+      - 0.75
+      - 1.0
+      valve_wear:
+      - 0.85
+      - 1.1
+      entrained_air_fraction:
+      - 0.0
+      - 0.02
     overrides:
+    - observation.sensor_estimates=true
+    - observation.sensor_speed=true
+    - observation.sensor_valves=true
     - reward.normalise_by=passive
     - reward.relative_to_passive=true
     - road.events_per_km=5.0
@@ -24,33 +44,33 @@ train:
     n_steps: 512
     batch_size: 256
     n_epochs: 10
-    learning_rate: 0.0001
-    gamma: 0.99
-    gae_lambda: 0.95
+    learning_rate: 0.0003
+    gamma: 0.95
+    gae_lambda: 0.9
     clip_range: 0.2
     ent_coef: 0.0
     vf_coef: 0.5
     max_grad_norm: 0.5
-    policy_kwargs: dict(net_arch=[64, 64], log_std_init=-1.5)
+    policy_kwargs: dict(net_arch=[64, 64], log_std_init=-1.0)
   run:
     eval_freq: 100000
-    checkpoint_freq: 400000
+    checkpoint_freq: 200000
     eval_scenarios:
-    - name: iso_B_30mps_s1
+    - speed_mps: 30.0
       road_class: B
-      speed_mps: 30.0
       road_seed: 1
-      seed: 0
-    - name: iso_C_20mps_s1
+      name: iso_B_30mps_s1
+      kind: iso8608
+    - speed_mps: 20.0
       road_class: C
-      speed_mps: 20.0
       road_seed: 1
-      seed: 0
-    - name: iso_D_10mps_s1
+      name: iso_C_20mps_s1
+      kind: iso8608
+    - speed_mps: 10.0
       road_class: D
-      speed_mps: 10.0
       road_seed: 1
-      seed: 0
+      name: iso_D_10mps_s1
+      kind: iso8608
     baselines:
     - passive_nominal
     - skyhook
@@ -59,9 +79,12 @@ train:
     device: cpu
     progress_bar: true
     verbose: 0
-    warm_start_controller: hybrid
+    warm_start_controller: mixed_sh_add
     warm_start_episodes: 64
     warm_start_epochs: 50
+    warm_start_action_noise: 0.0
+    warm_start_td_steps: 0
+    warm_start_bc_weight: 0.0
 env:
   fidelity: reduced
   vehicle:
@@ -94,6 +117,10 @@ env:
       vapour_pressure_pa: 0.0
       entrained_air_fraction: 0.0
       air_polytropic_index: 1.4
+      continuity: mass
+      temperature_c: null
+      kinematic_viscosity_40c_cst: 15.0
+      kinematic_viscosity_100c_cst: 5.5
     chambers:
       rod_side_volume_m3: 0.000324
       head_side_volume_m3: 0.000388
@@ -149,7 +176,18 @@ env:
       static_friction_n: 55.0
       dynamic_friction_n: 50.0
       friction_decay_speed_mps: 0.05
-      viscous_friction_nspm: 300.0
+      viscous_friction_nspm: 100.0
+    rod_seal:
+      coulomb_friction_n: 0.0
+      viscous_friction_nspm: 0.0
+      smoothing_speed_mps: 0.005
+    mount:
+      stiffness_npm: null
+      damping_nspm: 100.0
+    thermal:
+      heat_capacity_jpk: null
+      conductance_wpk: 2.0
+      ambient_temperature_c: 20.0
     atmospheric_pressure_pa: 101325.0
     gravity_mps2: 9.81
   road:
@@ -178,20 +216,31 @@ env:
     bleed_area_range_m2:
     - 3.0e-05
     - 3.0e-06
+    ranges: auto
+    blow_off_scale_range:
+    - 0.1
+    - 2.0
+    bleed_scale_range:
+    - 5.0
+    - 0.5
     time_constant_firming_s: 0.01
     time_constant_softening_s: 0.01
     rate_limit_per_s: 200.0
   observation:
-    mode: full
+    mode: sensors
     sensor_pressures: false
+    sensor_valves: true
+    sensor_estimates: true
+    sensor_speed: true
     accel_noise_std_mps2: 0.0
     height_noise_std_m: 0.0
     pressure_noise_std_pa: 0.0
     delay_steps: 0
     preview_distances_m: []
+    preview_noise_std_m: 0.0
   reward:
     comfort: 1.0
-    road_holding: 2.0
+    road_holding: 0.2
     travel: 1.0
     action_rate: 0.01
     comfort_weighting: wk
@@ -199,6 +248,24 @@ env:
     travel_scale_m: 0.01
     normalise_by: passive
     relative_to_passive: true
+  randomisation:
+    sprung_mass:
+    - 0.8
+    - 1.2
+    tyre_stiffness:
+    - 0.9
+    - 1.1
+    gas_charge:
+    - 0.75
+    - 1.0
+    valve_wear:
+    - 0.85
+    - 1.1
+    entrained_air_fraction:
+    - 0.0
+    - 0.02
   control_rate_hz: 200.0
   physics_step_s: 0.00025
+  solver_mode: adaptive
+  solver_rtol: 0.01
   episode_duration_s: 10.0
