@@ -1,31 +1,38 @@
 # SAC on MonoShock-v0 with measurable signals only and domain randomisation, in RL Baselines3
-# Zoo's hyperparameter format (issue 13, items 1, 2 and 4). Read by
+# Zoo's hyperparameter format (issue 13, items 1, 2 and 4): the recipe of the shipped policy
+# agents/policies/sac/ (seed 0 of 0, 1, 2). Read by
 #   shockenv train --algo sac --config configs/train/sac_sensors.yaml
 # and by RL Zoo (the MonoShock-v0 block only: it trains from scratch, without the warm start).
 #
-# NOT YET TUNED OR VALIDATED. Nothing here is a shipped policy. The env (observation, noise,
-# delay, cars, reward form) is that of configs/train/ppo_sensors.yaml: sensors read as the
-# classic laws read them, plus valve positions, speed and velocity estimates; per road ratios to
-# passive, minus passive step by step, events 5/km, equal road classes. Choices so far, each on
-# the benchmark's `validation` split (suite full, full damper model) or by the reason given:
-# - the warm start from mixed_sh_add, the best law without preview (its two-level commands are
+# The env (observation, noise, delay, cars, reward form) is that of
+# configs/train/ppo_sensors.yaml: sensors read as the classic laws read them, plus valve
+# positions, speed and velocity estimates; per road ratios to passive, minus passive step by
+# step, events 5/km, equal road classes. Every choice below was made on the benchmark's
+# `validation` split (suite full, 72 ISO roads, full damper model; a_w gain at equal tyre load
+# against the passive front, points) or for the reason given; `test` was read once, after them,
+# for the shipped benchmark.
+# - The warm start from mixed_sh_add, the best law without preview (its two-level commands are
 #   cloned to a mean squared error of 0.03), driven with 0.2 of action noise in its 64
 #   demonstration episodes, then 20,000 critic-only soft Bellman updates (agents/warm_start.py).
 #   Without the noise and the TD phase, and without the regulariser below, SAC left the law
 #   within 40k steps and ended below the passive front: -2.1 [-2.7, -1.5] pts (hybrid warm
 #   start, 600k steps); the noise and TD phase alone did not stop that drift (on the preview
-#   task it left the law on both axes, a_w and tyre load worse);
+#   task it left the law on both axes, a_w and tyre load worse).
 # - warm_start_bc_weight 1.0: after each SAC update the actor takes a step of the same size back
-#   to the law's commands on the demonstrations. With it SAC stays at the law: +1.9 [+1.7, +2.2]
-#   pts of a_w at equal tyre load on `validation` (seed 0, 400k steps, 13 minutes here with two
-#   other runs, 620 steps/s), still below mixed_sh_add: -0.8 [-1.0, -0.6] paired. It ends at
-#   the front's soft end (a_w x0.65, tyre load x1.32 of passive nominal on its evaluation roads);
+#   to the law's commands on the demonstrations (TD3+BC's remedy). With it SAC stays near the law.
 # - road_holding 0.2: the weight whose lines of equal reward run along the passive front at
-#   mixed_sh_add's point (python scripts/front_weight.py on a validation benchmark: 0.21);
+#   mixed_sh_add's point (python scripts/front_weight.py on a validation benchmark: 0.21).
 # - gamma 0.95, learning rate 1e-4, a fixed entropy weight of 0.001 (reasoned, not tuned: a
-#   shorter horizon and smaller steps for a critic that must first learn the action's effect);
-# - n_timesteps 400k (SAC learns 620-720 steps/s here: 11-13 minutes).
-# Without preview neither SAC nor PPO got past the classic laws yet (see ppo_sensors.yaml); the
+#   shorter horizon and smaller steps for a critic that must first learn the action's effect).
+# - n_timesteps 400k: SAC learns 570-720 steps/s here, so 12-14 minutes per seed plus 2 minutes
+#   of warm start, with one or two other runs on the machine (seed 0: 15 minutes in all).
+# Result, 3 seeds (shockenv evaluate RUN_s0 RUN_s1 RUN_s2 --suite full --split validation
+# --fidelity full --controllers passive_nominal,mixed_sh_add): +1.9 [+1.7, +2.2], +1.4 [+1.1,
+# +1.6], +1.4 [+1.2, +1.6]; against mixed_sh_add -0.8 [-1.0, -0.6], -1.4 [-1.6, -1.1],
+# -1.3 [-1.6, -1.0]; seeds 1 and 2 touch the bump stops on 2 and 3 roads. Seed 0, the highest,
+# is shipped. SAC ends near the front's soft end (a_w x0.65, tyre load x1.32 of passive nominal
+# on its evaluation roads), below the law it started from.
+# Without preview neither SAC nor PPO gets past the best classic law (see ppo_sensors.yaml); the
 # room is small (the oracle LQR bound, full true state: +3.5 [+2.8, +4.4] pts on `test`, against
 # mixed_sh_add's +2.4).
 # Randomisation ranges: configs/env/monoshock_randomised.yaml's (a test checks they agree).
