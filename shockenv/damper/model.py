@@ -598,6 +598,52 @@ def _chambers(s_r: float, s_h: float, x: float, v: float, v_g: float, p: np.ndar
 
 
 @njit(**NJIT)
+def _oil_volume_weight(state: float, volume: float, volume0: float, air: float, c_cav: float,
+                       p: np.ndarray) -> float:
+    """The oil volume a unit error of a chamber's pressure state stands for, relative to what it
+    stands for in air-free oil: ``C / C_oil`` (1 without entrained air). Entrained air makes a
+    chamber near the vapour pressure far more compliant (Eqs. 2.24-2.27: bubbles of ``V_a ~ 1/P``
+    at ``beta_a = n P``), so a pressure error that costs nothing in force there moves oil."""
+    c = _chamber(state, volume, air, c_cav, p)[2]
+    if state > p[I_PVAP]:
+        c_oil = chamber_compliance(state, volume, 0.0, p[I_BETA_L], p[I_BETA_C], p[I_AIR_N], p[I_PATM],
+                                   p[I_PFLOOR])[0]
+    else:  # a cavity: the compliance C_cav of the air-free oil at the vapour pressure (pack)
+        c_oil = chamber_compliance(p[I_PVAP], volume0, 0.0, p[I_BETA_L], p[I_BETA_C], p[I_AIR_N], p[I_PATM],
+                                   p[I_PFLOOR])[0]
+    return max(c / c_oil, 1.0)
+
+
+@njit(**NJIT)
+def weigh_chamber_errors(y: np.ndarray, y_new: np.ndarray, x: float, p: np.ndarray, err: np.ndarray) -> None:
+    """Scale the error estimates ``err`` of the two chamber pressure states (the first two of
+    the damper's states ``y`` -> ``y_new`` at stroke ``x``) to the oil volume they stand for
+    (``_oil_volume_weight``, the larger of the step's two ends), so that the solver's pressure
+    tolerance keeps the oil's volume balance wherever entrained air softens a chamber. Without
+    entrained air it changes nothing. Why: with a little air (0.06 %), a heavy car on a rough
+    road lost ~50 cm^3 of oil per violent cycle at the pressure tolerance alone (rod side near
+    the vapour pressure), until the floating piston reached the main piston (issue 11)."""
+    if p[I_AIR_R] == 0.0 and p[I_AIR_H] == 0.0:
+        return
+    i_g = gas_index(y.shape[0], p)
+    w_r, w_h = 1.0, 1.0
+    for z in (y, y_new):
+        vol_r, vol_h = chamber_volumes(x, z[i_g], p)
+        w_r = max(w_r, _oil_volume_weight(z[0], vol_r, p[I_VR0], p[I_AIR_R], p[I_CCAV_R], p))
+        w_h = max(w_h, _oil_volume_weight(z[1], vol_h, p[I_VH0], p[I_AIR_H], p[I_CCAV_H], p))
+    err[0] *= w_r
+    err[1] *= w_h
+
+
+@njit(**NJIT)
+def damper_weigh(y: np.ndarray, y_new: np.ndarray, inp: np.ndarray, p: np.ndarray, err: np.ndarray) -> None:
+    """``weigh_chamber_errors`` for the damper on its own (the rig): the stroke from the input,
+    less a mount's deflection (the last state) if there is one."""
+    x = inp[0] - y_new[y_new.shape[0] - 1] if p[I_MOUNT_K] > 0.0 else inp[0]
+    weigh_chamber_errors(y, y_new, x, p, err)
+
+
+@njit(**NJIT)
 def stroke_rate_partials(s_r: float, s_h: float, x: float, v_g: float, p: np.ndarray) -> tuple[float, float]:
     """Partial derivatives of the two chamber-pressure rates with respect to the stroke rate.
 

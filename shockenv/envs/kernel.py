@@ -125,13 +125,13 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         kb = min(k0 + j + 1, n_last)
         vs0 = y[1]
         if adaptive and full:
-            st, h_try, _, _ = ros2_interval(qc.car_rhs_full, qc.car_project_full, qc.car_branches_full, y, h, road[ka],
-                                            road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0], inps[1], tol,
-                                            h_try)
-        elif adaptive:
-            st, h_try, _, _ = ros2_interval(qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced, y, h,
-                                            road[ka], road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0],
+            st, h_try, _, _ = ros2_interval(qc.car_rhs_full, qc.car_project_full, qc.car_branches_full, qc.car_weigh, y,
+                                            h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0],
                                             inps[1], tol, h_try)
+        elif adaptive:
+            st, h_try, _, _ = ros2_interval(qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced,
+                                            qc.car_weigh, y, h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2,
+                                            ytmp, inps[0], inps[1], tol, h_try)
         elif full:
             st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
                            k1, k2, ytmp)

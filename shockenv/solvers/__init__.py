@@ -136,9 +136,9 @@ def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
         tol = fast_tolerances(damper, rtol, atol_scale)
         branches = model.full_branches if damper.full else model.reduced_branches
         cnt = np.zeros(2, dtype=np.int64) if counts is None else counts
-        status, done = fast.integrate_adaptive(damper.rhs, damper.project, branches, y, h, inputs, damper.packed, u,
-                                               record, ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp,
-                                               np.zeros(3), np.zeros(3), tol, cnt)
+        status, done = fast.integrate_adaptive(damper.rhs, damper.project, branches, model.damper_weigh, y, h, inputs,
+                                               damper.packed, u, record, ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2,
+                                               ws.ytmp, np.zeros(3), np.zeros(3), tol, cnt)
     if status != fast.OK:
         raise SolverError(_REASONS.get(status, f"status {status}"), t[done], y, damper.state_names)
     return record

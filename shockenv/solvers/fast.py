@@ -176,26 +176,30 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
 
 
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
-def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
+def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
                k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray) -> tuple[int, float]:
     """One ROS2 step of size ``h`` from ``y`` into ``ytmp`` (``y`` untouched) with its error.
 
     The embedded first-order solution is the linearly implicit Euler step ``y + h k1`` that
     ROS2 computes on the way (Verwer et al. 1999, Sect. 2), so the local error estimate is
-    ``h (k1 + k2) / 2`` at no extra cost. Returned as its largest component scaled by
-    ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an average);
-    ``err <= 1`` accepts the step. Returns ``(status, err)``.
+    ``h (k1 + k2) / 2`` at no extra cost. ``weigh(y, y_new, inp1, p, est)`` may scale the
+    estimate's components in place first (the damper measures its chamber pressures by the oil
+    volume they stand for, ``model.weigh_chamber_errors``). Returned as its largest component
+    scaled by ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an
+    average); ``err <= 1`` accepts the step. Returns ``(status, err)``.
     """
     st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp)
     if st != OK:
         return st, math.inf
     n = y.shape[0]
+    # the estimate, kept in k2. (Filtering it through W^-1, Shampine's remedy for stiff
+    # components, was measured to hide cavitation errors: 2.9 % force NRMSE at 75 Hz.)
+    for i in range(n):
+        k2[i] = 0.5 * h * (k1[i] + k2[i])
+    weigh(y, ytmp, inp1, p, k2)
     err = 0.0
     for i in range(n):
-        # the estimate, kept in k2. (Filtering it through W^-1, Shampine's remedy for stiff
-        # components, was measured to hide cavitation errors: 2.9 % force NRMSE at 75 Hz.)
-        k2[i] = 0.5 * h * (k1[i] + k2[i])
         e = abs(k2[i]) / (tol[N_TOL_HEAD + i] + tol[N_TOL_HEAD + n + i] * max(abs(y[i]), abs(ytmp[i])))
         if e > err:
             err = e
@@ -204,7 +208,7 @@ def ros2_trial(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np
 
 
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
-def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
+def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
                   p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
                   k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray, inp1: np.ndarray,
                   tol: np.ndarray, h_try: float) -> tuple[int, float, int, int]:
@@ -212,8 +216,8 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
 
     The inputs vary linearly from ``inp_a`` to ``inp_b`` over the interval (``inp0``/``inp1``
     are scratch rows of the same length); the last step lands exactly on its end. Each step is
-    accepted when its error estimate (``ros2_trial``) is within the tolerances ``tol``
-    (``tolerances``) and, if a valve, check-valve, stiction or cavitation branch
+    accepted when its error estimate (``ros2_trial``, scaled by ``weigh``) is within the
+    tolerances ``tol`` (``tolerances``) and, if a valve, check-valve, stiction or cavitation branch
     (``branches(y, p, u) -> bitmask``) switched within it, also its error against four times
     tighter tolerances: the estimate of a step across a switch sees only the smooth parts on
     either side, so such steps are kept short. A step that fails (a chamber volume or a
@@ -237,7 +241,7 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
         for i in range(m):
             inp0[i] = inp_a[i] + th0 * (inp_b[i] - inp_a[i])
             inp1[i] = inp_a[i] + th1 * (inp_b[i] - inp_a[i])
-        st, err = ros2_trial(rhs, project, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol)
+        st, err = ros2_trial(rhs, project, weigh, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol)
         b_new = b_now
         if st == OK and err <= 1.0:
             b_new = branches(ytmp, p, u)
@@ -267,7 +271,7 @@ def ros2_interval(rhs, project, branches, y: np.ndarray, h_out: float, inp_a: np
 
 
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
-def integrate_adaptive(rhs, project, branches, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray,
+def integrate_adaptive(rhs, project, branches, weigh, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray,
                        u: np.ndarray, record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
                        piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray,
                        inp1: np.ndarray, tol: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
@@ -278,7 +282,7 @@ def integrate_adaptive(rhs, project, branches, y: np.ndarray, h: float, inputs: 
     record[0, :] = y
     h_try = h
     for k in range(n_steps):
-        st, h_try, acc, rej = ros2_interval(rhs, project, branches, y, h, inputs[k], inputs[k + 1], p, u, f, jac,
+        st, h_try, acc, rej = ros2_interval(rhs, project, branches, weigh, y, h, inputs[k], inputs[k + 1], p, u, f, jac,
                                             w, piv, k1, k2, ytmp, inp0, inp1, tol, h_try)
         counts[0] += acc
         counts[1] += rej

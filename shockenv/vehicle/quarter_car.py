@@ -263,6 +263,13 @@ def car_project_reduced(y_old, y):
 
 
 @njit(**NJIT)
+def car_weigh(y: np.ndarray, y_new: np.ndarray, inp: np.ndarray, p: np.ndarray, err: np.ndarray) -> None:
+    """The error weights of either damper fidelity in the car (``model.weigh_chamber_errors``;
+    the car's own states keep theirs)."""
+    dm.weigh_chamber_errors(y[N_CAR:], y_new[N_CAR:], damper_stroke(y_new, p), p[N_VEHICLE:], err[N_CAR:])
+
+
+@njit(**NJIT)
 def car_branches_full(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> int:
     """Switch bitmask (event-aware step control) of the car with the full damper
     (``model.full_branches``; bump-stop contact 128)."""
@@ -286,7 +293,7 @@ def vehicle_summary(vehicle: VehicleParams) -> str:
             f"body {vehicle.body_frequency_hz:.2f} Hz, wheel hop {vehicle.wheel_hop_frequency_hz:.1f} Hz")
 
 
-__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced",
+__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced", "car_weigh",
            "car_project_full", "car_project_reduced",
            "car_rhs_full", "car_rhs_reduced", "damper_stroke", "gas_volume", "initial_state", "pack", "static_damper_force",
            "strut_force", "tyre_force", "vehicle_summary"]

@@ -4,6 +4,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shockenv.damper import Damper, DamperParams, model
 from shockenv.damper.params import FluidParams, GasParams
@@ -94,3 +96,43 @@ def test_cavity_collapses_and_its_volume_is_accounted():
     refilled = np.argmax((cavity[1:] == 0) & (cavity[:-1] > 0)) + 1
     assert r.column("p_r")[refilled - 1] == 0.0
     assert r.column("p_r")[refilled + 20] > 0.0
+
+
+def _cycle_end_gas_volumes(params: DamperParams, stroke: SineStroke, fidelity: str) -> np.ndarray:
+    """The gas volume [m^3] at the end of each cycle of ``stroke`` at the solver's defaults."""
+    r = run_rig(Damper(params, fidelity), stroke)
+    ends = [int(np.argmin(np.abs(r.t_s - k / stroke.frequency_hz))) for k in range(1, int(stroke.cycles) + 1)]
+    return r.column("state_v_g")[ends]
+
+
+@settings(max_examples=6, deadline=None, derandomize=True)
+@given(air=st.floats(min_value=2e-4, max_value=1e-2), fidelity=st.sampled_from(["full", "reduced"]))
+def test_entrained_air_keeps_the_oil_at_the_default_tolerance(air, fidelity):
+    """With entrained air, a chamber near the vapour pressure is so compliant that the default
+    pressure tolerance alone let the solver lose oil: at 0.06 % air, 1.5 m/s and 10 Hz (rod side
+    near the vapour pressure each rebound) the gas volume crept by 0.3 cm^3 per cycle and, on a
+    heavy car over a rough road, by ~50 cm^3 per violent cycle until the head side ran dry. The
+    error control measures the chamber states by the oil volume they stand for
+    (``model.weigh_chamber_errors``): the floating piston then comes back to where it was."""
+    params = dataclasses.replace(DamperParams(), fluid=FluidParams(entrained_air_fraction=air))
+    v_g = _cycle_end_gas_volumes(params, SineStroke(10.0, peak_velocity_mps=1.5, cycles=6.0), fidelity)
+    # over the 5 cycles, measured at 0.02-1 % air: |creep| <= 1.5e-9 m^3; without the weights 1.4e-7 to 6.5e-6
+    assert abs(v_g[-1] - v_g[1]) < 1e-8, np.diff(v_g)
+
+
+def test_air_free_error_weights_are_one():
+    """Without entrained air the chamber errors keep their pressure measure exactly (bit for bit
+    the solver before the weights), in oil and in a cavity."""
+    p = Damper().packed
+    for state in (2e6, 1e3, -5e3):
+        err = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+        y = model.initial_state(DamperParams())
+        y[0] = y[1] = state
+        model.weigh_chamber_errors(y, y, 0.01, p, err)
+        assert np.all(err == 1.0)
+    aerated = Damper(dataclasses.replace(DamperParams(), fluid=FluidParams(entrained_air_fraction=0.01))).packed
+    err = np.ones(8)
+    y = model.initial_state(DamperParams())
+    y[0] = 2e3  # near the vapour pressure the bubbles make the rod side far softer than oil
+    model.weigh_chamber_errors(y, y, 0.0, aerated, err)
+    assert err[0] > 100.0 and err[2:].tolist() == [1.0] * 6
