@@ -251,3 +251,30 @@ def test_seal_term_default_removes_chatter():
     default, none = line(100.0), line(0.0)
     assert none > 1.0  # the chatter is there without the term
     assert default < 0.2
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_an_aerated_heavy_car_on_a_rough_road_keeps_its_oil(fidelity):
+    """A car of the training randomisation (5 % heavier, gas charge x0.77, 0.056 % entrained air)
+    on a class D road at 20 m/s, passive valves, default solver: each hard rebound takes the rod
+    side near the vapour pressure, where the air makes it thousands of times softer than oil.
+    Measured by pressure alone, the error control let oil vanish there: the floating piston
+    wandered until the gas took 250 cm^3 (the stroke alone moves it between 36 and 55) or the
+    head side ran dry. By the oil volume each pressure stands for
+    (``model.weigh_chamber_errors``) the gas stays where the stroke puts it."""
+    from shockenv.envs import MonoShockEnv, make_config
+    from shockenv.scenario import CarVariant
+
+    car = CarVariant(sprung_mass=1.05, tyre_stiffness=1.03, gas_charge=0.77, valve_wear=0.97,
+                     entrained_air_fraction=0.00056)
+    env = MonoShockEnv(config=make_config(None, fidelity=fidelity, episode_duration_s=10.0))
+    env.reset(seed=0, options={"car": car, "road_class": "D", "speed_mps": 20.0, "road_seed": 0})
+    core = env.unwrapped._core
+    passive = 2.0 * core.nominal_normalised(0) - 1.0
+    gas = []
+    truncated = False
+    while not truncated:
+        _, _, _, truncated, _ = env.step(passive)
+        gas.append(core.ys[0, -1])
+    # measured 35.9-54.5 cm^3 in either fidelity; 249 cm^3 before the weights
+    assert max(gas) < 60e-6 and min(gas) > 25e-6, (min(gas), max(gas))
