@@ -636,6 +636,40 @@ def weigh_chamber_errors(y: np.ndarray, y_new: np.ndarray, x: float, p: np.ndarr
 
 
 @njit(**NJIT)
+def _chamber_oil(state: float, volume: float, air: float, c_cav: float, p: np.ndarray) -> float:
+    """The oil a chamber holds [m^3], as the volume it would fill at zero pressure: the quantity
+    whose rate the mass-conserving continuity makes the chamber's net inflow (docs/model.md),
+    ``S = V (1 + kappa P) + S_air(P)`` with ``dS_air/dP`` the air's part of the compliance
+    (Eqs. 2.24-2.27: ``-V_a - n/(n-1) V_a P / beta_l`` above the air floor, linear below it), less
+    a vapour cavity's volume. ``kappa`` is the oil's and tube's ``1/beta_l + 1/beta_c`` at either
+    continuity (the thesis's volume form then creeps by its documented ``kappa P dV``)."""
+    b_l, pv = p[I_BETA_L], p[I_PVAP]
+    pres = state if state > pv else pv
+    oil = volume * (1.0 + (1.0 / b_l + 1.0 / p[I_BETA_C]) * pres)
+    if air > 0.0:
+        n, floor = p[I_AIR_N], p[I_PFLOOR]
+        pe = max(pres, floor)
+        v_a = air * (p[I_PATM] / pe) ** (1.0 / n)
+        oil -= v_a + n / (n - 1.0) * v_a * pe / b_l
+        if pres < floor:
+            oil += (v_a / (n * pe) - v_a / b_l) * (pres - floor)
+    if state <= pv:
+        oil += c_cav * (state - pv)
+    return oil
+
+
+@njit(**NJIT)
+def chamber_oil(y: np.ndarray, x: float, p: np.ndarray) -> float:
+    """The oil both chambers hold [m^3] (``_chamber_oil``) in the damper's states ``y`` at stroke
+    ``x``. The ports and valves exchange oil between them, so without a solver error it changes
+    only by what the disk valves' small compliance holds in passing (``C A_d^2 P_o``, below
+    1e-8 m^3 at the default valves)."""
+    vol_r, vol_h = chamber_volumes(x, y[gas_index(y.shape[0], p)], p)
+    return (_chamber_oil(y[0], vol_r, p[I_AIR_R], p[I_CCAV_R], p)
+            + _chamber_oil(y[1], vol_h, p[I_AIR_H], p[I_CCAV_H], p))
+
+
+@njit(**NJIT)
 def damper_weigh(y: np.ndarray, y_new: np.ndarray, inp: np.ndarray, p: np.ndarray, err: np.ndarray) -> None:
     """``weigh_chamber_errors`` for the damper on its own (the rig): the stroke from the input,
     less a mount's deflection (the last state) if there is one."""

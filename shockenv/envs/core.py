@@ -15,7 +15,8 @@ sensor noise are drawn at reset.
 
 Health guard (issue 11): after every control step the kernel checks each car
 (``kernel.check_health``): a solver failure, a non-finite state or report, a chamber or the gas
-at zero volume, or a pressure above the model's validity bound (0.1 x the oil's bulk modulus)
+at zero volume, a pressure above the model's validity bound (0.1 x the oil's bulk modulus), or
+the chambers' oil changed by more than ``kernel.OIL_STEP_LIMIT_M3`` in the step (solver error)
 is a physics failure, and no value of such a step reaches an observation, reward or info. With
 ``failures="raise"`` (the single env) it raises ``SolverError`` naming the reason, the time and
 the state; with ``failures="flag"`` (the vector envs) the car's state, report and counters stay
@@ -442,6 +443,10 @@ class SimCore:
             return (f"validity bound: pressure {p / 1e6:.4g} MPa above {kn.VALIDITY_PRESSURE_FRACTION:g} x the oil's "
                     f"bulk modulus ({bound / 1e6:.4g} MPa), where the model's linearised oil state equation no "
                     f"longer holds")
+        if st == kn.H_OIL:
+            return (f"numerical blow-up: the chambers' oil changed by {self.reports[i, kn.R_OIL] * 1e6:+.4g} cm^3 "
+                    f"in one control step (limit {kn.OIL_STEP_LIMIT_M3 * 1e6:g} cm^3; the ports and valves only "
+                    f"move it between them): the integration lost oil")
         if st == kn.H_NON_FINITE:
             return "numerical blow-up: a non-finite state or output after a step the solver accepted"
         if st == fast_solver.NON_FINITE:

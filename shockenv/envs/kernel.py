@@ -22,8 +22,8 @@ from ..vehicle import quarter_car as qc
 # report row layout
 (R_ZS, R_VS, R_ZU, R_VU, R_X, R_V, R_AS, R_AU, R_PR, R_PH, R_PG, R_FD, R_FT, R_U0, R_U1, R_U2, R_U3,
  R_AW2, R_AS2, R_TYRE2, R_BUMP2, R_ANY_BUMP, R_ANY_LIFT, R_ANY_CAV, R_ZR, R_BO_R, R_BO_C, R_POR, R_POC,
- R_PEAK_P, R_AW4, R_AWPEAK, R_EDISS) = range(33)
-N_REPORT = 33
+ R_PEAK_P, R_AW4, R_AWPEAK, R_EDISS, R_OIL) = range(34)
+N_REPORT = 34
 
 # actuator parameter layout
 A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
@@ -118,6 +118,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     bo_r = bo_c = 0.0
     peak_p = 0.0
     vs_start, vu_start = y[1], y[3]
+    oil_start = qc.car_chamber_oil(y, p)
     for j in range(n_sub):
         _actuate(c, target, h, act)
         _command(c, cmd_map, u)
@@ -191,6 +192,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     report[R_POC] = y[i_poc] if full else 0.0
     report[R_PEAK_P] = peak_p
     report[R_AW4], report[R_AWPEAK], report[R_EDISS] = aw4 * inv, aw_peak, e_diss
+    report[R_OIL] = qc.car_chamber_oil(y, p) - oil_start  # zero but for solver error (car_health)
     return OK
 
 
@@ -228,17 +230,24 @@ def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarra
 
 # --- health guard (issue 11): what no accepted step may hand to an observation, reward or info ---
 #: status codes of ``check_health`` (the solver's own codes, shockenv.solvers.fast, stay below 16)
-H_NON_FINITE, H_VOLUME, H_PRESSURE = 16, 17, 18
+H_NON_FINITE, H_VOLUME, H_PRESSURE, H_OIL = 16, 17, 18, 19
 #: the linearised oil state equation (Eq. 2.18) holds for P << bulk modulus: pressures above this
 #: fraction of the oil's bulk modulus are outside the model's validity
 VALIDITY_PRESSURE_FRACTION = 0.1
+#: the oil the chambers hold changes only by solver error (the ports and valves move it between
+#: them): more than this in one control step [m^3] is a failed integration. Measured per control
+#: step: <= 4e-9 error-controlled (aerated heavy car on class D, the training env with its
+#: randomised cars and events), <= 1.1e-8 with fixed 2.5e-4 s steps without entrained air; up to
+#: 2e-5 with fixed steps on an aerated car, which loses its oil until the head side runs dry.
+OIL_STEP_LIMIT_M3 = 1e-7
 
 
 @njit(**NJIT)
 def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
     """Status of a car after a step the solver accepted: non-finite state or report row
     (``H_NON_FINITE``), a chamber or the gas at zero volume (``H_VOLUME``), a chamber, valve or
-    peak pressure above ``VALIDITY_PRESSURE_FRACTION`` x the oil's bulk modulus (``H_PRESSURE``)."""
+    peak pressure above ``VALIDITY_PRESSURE_FRACTION`` x the oil's bulk modulus (``H_PRESSURE``),
+    the chambers' oil changed by more than ``OIL_STEP_LIMIT_M3`` in the step (``H_OIL``)."""
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
             return H_NON_FINITE
@@ -254,6 +263,8 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
     if (report[R_PEAK_P] > p_max or report[R_PR] > p_max or report[R_PH] > p_max or report[R_PG] > p_max
             or report[R_POR] > p_max or report[R_POC] > p_max):
         return H_PRESSURE
+    if abs(report[R_OIL]) > OIL_STEP_LIMIT_M3:
+        return H_OIL
     return OK
 
 

@@ -263,6 +263,12 @@ def car_project_reduced(y_old, y):
 
 
 @njit(**NJIT)
+def car_chamber_oil(y: np.ndarray, p: np.ndarray) -> float:
+    """The oil the damper's chambers hold [m^3] in the car's state ``y`` (``model.chamber_oil``)."""
+    return dm.chamber_oil(y[N_CAR:], damper_stroke(y, p), p[N_VEHICLE:])
+
+
+@njit(**NJIT)
 def car_weigh(y: np.ndarray, y_new: np.ndarray, inp: np.ndarray, p: np.ndarray, err: np.ndarray) -> None:
     """The error weights of either damper fidelity in the car (``model.weigh_chamber_errors``;
     the car's own states keep theirs)."""
@@ -293,7 +299,7 @@ def vehicle_summary(vehicle: VehicleParams) -> str:
             f"body {vehicle.body_frequency_hz:.2f} Hz, wheel hop {vehicle.wheel_hop_frequency_hz:.1f} Hz")
 
 
-__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced", "car_weigh",
-           "car_project_full", "car_project_reduced",
-           "car_rhs_full", "car_rhs_reduced", "damper_stroke", "gas_volume", "initial_state", "pack", "static_damper_force",
+__all__ = ["N_CAR", "bump_stop_force", "bump_stop_penetration", "car_branches_full", "car_branches_reduced",
+           "car_chamber_oil", "car_project_full", "car_project_reduced", "car_rhs_full", "car_rhs_reduced",
+           "car_weigh", "damper_stroke", "gas_volume", "initial_state", "pack", "static_damper_force",
            "strut_force", "tyre_force", "vehicle_summary"]

@@ -136,3 +136,31 @@ def test_air_free_error_weights_are_one():
     y[0] = 2e3  # near the vapour pressure the bubbles make the rod side far softer than oil
     model.weigh_chamber_errors(y, y, 0.0, aerated, err)
     assert err[0] > 100.0 and err[2:].tolist() == [1.0] * 6
+
+
+@settings(max_examples=60, deadline=None)
+@given(state=st.floats(min_value=-2e4, max_value=5e6), air=st.sampled_from([0.0, 1e-3, 0.02, 0.1]),
+       x=st.floats(min_value=-0.05, max_value=0.05))
+def test_chamber_oil_is_what_the_continuity_conserves(state, air, x):
+    """``model.chamber_oil`` is the integral of the chamber equations: its derivative in a
+    chamber's pressure state is that chamber's compliance (oil, air, or a vapour cavity) and in
+    the chamber's volume ``1 + kappa P``, so the continuity (Eqs. 2.54-2.55, mass-conserving)
+    changes it only by the net inflow, and the env's health guard may read any change as solver
+    error."""
+    params = dataclasses.replace(DamperParams(), fluid=FluidParams(entrained_air_fraction=air))
+    p = Damper(params).packed
+    y = model.initial_state(params)
+    y[0] = state
+    vol_r, _ = model.chamber_volumes(x, y[7], p)
+    h = 1e-3 * max(abs(state), 1e3)
+    if abs(state - p[model.I_PVAP]) < 2 * h or abs(state - p[model.I_PFLOOR]) < 2 * h:
+        return  # a kink of the compliance: the derivative is one-sided there
+    up, down = y.copy(), y.copy()
+    up[0], down[0] = state + h, state - h
+    d_state = (model.chamber_oil(up, x, p) - model.chamber_oil(down, x, p)) / (2 * h)
+    compliance = model._chamber(state, vol_r, p[model.I_AIR_R], p[model.I_CCAV_R], p)[2]
+    assert d_state == pytest.approx(compliance, rel=1e-5)
+    dv = 1e-9 * vol_r
+    oil = [model._chamber_oil(state, vol_r + k * dv, p[model.I_AIR_R], p[model.I_CCAV_R], p) for k in (-1, 1)]
+    kappa = 1.0 / p[model.I_BETA_L] + 1.0 / p[model.I_BETA_C]
+    assert (oil[1] - oil[0]) / (2 * dv) == pytest.approx(1.0 + kappa * max(state, p[model.I_PVAP]), rel=1e-6)

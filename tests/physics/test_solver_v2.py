@@ -17,7 +17,8 @@ import pytest
 from shockenv.damper import Damper, DamperParams, model
 from shockenv.envs.config import SOLVER_RTOL_RANGE, EnvConfig
 from shockenv.rig import SineStroke, run_rig
-from shockenv.solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S, solve
+from shockenv.envs import kernel as kn
+from shockenv.solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S, SolverError, solve
 
 ROOT = Path(__file__).resolve().parents[2]
 DYNO = [pytest.param(SineStroke(5.0, peak_velocity_mps=0.1), id="100mmps-5Hz"),
@@ -253,6 +254,21 @@ def test_seal_term_default_removes_chatter():
     assert default < 0.2
 
 
+AERATED_HEAVY = dict(sprung_mass=1.05, tyre_stiffness=1.03, gas_charge=0.77, valve_wear=0.97,
+                     entrained_air_fraction=0.00056)
+
+
+def _aerated_heavy_car_on_class_d(fidelity: str, overrides=()):
+    """The env, at rest on a class D road at 20 m/s with ``AERATED_HEAVY``, and the passive action."""
+    from shockenv.envs import MonoShockEnv, make_config
+    from shockenv.scenario import CarVariant
+
+    env = MonoShockEnv(config=make_config(None, fidelity=fidelity, episode_duration_s=10.0, overrides=list(overrides)))
+    env.reset(seed=0, options={"car": CarVariant(**AERATED_HEAVY), "road_class": "D", "speed_mps": 20.0,
+                               "road_seed": 0})
+    return env, 2.0 * env.unwrapped._core.nominal_normalised(0) - 1.0
+
+
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
 def test_an_aerated_heavy_car_on_a_rough_road_keeps_its_oil(fidelity):
     """A car of the training randomisation (5 % heavier, gas charge x0.77, 0.056 % entrained air)
@@ -262,19 +278,31 @@ def test_an_aerated_heavy_car_on_a_rough_road_keeps_its_oil(fidelity):
     wandered until the gas took 250 cm^3 (the stroke alone moves it between 36 and 55) or the
     head side ran dry. By the oil volume each pressure stands for
     (``model.weigh_chamber_errors``) the gas stays where the stroke puts it."""
-    from shockenv.envs import MonoShockEnv, make_config
-    from shockenv.scenario import CarVariant
-
-    car = CarVariant(sprung_mass=1.05, tyre_stiffness=1.03, gas_charge=0.77, valve_wear=0.97,
-                     entrained_air_fraction=0.00056)
-    env = MonoShockEnv(config=make_config(None, fidelity=fidelity, episode_duration_s=10.0))
-    env.reset(seed=0, options={"car": car, "road_class": "D", "speed_mps": 20.0, "road_seed": 0})
+    env, passive = _aerated_heavy_car_on_class_d(fidelity)
     core = env.unwrapped._core
-    passive = 2.0 * core.nominal_normalised(0) - 1.0
-    gas = []
+    gas, oil = [], []
     truncated = False
     while not truncated:
         _, _, _, truncated, _ = env.step(passive)
         gas.append(core.ys[0, -1])
+        oil.append(core.reports[0, kn.R_OIL])
     # measured 35.9-54.5 cm^3 in either fidelity; 249 cm^3 before the weights
     assert max(gas) < 60e-6 and min(gas) > 25e-6, (min(gas), max(gas))
+    assert abs(sum(oil)) < 1e-8 and max(map(abs, oil)) < 0.1 * kn.OIL_STEP_LIMIT_M3  # measured 9e-10, 4e-9
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_fixed_steps_that_lose_oil_raise_before_the_gas_leaves_its_range(fidelity):
+    """Fixed steps have no error estimate to reject a step: on the same aerated car they lose oil
+    near the vapour pressure (2e-5 m^3 in one control step), and without a guard the gas swelled
+    to 390 cm^3 before the head side ran dry and the run raised. The health guard measures the
+    chambers' oil after every control step and raises at the first step that changes it by more
+    than ``OIL_STEP_LIMIT_M3``, while the gas is still where the stroke puts it."""
+    env, passive = _aerated_heavy_car_on_class_d(fidelity, ["solver_mode=fixed"])
+    core = env.unwrapped._core
+    gas = []
+    with pytest.raises(SolverError, match="the chambers' oil changed by .* in one control step"):
+        for _ in range(2000):
+            env.step(passive)
+            gas.append(core.ys[0, -1])
+    assert max(gas) < 60e-6
