@@ -1,11 +1,12 @@
 """Train a Stable-Baselines3 agent (PPO or SAC) on MonoShock-v0.
 
-    python scripts/train.py --algo sac                       # configs/train/sac.yaml
+    python scripts/train.py --algo sac                       # configs/train/sac_sensors.yaml
     python scripts/train.py --algo ppo --total-timesteps 200000 --seed 1 --n-envs 8
     python scripts/train.py --algo sac --set learning_rate=0.0001 --set env_kwargs.obs_mode=sensors
     python scripts/train.py --algo ppo --fidelity full --out runs/ --print-config   # show, do not train
 
-The config (``--config``, default ``configs/train/<algo>.yaml``) is in RL Zoo's format, see
+The config (``--config``, default ``configs/train/<algo>_sensors.yaml``, the shipped policy's
+recipe) is in RL Zoo's format, see
 ``agents/training.py``; ``--set dotted.key=value`` changes it (an unknown key is an error).
 The run directory ``<out>/<algo>_<YYYYmmdd-HHMMSS>_s<seed>/`` receives:
 
@@ -430,7 +431,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sb3 (default): Stable-Baselines3, this parser; rllib: Ray RLlib, see "
                         "`shockenv train --engine rllib --help` (agents/rllib/train.py)")
     p.add_argument("--algo", choices=ALGOS, required=True)
-    p.add_argument("--config", type=Path, default=None, help="RL Zoo-format YAML (default configs/train/<algo>.yaml)")
+    p.add_argument("--config", type=Path, default=None, help="RL Zoo-format YAML (default configs/train/<algo>_sensors.yaml, the shipped policy's recipe)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="change the config: total_timesteps, n_envs, seed, hyperparams.<name> or a bare "
                         "hyperparameter name, env_kwargs.<name>, normalize.<name>, run.<name> (repeatable)")

@@ -1,8 +1,8 @@
 """Typed training configuration for Stable-Baselines3 on MonoShock-v0, read from RL Zoo YAML.
 
-A training file (``configs/train/<algo>.yaml``) is in RL Baselines3 Zoo's hyperparameter
+A training file (``configs/train/<algo>_<task>.yaml``) is in RL Baselines3 Zoo's hyperparameter
 format, so ``python -m rl_zoo3.train --algo sac --env MonoShock-v0 --gym-packages shockenv
--conf configs/train/sac.yaml`` reads the same file::
+-conf configs/train/sac_sensors.yaml`` reads the same file::
 
     MonoShock-v0:
       n_timesteps: 1000000
@@ -85,8 +85,10 @@ def hyperparameter_names(algo: str) -> tuple[str, ...]:
 
 
 def default_config_path(algo: str) -> Path:
-    """``configs/train/<algo>.yaml``."""
-    return CONFIG_DIR / f"{algo}.yaml"
+    """``configs/train/<algo>_sensors.yaml``: the recipe of the shipped policy ``agents/policies/<algo>/``
+    (measurable signals only; the oracle-signal and preview recipes are ``<algo>_oracle.yaml`` and
+    ``<algo>_preview.yaml``)."""
+    return CONFIG_DIR / f"{algo}_sensors.yaml"
 
 
 # --------------------------------------------------------------------------- RL Zoo values
@@ -519,7 +521,8 @@ def load_train_config(path: str | Path | None = None, *, algo: str | None = None
                       fidelity: str | None = None) -> TrainConfig:
     """Read a RL Zoo-format training file into a :class:`TrainConfig`.
 
-    ``path`` defaults to ``configs/train/<algo>.yaml``; ``algo`` defaults to the file's stem.
+    ``path`` defaults to :func:`default_config_path`; ``algo`` defaults to the file's stem up to its
+    first ``_`` (``ppo_preview.yaml``: ``ppo``).
     ``overrides`` (see :func:`apply_train_overrides`) apply first, then the explicit arguments.
     Raises :class:`shockenv.config.ConfigError` naming the file and the offending key.
     """
@@ -529,7 +532,7 @@ def load_train_config(path: str | Path | None = None, *, algo: str | None = None
         path = default_config_path(algo)
     path = Path(path)
     if algo is None:
-        algo = path.stem.lower()
+        algo = path.stem.lower().split("_")[0]
     if algo not in ALGOS:
         raise ConfigError(f"algo = {algo!r}: must be one of {ALGOS}")
     data = load_yaml_file(path)

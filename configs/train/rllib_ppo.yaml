@@ -1,15 +1,15 @@
 # PPO on MonoShock-v0 with Ray RLlib (new API stack): shockenv train --engine rllib --algo ppo.
-# Format: agents/rllib/config.py. The env and reward are those of configs/train/ppo.yaml (the SB3
+# Format: agents/rllib/config.py. The env and reward are those of configs/train/ppo_oracle.yaml (the SB3
 # path), on the measurable observation (obs_mode sensors: accelerometers and ride height), so the
-# two engines can be compared; PPO's settings follow ppo.yaml where RLlib has the same knob
+# two engines can be compared; PPO's settings follow ppo_oracle.yaml where RLlib has the same knob
 # (8192 transitions per update, minibatch 256, 10 epochs, lr 1e-4, gamma 0.99, lambda 0.95,
 # clip 0.2, [64, 64] tanh). Differences from the SB3 path: no VecNormalize (the env's
 # observations are already scaled to order one; the RLModule reads them as they are, which keeps
 # the evaluated policy identical to the trained one), no warm start, and RLlib's own initial
 # log-std (0, i.e. exploration noise of std 1 on a [-1, 1] action: expect slower early learning
-# than ppo.yaml's -1.5). Not tuned: a starting point for the RLlib path, not a shipped policy.
+# than ppo_oracle.yaml's -1.5). Not tuned: a starting point for the RLlib path, not a shipped policy.
 algo: ppo
-iterations: 120                     # x 8192 env steps: ~1M, as ppo.yaml
+iterations: 120                     # x 8192 env steps: ~1M, as ppo_oracle.yaml
 seed: 0
 env_kwargs:
   fidelity: reduced

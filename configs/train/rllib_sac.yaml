@@ -1,6 +1,6 @@
 # SAC on MonoShock-v0 with Ray RLlib (new API stack): shockenv train --engine rllib --algo sac.
-# Format: agents/rllib/config.py. Env and reward as configs/train/sac.yaml (the SB3 path), on the
-# measurable observation (obs_mode sensors). SAC settings as sac.yaml where RLlib has the knob:
+# Format: agents/rllib/config.py. Env and reward as configs/train/sac_oracle.yaml (the SB3 path), on the
+# measurable observation (obs_mode sensors). SAC settings as sac_oracle.yaml where RLlib has the knob:
 # lr 3e-4 for actor, critic and temperature, batch 256, tau 0.005, gamma 0.95, 10k steps before
 # learning, a 1M-transition buffer (uniform sampling, as SB3's), [64, 64]. No observation
 # normalisation (the env scales its observations to order one). One iteration is one RLlib

@@ -26,6 +26,8 @@ TINY = {"hyperparams.policy_kwargs": "dict(net_arch=[32, 32])", "env_kwargs.epis
         "run.eval_freq": 1000, "run.checkpoint_freq": 1000}
 TINY_ALGO = {"ppo": {"n_steps": 256, "batch_size": 64, "n_epochs": 2},
              "sac": {"learning_starts": 500, "batch_size": 64, "gradient_steps": 1, "buffer_size": 5000}}
+#: the oracle-signal recipes, trained from scratch: the smallest runs of the SB3 path
+ORACLE = {algo: ROOT / "configs" / "train" / f"{algo}_oracle.yaml" for algo in ("ppo", "sac")}
 SCENARIO = {"name": "iso_C_20mps_s2_short", "split": "validation", "kind": "iso8608", "road_class": "C",
             "road_seed": 2, "speed_mps": 20.0, "duration_s": 0.5}
 
@@ -45,7 +47,7 @@ def train_script():
 @pytest.fixture(scope="module", params=["ppo", "sac"])
 def trained(request, train_script, tmp_path_factory):
     algo = request.param
-    config = load_train_config(algo=algo, overrides={**TINY, **TINY_ALGO[algo]}, seed=3, n_envs=2,
+    config = load_train_config(ORACLE[algo], algo=algo, overrides={**TINY, **TINY_ALGO[algo]}, seed=3, n_envs=2,
                                total_timesteps=2000, fidelity="reduced")
     run_dir = train_script.run(config, tmp_path_factory.mktemp(f"runs_{algo}"))
     return algo, config, run_dir
@@ -216,15 +218,31 @@ def test_overrides_are_strict():
 def test_repository_configs_are_rl_zoo_format():
     import yaml
 
-    for algo in ("ppo", "sac"):
-        path = ROOT / "configs" / "train" / f"{algo}.yaml"
-        cfg = load_train_config(path, algo=algo)
+    paths = sorted(p for p in (ROOT / "configs" / "train").glob("*.yaml") if not p.name.startswith("rllib_"))
+    assert {p.stem for p in paths} >= {"ppo_sensors", "sac_sensors", "ppo_oracle", "sac_oracle", "ppo_preview"}
+    for path in paths:
+        cfg = load_train_config(path)  # the algorithm from the file's name
+        algo = path.stem.split("_")[0]
         assert isinstance(cfg, TrainConfig) and cfg.algo == algo
         block = yaml.safe_load(path.read_text())["MonoShock-v0"]  # as RL Zoo reads it
         assert block["policy"] == "MlpPolicy" and isinstance(block["n_timesteps"], int)
         floats = [v for k, v in block.items() if k in ("learning_rate", "gamma", "tau", "gae_lambda")]
-        assert all(isinstance(v, float) for v in floats)  # not YAML 1.1 strings such as "3e-4"
+        # floats, not YAML 1.1 strings such as "3e-4"; RL Zoo's linear schedule "lin_<float>" is a string
+        assert all(isinstance(v, float) or (isinstance(v, str) and v.startswith("lin_") and float(v[4:]) > 0)
+                   for v in floats), path.name
         assert cfg.model_kwargs()["policy_kwargs"]["net_arch"]
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_the_default_recipe_is_the_shipped_policys(algo):
+    """``shockenv train --algo <algo>`` takes configs/train/<algo>_sensors.yaml, the recipe of
+    agents/policies/<algo>/ on measurable signals; the oracle recipe only when asked for."""
+    from shockenv.envs.observation import obs_signals
+
+    default = load_train_config(algo=algo)
+    assert default == load_train_config(ROOT / "configs" / "train" / f"{algo}_sensors.yaml", algo=algo)
+    assert "oracle" not in obs_signals(default.env_config())
+    assert "oracle" in obs_signals(load_train_config(ORACLE[algo]).env_config())
 
 
 def test_cli_print_config_and_bad_key(train_script, capsys):
@@ -276,7 +294,7 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     and undelayed: ``agents.base.sensors``), with the velocity estimates a memoryless policy
     needs; the warm start for the algorithm, and exactly the randomisation ranges of
     configs/env/monoshock_randomised.yaml; the warm start from a law without preview; the
-    reward of configs/train/ppo.yaml but for the road-holding weight (chosen per config, e.g. by
+    reward of configs/train/ppo_oracle.yaml but for the road-holding weight (chosen per config, e.g. by
     scripts/front_weight.py); the header names the shipped policy it made."""
     import dataclasses
 
@@ -295,7 +313,7 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     assert env.randomisation == make_config(ROOT / "configs" / "env" / "monoshock_randomised.yaml").randomisation
     assert env.randomisation.enabled
     assert set(make_controller(cfg.run.warm_start_controller).signals) <= {"accelerometers", "ride_height"}
-    full_state = load_train_config(algo="ppo").env_config()  # the first PPO recipe's reward and roads
+    full_state = load_train_config(ORACLE["ppo"]).env_config()  # the first PPO recipe's reward and roads
     assert env.reward == dataclasses.replace(full_state.reward, road_holding=env.reward.road_holding)
     assert env.road == full_state.road
 

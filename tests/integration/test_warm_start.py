@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,12 +23,15 @@ from shockenv.config import ConfigError  # noqa: E402
 from shockenv.envs import MonoShockEnv  # noqa: E402
 from shockenv.envs.sb3 import MonoShockSB3VecEnv  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[2]
+#: the oracle-signal recipes (full observation, no randomisation): small, fixed envs to test on
+ORACLE = {algo: ROOT / "configs" / "train" / f"{algo}_oracle.yaml" for algo in ("ppo", "sac")}
 SHORT = {"env_kwargs.episode_duration_s": 0.5, "env_kwargs.fidelity": "reduced",
          "hyperparams.policy_kwargs": "dict(net_arch=[32, 32], log_std_init=-1.5)"}
 
 
 def _config(**extra):
-    return load_train_config(algo="ppo", overrides={**SHORT, **extra}, seed=1, n_envs=2, total_timesteps=1024)
+    return load_train_config(ORACLE["ppo"], overrides={**SHORT, **extra}, seed=1, n_envs=2, total_timesteps=1024)
 
 
 def test_demonstrations_are_the_controllers_episodes():
@@ -93,7 +97,7 @@ def test_warm_started_run_is_reproducible(tmp_path):
 
 
 def test_warm_start_settings_are_checked():
-    sac = load_train_config(algo="sac", overrides={"run.warm_start_controller": "hybrid"})  # SAC too, now
+    sac = load_train_config(ORACLE["sac"], overrides={"run.warm_start_controller": "hybrid"})  # SAC too, now
     assert sac.run.warm_start_controller == "hybrid"
     with pytest.raises((ConfigError, ValueError), match="warm_start_controller.*'hybird'"):
         _config(**{"run.warm_start_controller": "hybird"})
@@ -107,7 +111,7 @@ SAC_SHORT = {"env_kwargs.episode_duration_s": 0.5, "env_kwargs.fidelity": "reduc
 
 
 def _sac_config(**extra):
-    return load_train_config(algo="sac", overrides={**SAC_SHORT, **extra}, seed=1, n_envs=2, total_timesteps=200)
+    return load_train_config(ORACLE["sac"], overrides={**SAC_SHORT, **extra}, seed=1, n_envs=2, total_timesteps=200)
 
 
 def _mc_returns(demos, gamma):

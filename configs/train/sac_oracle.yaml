@@ -1,8 +1,9 @@
-# SAC on MonoShock-v0, in RL Baselines3 Zoo's hyperparameter format. Read by scripts/train.py
+# SAC on MonoShock-v0 on the full observation (true absolute velocities included: signal class
+# `oracle`), trained from scratch: a labelled experiment, kept with what it showed. In RL Baselines3 Zoo's hyperparameter format. Read by scripts/train.py
 # (agents/training.py) and, unchanged, by
-#   python -m rl_zoo3.train --algo sac --env MonoShock-v0 --gym-packages shockenv -conf configs/train/sac.yaml
+#   python -m rl_zoo3.train --algo sac --env MonoShock-v0 --gym-packages shockenv -conf configs/train/sac_oracle.yaml
 #
-# NOT the shipped policy's config (that is configs/train/ppo.yaml): within the 30-minute budget
+# NOT the shipped policy's config (that is configs/train/sac_sensors.yaml): within the 30-minute budget
 # SAC did not get past the classic laws. What was tried, on the 2-core dev machine:
 # - the env's default reward: "always soft", as PPO; road_holding 2 (not normalised), 437k
 #   steps: -19.8 % a_w / +5.0 % tyre load on the benchmark's held-out split;

@@ -2,9 +2,10 @@
 # `oracle`, which no car measures), in RL Baselines3 Zoo's hyperparameter format: the recipe of the
 # first shipped policy, which configs/train/ppo_sensors.yaml's measurable-signal policy replaced
 # in agents/policies/ppo/ (issue 13; the old run: git show 18479bf:agents/policies/ppo/README.md).
-# Kept as the default of `shockenv train --algo ppo` and as a labelled oracle-signal experiment.
+# Kept as a labelled oracle-signal experiment (`shockenv train --algo ppo --config
+# configs/train/ppo_oracle.yaml`); `shockenv train --algo ppo` takes ppo_sensors.yaml.
 # Read by scripts/train.py (agents/training.py) and by
-#   python -m rl_zoo3.train --algo ppo --env MonoShock-v0 --gym-packages shockenv -conf configs/train/ppo.yaml
+#   python -m rl_zoo3.train --algo ppo --env MonoShock-v0 --gym-packages shockenv -conf configs/train/ppo_oracle.yaml
 # (RL Zoo reads the MonoShock-v0 block only, so it trains from scratch, without the warm start below).
 #
 # How it was tuned: by hand, one or two runs at a time on the 2-core dev machine, each judged on
