@@ -815,13 +815,21 @@ def full_rhs_xva(y: np.ndarray, x: float, v: float, a_t: float, p: np.ndarray, u
 
 # --- reduced fidelity (4 states, quasi-static port-valve chains, Sect. 5.4) -----------------
 
+#: residual of the chain balance, relative to its head, at which ``chain_flow`` takes its last
+#: Newton step (quadratic convergence: the step leaves ~ its square)
+CHAIN_NEWTON_TOL = 1e-6
+
 @njit(**NJIT)
 def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> tuple[float, float, float]:
     """Quasi-static flow through a port-valve chain for a pressure difference ``drive``.
 
     Solves ``drive = P_set + P_o + dP_port(Q/N) `` with ``Q = Q_bleed(P_o) + Q_blowoff(P_o)``
     for the valve pressure ``P_o``: the residual is increasing in ``P_o`` on
-    ``[0, drive - P_set]``, so a safeguarded Newton iteration always converges.
+    ``[0, drive - P_set]``, so a safeguarded Newton iteration always converges. It stops once
+    the residual is below ``CHAIN_NEWTON_TOL`` x the head and applies that last Newton step to
+    ``P_o`` and, linearly, to ``Q``: Newton's error is then the square of the residual's, so the
+    chain balances to ~1e-12 of the head one flow evaluation sooner (the reduced model's right-
+    hand side spends most of its time here).
     Returns ``(Q [m^3/s], dQ/d(drive), P_o)``; zero while the check valve is shut.
     """
     head = drive - p[b + D_PSET]
@@ -830,7 +838,7 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
     n = p[b + D_NP]
     lo, hi = 0.0, head
     po = head
-    tol = 1e-12 * head + 1e-9
+    tol = CHAIN_NEWTON_TOL * head + 1e-9
     qv, dqv, dr = 0.0, 0.0, 1.0
     for _ in range(100):
         qk, qb, dqv = _valve_flow(po, p, b, p_bo, a_k)
@@ -839,6 +847,10 @@ def chain_flow(drive: float, p: np.ndarray, b: int, p_bo: float, a_k: float) -> 
         r = po + loss - head
         dr = 1.0 + dloss * dqv / n
         if abs(r) <= tol:
+            step = r / dr
+            if step < po:  # the last Newton step, unless it would leave the valve's range
+                po -= step
+                qv -= dqv * step
             break
         if r > 0.0:
             hi = po

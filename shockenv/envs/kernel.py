@@ -45,18 +45,24 @@ def _command(c: np.ndarray, cmd_map: np.ndarray, u: np.ndarray) -> None:
 
 
 @njit(**NJIT)
-def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray) -> None:
-    """First-order lag towards the held target with a rate limit (exact over one substep)."""
+def _actuate(c: np.ndarray, target: np.ndarray, h: float, act: np.ndarray, gain_up: float, gain_down: float) -> bool:
+    """First-order lag towards the held target with a rate limit (exact over one substep);
+    ``gain_up``/``gain_down`` are ``1 - exp(-h / tau)`` of firming and softening, computed once
+    per control step. Returns whether any actuator moved (the valve command is otherwise unchanged)."""
+    moved = False
+    lim = act[A_RATE] * h
     for i in range(c.shape[0]):
         err = target[i] - c[i]
-        tau = act[A_TAU_UP] if err > 0.0 else act[A_TAU_DOWN]
-        dc = err * (1.0 - math.exp(-h / tau))
-        lim = act[A_RATE] * h
+        if err == 0.0:
+            continue
+        dc = err * (gain_up if err > 0.0 else gain_down)
         if dc > lim:
             dc = lim
         elif dc < -lim:
             dc = -lim
         c[i] += dc
+        moved = True
+    return moved
 
 
 @njit(**NJIT)
@@ -119,9 +125,11 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     peak_p = 0.0
     vs_start, vu_start = y[1], y[3]
     oil_start = qc.car_chamber_oil(y, p)
+    gain_up = 1.0 - math.exp(-h / act[A_TAU_UP])
+    gain_down = 1.0 - math.exp(-h / act[A_TAU_DOWN])
     for j in range(n_sub):
-        _actuate(c, target, h, act)
-        _command(c, cmd_map, u)
+        if _actuate(c, target, h, act, gain_up, gain_down) or j == 0:
+            _command(c, cmd_map, u)
         ka = min(k0 + j, n_last)
         kb = min(k0 + j + 1, n_last)
         vs0 = y[1]

@@ -58,8 +58,11 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: The model then had the thesis's volume continuity, so the runs below select it
 #: (``FluidParams.continuity = "volume"``; the default conserves the oil's mass, docs/model.md,
 #: "Mass-conserving continuity").
+#: The reduced model's two were recorded again when ``model.chain_flow`` came to take its last
+#: Newton step (issue 11: one flow evaluation less per call; its flows moved by <= 1e-11 of
+#: themselves, tests/unit/test_damper_model.py) and were 0e526507058b2159 and 720b4b21e75ae58f.
 RIG_BYTES = {("full", "adaptive"): "16dd2e749d6c48c2", ("full", "fixed"): "c7662ff4e68c117a",
-             ("reduced", "adaptive"): "0e526507058b2159", ("reduced", "fixed"): "720b4b21e75ae58f"}
+             ("reduced", "adaptive"): "6076d07f91a08aaa", ("reduced", "fixed"): "35ff9d1eb4cd8372"}
 VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
                                                                                 continuity="volume"))
 

@@ -5,6 +5,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shockenv.config import ConfigError, apply_overrides, load_config
 from shockenv.damper import Damper, DamperParams, model
@@ -98,6 +100,38 @@ def test_chain_flow_balances_the_chain():
         assert 0.05e6 + po + loss == pytest.approx(drive, rel=1e-10)
         q2 = model.chain_flow(drive * (1 + 1e-6), p, b, u[0], u[2])[0]
         assert dq == pytest.approx((q2 - q) / (drive * 1e-6), rel=1e-3)
+
+
+@settings(max_examples=200, deadline=None)
+@given(direction=st.sampled_from([model.REB, model.COM]), log_drive=st.floats(np.log(0.051e6), np.log(20e6)),
+       bo_scale=st.floats(0.2, 4.0), bleed_scale=st.floats(0.05, 5.0))
+def test_chain_flow_is_the_root_of_the_chain_balance(direction, log_drive, bo_scale, bleed_scale):
+    """``chain_flow``'s last Newton step (applied linearly to the flow) leaves the chain balanced:
+    its flow is the valves' flow at its valve pressure and the pressures add up to the drive,
+    both to 1e-10, and the flow is the root a bisection finds on its own."""
+    from shockenv.damper.elements import port_loss
+
+    damper = Damper(DamperParams(), "reduced")
+    p, u = damper.packed, damper.nominal_command()
+    b, drive = direction, float(np.exp(log_drive))
+    slot = 0 if b == model.REB else 1
+    p_bo, a_k = u[slot] * bo_scale, u[2 + slot] * bleed_scale
+    q, _, po = model.chain_flow(drive, p, b, p_bo, a_k)
+
+    def balance(po_):  # the pressures along the chain minus the drive, and the flow
+        qk, qb, _ = model._valve_flow(po_, p, b, p_bo, a_k)
+        loss = port_loss((qk + qb) / p[b + model.D_NP], p[b + model.D_AP], p[b + model.D_CLAM], p[b + model.D_KIN],
+                         p[b + model.D_KBL], p[model.I_RHO])[0]
+        return p[b + model.D_PSET] + po_ + loss - drive, qk + qb
+
+    residual, q_at_po = balance(po)
+    assert q == pytest.approx(q_at_po, rel=1e-10)
+    assert abs(residual) <= 1e-10 * drive
+    lo, hi = 0.0, drive - p[b + model.D_PSET]
+    for _ in range(200):  # bisection: the balance increases with the valve pressure
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if balance(mid)[0] < 0.0 else (lo, mid)
+    assert q == pytest.approx(balance(0.5 * (lo + hi))[1], rel=1e-9)
 
 
 def test_static_force_from_gas_on_rod():
