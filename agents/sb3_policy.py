@@ -47,13 +47,16 @@ class SB3Controller:
     reads the env's observation vector, not ``info["sensors"]``: what it sees is set by the
     env's ``obs_mode`` it was trained with (``env_config``), and so are its ``signals``. The model is stateless between
     steps (MLP policy), so copies share it; a controller loaded with :func:`load_run` pickles
-    as a reference to its run directory (for process-pool benchmarks).
+    as a reference to its run directory (for process-pool benchmarks). A run trained as a
+    residual (``training.residual_controller``) acts as its law plus the scaled model action
+    (``agents.residual``), and declares its law's signals too.
     """
 
     def __init__(self, model: Any, vecnormalize: Any = None, name: str = "sb3", deterministic: bool = True, *,
                  env_config: Any = None, train_config: Any = None, run_dir: str | Path | None = None,
-                 checkpoint: str = MODEL_FILE) -> None:
+                 checkpoint: str = MODEL_FILE, residual: Any = None) -> None:
         self.model = model
+        self.residual = residual  # agents.residual.ResidualLaw: the model's actions correct its law's
         self.vecnormalize = vecnormalize
         self.name = name
         self.deterministic = deterministic
@@ -71,7 +74,12 @@ class SB3Controller:
             return ("oracle",)
         from shockenv.envs.observation import obs_signals
 
-        return obs_signals(self.env_config)
+        from .base import SIGNALS
+
+        own = obs_signals(self.env_config)
+        if self.residual is None:
+            return own
+        return tuple(s for s in SIGNALS if s in own or s in self.residual.signals)  # and its law's
 
     def reset(self, env: Any, dt_s: float) -> None:
         obs_shape = tuple(env.observation_space.shape)
@@ -81,13 +89,18 @@ class SB3Controller:
         if obs_shape != want_obs or act_shape != want_act:
             raise ValueError(f"{self.name}: the env has observations {obs_shape} and actions {act_shape}, the policy "
                              f"was trained on {want_obs} and {want_act} (use the run's env config: make_env())")
+        if self.residual is not None:
+            self.residual.reset(env, dt_s)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         o = np.asarray(obs, dtype=np.float32)
         if self.vecnormalize is not None:
             o = self.vecnormalize.normalize_obs(o).astype(np.float32)
         action, _ = self.model.predict(o, deterministic=self.deterministic)
-        return np.asarray(action, dtype=np.float32).reshape(-1)
+        action = np.asarray(action, dtype=np.float32).reshape(-1)
+        if self.residual is not None:  # clipped as SB3 clips the agent's actions in training
+            action = self.residual.command(np.clip(action, -1.0, 1.0), info).astype(np.float32)
+        return action
 
     # ---- helpers
     def make_env(self, **overrides: Any):
@@ -104,7 +117,9 @@ class SB3Controller:
         return f"SB3Controller(name={self.name!r}, model={type(self.model).__name__}{where})"
 
     def __deepcopy__(self, memo: dict) -> SB3Controller:
-        return copy.copy(self)  # the model and statistics are read-only while acting
+        out = copy.copy(self)  # the model and statistics are read-only while acting
+        out.residual = copy.deepcopy(self.residual, memo)  # a residual's law has an episode state
+        return out
 
     def __reduce__(self):
         if self.run_dir is None:
@@ -197,5 +212,11 @@ def load_run(run_dir: str | Path, *, name: str | None = None, deterministic: boo
         vecnormalize.norm_reward = False
     elif train_cfg.normalize.enabled:
         raise RunFileError(f"{run_dir}: the run normalised observations but has no {VECNORMALIZE_FILE}")
+    residual = None
+    if train_cfg.run.residual_controller:
+        from .residual import ResidualLaw
+
+        residual = ResidualLaw(train_cfg.run.residual_controller, train_cfg.run.residual_scale)
     return SB3Controller(model, vecnormalize, name=name or f"sb3_{train_cfg.algo}", deterministic=deterministic,
-                         env_config=env_cfg, train_config=train_cfg, run_dir=run_dir, checkpoint=checkpoint)
+                         env_config=env_cfg, train_config=train_cfg, run_dir=run_dir, checkpoint=checkpoint,
+                         residual=residual)

@@ -328,8 +328,15 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
     rs = config.run
     n_envs = config.n_envs
 
-    venv = VecMonitor(MonoShockSB3VecEnv(n_envs, config=env_cfg), filename=str(run_dir / "monitor.csv"))
-    eval_env = VecMonitor(FixedScenarioVecEnv(rs.eval_scenarios, config=env_cfg))
+    venv = MonoShockSB3VecEnv(n_envs, config=env_cfg)
+    eval_env = FixedScenarioVecEnv(rs.eval_scenarios, config=env_cfg)
+    if rs.residual_controller:  # the agent's actions correct a classic law's (agents.residual)
+        from .residual import residual_vec_env
+
+        venv = residual_vec_env(venv, rs.residual_controller, rs.residual_scale)
+        eval_env = residual_vec_env(eval_env, rs.residual_controller, rs.residual_scale)
+    venv = VecMonitor(venv, filename=str(run_dir / "monitor.csv"))
+    eval_env = VecMonitor(eval_env)
     if config.normalize.enabled:
         venv = VecNormalize(venv, **config.vecnormalize_kwargs())
         eval_env = VecNormalize(eval_env, training=False, **{**config.vecnormalize_kwargs(), "norm_reward": False})

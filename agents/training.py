@@ -223,6 +223,10 @@ class RunSettings:
     after the fit, before SAC's own updates; ``warm_start_bc_weight``: SAC only, > 0 keeps
     pulling the actor back to the law's commands during training, at that fraction of SAC's
     step (``warm_start.demonstration_regulariser``).
+    ``residual_controller``: if set (a controller name reading measurable signals), the agent's
+    action is a correction on that law's command: the car gets ``clip(law + residual_scale x
+    action, -1, 1)`` in training and when the policy is evaluated (``agents.residual``); with
+    zero actions the agent drives the law itself, so it needs no warm start.
     """
 
     eval_freq: int = 50_000
@@ -240,6 +244,8 @@ class RunSettings:
     warm_start_action_noise: float = 0.0
     warm_start_td_steps: int = 0
     warm_start_bc_weight: float = 0.0
+    residual_controller: str = ""
+    residual_scale: float = 0.5
 
     def __post_init__(self) -> None:
         for name in ("eval_freq", "checkpoint_freq"):
@@ -275,6 +281,24 @@ class RunSettings:
             if self.warm_start_controller not in available_controllers():
                 raise ValueError(f"RunSettings.warm_start_controller = {self.warm_start_controller!r}: "
                                  f"must be one of {available_controllers()} or ''")
+        if self.residual_controller:
+            from .controllers import available_controllers
+            from .residual import ResidualLaw
+
+            if self.residual_controller not in available_controllers():
+                raise ValueError(f"RunSettings.residual_controller = {self.residual_controller!r}: "
+                                 f"must be one of {available_controllers()} or ''")
+            if self.warm_start_controller:
+                raise ValueError("RunSettings.residual_controller and warm_start_controller: set one, not both (a "
+                                 "residual agent starts at its law with zero actions)")
+            try:
+                ResidualLaw(self.residual_controller, self.residual_scale)
+            except ValueError as exc:
+                raise ValueError(f"RunSettings.{exc}") from None
+        else:
+            from .residual import check_residual_scale
+
+            check_residual_scale(self.residual_scale, "RunSettings.residual_scale")
 
 
 def _unknown(key: str, name: str, valid: Sequence[str]) -> ConfigError:
