@@ -5,16 +5,23 @@ a read-only install with no writable HOME it has neither and ``cache=True`` fail
 ("no locator available"). :func:`configure_cache` then points ``NUMBA_CACHE_DIR`` at a
 per-user folder in the temporary directory, and if even that cannot be written, every kernel
 compiles without a cache (:data:`CACHE` false): slower to start, identical results.
+
+numba checks a cached kernel against its own source file only: a kernel in ``envs/kernel.py``
+that calls the damper model keeps its compiled copy of the model after ``damper/model.py``
+changes, and runs the old physics without a word. :func:`invalidate_stale_kernels` therefore
+keeps a digest of every kernel source file beside the cache and deletes the package's cached
+kernels when it changes (an edited or upgraded model recompiles once).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from collections.abc import MutableMapping
 from pathlib import Path
 
-__all__ = ["CACHE", "NJIT", "NJIT_UNCACHED", "configure_cache"]
+__all__ = ["CACHE", "NJIT", "NJIT_UNCACHED", "configure_cache", "invalidate_stale_kernels", "kernel_cache_dir"]
 
 
 def _writable(folder: Path) -> bool:
@@ -54,8 +61,66 @@ def configure_cache(package_dir: Path | None = None, environ: MutableMapping[str
     return False
 
 
+#: the file beside the package's cached kernels holding the digest of the sources they came from
+DIGEST_FILE = "shockenv-kernels.sha256"
+
+
+def kernel_cache_dir(py_file: Path, environ: MutableMapping[str, str] | None = None) -> Path:
+    """Where numba caches the kernels of ``py_file``: under ``NUMBA_CACHE_DIR`` if set (numba's
+    user-provided locator: the folder's name and the SHA-1 of its path), else beside it in
+    ``__pycache__`` (numba's in-tree locator; ``configure_cache`` makes one of the two work)."""
+    environ = os.environ if environ is None else environ
+    folder = os.path.dirname(os.path.abspath(py_file))
+    if environ.get("NUMBA_CACHE_DIR"):
+        sub = "_".join([os.path.split(folder)[-1], hashlib.sha1(folder.encode()).hexdigest()])
+        return Path(os.path.abspath(environ["NUMBA_CACHE_DIR"])) / sub
+    return Path(folder) / "__pycache__"
+
+
+def invalidate_stale_kernels(package_dir: Path | None = None,
+                             environ: MutableMapping[str, str] | None = None) -> bool:
+    """Delete the package's cached kernels if any kernel source file (a ``.py`` file of the
+    package that uses ``njit``) changed since they were cached; True if it deleted them. The
+    digest of the sources is kept in :data:`DIGEST_FILE` in the package folder's cache folder.
+    Files that cannot be read or deleted are left (numba then decides, as without this)."""
+    package_dir = Path(__file__).resolve().parent if package_dir is None else Path(package_dir)
+    sources = []
+    for path in sorted(package_dir.rglob("*.py")):
+        try:
+            text = path.read_bytes()
+        except OSError:
+            continue
+        if b"njit" in text:
+            sources.append((path, text))
+    digest = hashlib.sha256()
+    for path, text in sources:
+        digest.update(path.relative_to(package_dir).as_posix().encode() + b"\0" + text + b"\0")
+    marker = kernel_cache_dir(package_dir / "__init__.py", environ) / DIGEST_FILE
+    try:
+        if marker.read_text().strip() == digest.hexdigest():
+            return False
+    except OSError:
+        pass
+    for path, _ in sources:
+        folder = kernel_cache_dir(path, environ)
+        for pattern in (f"{path.stem}.*.nbi", f"{path.stem}.*.nbc"):
+            for cached in folder.glob(pattern):
+                try:
+                    cached.unlink()
+                except OSError:
+                    pass
+    try:
+        marker.parent.mkdir(parents=True, exist_ok=True)
+        marker.write_text(digest.hexdigest() + "\n")
+    except OSError:
+        pass
+    return True
+
+
 #: whether the kernels are compiled with ``cache=True``
 CACHE: bool = configure_cache()
+if CACHE:
+    invalidate_stale_kernels()
 
 #: numba options of every shockenv kernel (``@njit(**NJIT)``). ``error_model="numpy"``: a division
 #: by zero gives inf or NaN, which the solver's and the health guard's non-finite checks turn

@@ -83,3 +83,63 @@ def test_every_subpackage_is_listed_for_the_wheel() -> None:
     found |= {"shockenv." + ".".join(p.parent.relative_to(root).parts) for folder in ("agents", "configs")
               for p in (root / folder).rglob("__init__.py")}
     assert found == listed
+
+
+@pytest.mark.parametrize("user_dir", [True, False], ids=["NUMBA_CACHE_DIR", "in-tree"])
+def test_a_changed_kernel_source_deletes_the_cached_kernels(tmp_path: Path, user_dir: bool) -> None:
+    """numba checks a cached kernel against its own file only; a change to any kernel source
+    (here the model a kernel in another file calls) must drop the package's cached kernels,
+    and nothing else: not after a change to a file without kernels, not other files' caches."""
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    model, kernel, plain = pkg / "sub" / "model.py", pkg / "kernel.py", pkg / "sub" / "plain.py"
+    model.write_text("@njit\ndef f(x):\n    return x\n")
+    kernel.write_text("@njit\ndef g(x):\n    return f(x)\n")
+    plain.write_text("X = 1\n")
+    environ = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")} if user_dir else {}
+
+    def cache_files() -> list[Path]:  # what numba would have written for the two kernel files
+        files = []
+        for src, name in ((kernel, "g-1"), (model, "f-1")):
+            folder = _jit.kernel_cache_dir(src, environ)
+            folder.mkdir(parents=True, exist_ok=True)
+            for ext in ("py311.nbi", "py311.1.nbc"):
+                files.append(folder / f"{src.stem}.{name}.{ext}")
+                files[-1].write_text("cached")
+        return files
+
+    other = _jit.kernel_cache_dir(model, environ) / "unrelated.h-3.py311.nbi"  # no such source file
+    files = cache_files()
+    other.write_text("cached")
+    assert _jit.invalidate_stale_kernels(pkg, environ)  # no digest yet: their sources are unknown
+    assert not any(f.exists() for f in files) and other.exists()
+    files = cache_files()
+    assert not _jit.invalidate_stale_kernels(pkg, environ)
+    plain.write_text("X = 2\n")
+    assert not _jit.invalidate_stale_kernels(pkg, environ)
+    assert all(f.exists() for f in files)
+    model.write_text("@njit\ndef f(x):\n    return 2 * x\n")
+    assert _jit.invalidate_stale_kernels(pkg, environ)
+    assert not any(f.exists() for f in files) and other.exists()
+    if user_dir:
+        assert not (pkg / "sub" / "__pycache__").exists()  # the user's folder, not the tree
+
+
+def test_kernel_cache_dir_is_where_numba_caches_the_kernels() -> None:
+    """The replica of numba's locators in ``kernel_cache_dir`` finds the files numba wrote for
+    shockenv's own kernels in this session's setting (a change of numba's layout fails here)."""
+    import gymnasium as gym
+    import numpy as np
+
+    import shockenv
+    from shockenv.envs import kernel
+
+    env = gym.make("MonoShock-v0")
+    env.reset(seed=0)
+    env.step(np.zeros(env.action_space.shape, dtype=np.float32))  # loads or compiles (and caches) the kernels
+    assert _jit.CACHE
+    folder = _jit.kernel_cache_dir(Path(kernel.__file__))
+    assert list(folder.glob("kernel.*.nbi")), f"no cached kernels of {kernel.__file__} in {folder}"
+    marker = _jit.kernel_cache_dir(Path(shockenv.__file__)) / _jit.DIGEST_FILE
+    assert marker.is_file()
