@@ -26,6 +26,7 @@ import types
 from typing import Any
 
 import numpy as np
+
 from .base import ALWAYS_READABLE, SIGNAL_INFO, EnvView, SignalView, declared_signals, sensors
 
 __all__ = ["ResidualLaw", "check_residual_scale", "residual_vec_env"]

@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from shockenv.damper import Damper, DamperParams, model
@@ -141,6 +141,7 @@ def test_air_free_error_weights_are_one():
 @settings(max_examples=60, deadline=None)
 @given(state=st.floats(min_value=-2e4, max_value=5e6), air=st.sampled_from([0.0, 1e-3, 0.02, 0.1]),
        x=st.floats(min_value=-0.05, max_value=0.05))
+@example(state=-10137.0, air=0.1, x=0.0)  # a cavity under much air: the volume difference below
 def test_chamber_oil_is_what_the_continuity_conserves(state, air, x):
     """``model.chamber_oil`` is the integral of the chamber equations: its derivative in a
     chamber's pressure state is that chamber's compliance (oil, air, or a vapour cavity) and in
@@ -160,7 +161,9 @@ def test_chamber_oil_is_what_the_continuity_conserves(state, air, x):
     d_state = (model.chamber_oil(up, x, p) - model.chamber_oil(down, x, p)) / (2 * h)
     compliance = model._chamber(state, vol_r, p[model.I_AIR_R], p[model.I_CCAV_R], p)[2]
     assert d_state == pytest.approx(compliance, rel=1e-5)
-    dv = 1e-9 * vol_r
+    # the oil is affine in the volume: a wide difference step has no truncation error, and a narrow
+    # one loses digits where the air's term dominates (falsified at 1e-9 x volume: 0.1 air, -10 kPa)
+    dv = 1e-6 * vol_r
     oil = [model._chamber_oil(state, vol_r + k * dv, p[model.I_AIR_R], p[model.I_CCAV_R], p) for k in (-1, 1)]
     kappa = 1.0 / p[model.I_BETA_L] + 1.0 / p[model.I_BETA_C]
     assert (oil[1] - oil[0]) / (2 * dv) == pytest.approx(1.0 + kappa * max(state, p[model.I_PVAP]), rel=1e-6)
