@@ -51,9 +51,9 @@ class ResidualLaw:
         self.scale = check_residual_scale(scale)
         self.law = make_controller(controller)
         self.signals = declared_signals(self.law)
-        if "oracle" in self.signals or "preview" in self.signals:
+        if "oracle" in self.signals:
             raise ValueError(f"residual_controller = {controller!r}: reads {self.signals}; a residual law must read "
-                             "measurable signals from info (accelerometers, ride height, pressures, valve positions)")
+                             "measurable signals (accelerometers, ride height, pressures, valve positions, preview)")
         allowed = set(ALWAYS_READABLE) | {"sensors"}
         for s in self.signals:
             allowed.update(SIGNAL_INFO.get(s, ()))
@@ -63,12 +63,13 @@ class ResidualLaw:
     def reset(self, env: Any, dt_s: float) -> None:
         self.law.reset(env, dt_s)
 
-    def command(self, agent_action: np.ndarray, info: Any) -> np.ndarray:
-        """The valve action for ``agent_action`` (rows or one vector), the law reading ``info``
-        (an env info, or ``rollout``'s view of one): the law sees only its own signals."""
+    def command(self, agent_action: np.ndarray, info: Any, obs: Any = None) -> np.ndarray:
+        """The valve action for ``agent_action``, the law reading ``info`` (an env info, or
+        ``rollout``'s view of one: the law sees only its own signals) and, if it reads the road
+        preview, the env's (unnormalised) observation ``obs``."""
         if "sensors" not in info:
             info = dict(info, sensors=sensors(info))
-        law = np.asarray(self.law.act(None, SignalView(info, self._allowed, self._who)), dtype=np.float64)
+        law = np.asarray(self.law.act(obs, SignalView(info, self._allowed, self._who)), dtype=np.float64)
         return np.clip(law + self.scale * np.asarray(agent_action, dtype=np.float64), -1.0, 1.0)
 
     def __deepcopy__(self, memo: dict) -> ResidualLaw:
@@ -104,11 +105,12 @@ def _residual_vec_env_class() -> type:
             config = core.config
             view = types.SimpleNamespace(  # what rollout's EnvView opens of a MonoShockEnv
                 config=config, action_space=venv.action_space, observation_space=venv.observation_space,
-                nominal_action=lambda: (2.0 * core.nominal_normalised() - 1.0).astype(np.float32))
+                observation_labels=core.obs_labels, nominal_action=lambda: (2.0 * core.nominal_normalised() - 1.0).astype(np.float32))
             self._env_view = EnvView(view, f"residual law {controller!r}")
             self._dt_s = 1.0 / config.control_rate_hz
             self._agent = np.zeros((self.num_envs, venv.action_space.shape[0]))
             self._infos: list[dict] = [{} for _ in range(self.num_envs)]
+            self._obs = np.zeros((self.num_envs, *venv.observation_space.shape), dtype=np.float32)
             self.last_commands = np.zeros_like(self._agent)  # what the cars got in the last step
 
         def _start(self, i: int, info: dict) -> None:
@@ -117,6 +119,7 @@ def _residual_vec_env_class() -> type:
 
         def reset(self) -> np.ndarray:
             obs = self.venv.reset()
+            self._obs[:] = obs
             self.reset_infos = list(self.venv.reset_infos)
             for i in range(self.num_envs):
                 self._start(i, self.reset_infos[i])
@@ -126,11 +129,12 @@ def _residual_vec_env_class() -> type:
             agent = np.asarray(actions, dtype=np.float64).reshape(self._agent.shape)
             for i, law in enumerate(self.laws):
                 info = self._infos[i]
-                self.last_commands[i] = law.command(agent[i], info)
+                self.last_commands[i] = law.command(agent[i], info, self._obs[i])
             self.venv.step_async(self.last_commands.copy())
 
         def step_wait(self):
             obs, rewards, dones, infos = self.venv.step_wait()
+            self._obs[:] = obs  # a finished car's is its next episode's first (SB3's autoreset)
             for i in range(self.num_envs):
                 if dones[i]:  # the car starts its next episode: so does its law
                     self.reset_infos[i] = self.venv.reset_infos[i]

@@ -99,7 +99,7 @@ class SB3Controller:
         action, _ = self.model.predict(o, deterministic=self.deterministic)
         action = np.asarray(action, dtype=np.float32).reshape(-1)
         if self.residual is not None:  # clipped as SB3 clips the agent's actions in training
-            action = self.residual.command(np.clip(action, -1.0, 1.0), info).astype(np.float32)
+            action = self.residual.command(np.clip(action, -1.0, 1.0), info, obs).astype(np.float32)
         return action
 
     # ---- helpers

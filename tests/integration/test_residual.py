@@ -8,6 +8,8 @@ into a controller that acts as its law plus its model, declaring both's signals.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -24,16 +26,22 @@ from shockenv.envs import MonoShockEnv  # noqa: E402
 SHORT = {"env_kwargs.episode_duration_s": 1.0}
 
 
-def _sensor_config():
-    """The shipped PPO's recipe (measurable signals, randomised cars), 1 s episodes."""
-    config = load_train_config(algo="ppo", overrides=SHORT)
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _sensor_config(recipe: str = "ppo_sensors"):
+    """A training recipe's config (measurable signals, randomised cars), 1 s episodes."""
+    config = load_train_config(ROOT / "configs" / "train" / f"{recipe}.yaml", algo="ppo", overrides=SHORT)
     return config, config.env_config()
 
 
-def test_a_zero_residual_drives_its_law_exactly():
-    config, env_cfg = _sensor_config()
+@pytest.mark.parametrize("law, recipe", [("mixed_sh_add", "ppo_sensors"), ("skyhook_preview", "ppo_preview")])
+def test_a_zero_residual_drives_its_law_exactly(law, recipe):
+    """Also for a law that reads the road preview from the observation (the residual hands it
+    the env's unnormalised observation, as rollout does)."""
+    config, env_cfg = _sensor_config(recipe)
     scenarios = config.run.eval_scenarios[:2]
-    venv = residual_vec_env(FixedScenarioVecEnv(scenarios, config=env_cfg), "mixed_sh_add", 0.5)
+    venv = residual_vec_env(FixedScenarioVecEnv(scenarios, config=env_cfg), law, 0.5)
     venv.reset()
     commands, rewards = [], []
     zero = np.zeros((len(scenarios), venv.action_space.shape[0]), dtype=np.float32)
@@ -43,8 +51,7 @@ def test_a_zero_residual_drives_its_law_exactly():
         rewards.append(r)
     commands, rewards = np.array(commands), np.array(rewards)
     for i, sc in enumerate(scenarios):
-        episode = rollout(MonoShockEnv(config=env_cfg), make_controller("mixed_sh_add"), seed=sc.seed,
-                          options=sc.options)
+        episode = rollout(MonoShockEnv(config=env_cfg), make_controller(law), seed=sc.seed, options=sc.options)
         assert len(np.unique(episode.actions)) > 1  # the law switches: the comparison has something to see
         np.testing.assert_array_equal(commands[:, i].astype(np.float32), episode.actions)
         np.testing.assert_allclose(rewards[:, i], episode.rewards, rtol=1e-6, atol=1e-9)
@@ -69,8 +76,7 @@ def test_a_residual_moves_its_laws_command_by_its_scale_and_clips():
 
 @pytest.mark.parametrize("settings, message", [
     ({"residual_controller": "no_such_law"}, "residual_controller = 'no_such_law'"),
-    ({"residual_controller": "skyhook_preview"}, "a residual law must read measurable signals from info"),
-    ({"residual_controller": "oracle"}, "a residual law must read measurable signals from info"),
+    ({"residual_controller": "oracle"}, "a residual law must read measurable signals"),
     ({"residual_controller": "skyhook", "warm_start_controller": "skyhook"}, "set one, not both"),
     ({"residual_controller": "skyhook", "residual_scale": 0.0}, "residual_scale = 0.0"),
     ({"residual_scale": 2.5}, "residual_scale = 2.5"),
