@@ -175,6 +175,20 @@ def guard(controller: Any, env: Any) -> tuple[tuple[str, ...], Any]:
     return signals, (env if "oracle" in signals else EnvView(env, who))
 
 
+def readable_info(signals: tuple[str, ...]) -> frozenset[str]:
+    """The info entries a controller declaring ``signals`` may read: its signals' entries,
+    ``sensors`` and what every controller may read (:data:`ALWAYS_READABLE`)."""
+    allowed = set(ALWAYS_READABLE) | {"sensors"}
+    for s in signals:
+        allowed.update(SIGNAL_INFO.get(s, ()))
+    return frozenset(allowed)
+
+
+def with_sensors(info: Mapping[str, Any]) -> dict[str, Any]:
+    """``info`` with its ``sensors`` entry (:func:`sensors`), as controllers are handed it."""
+    return dict(info, sensors=sensors(info))
+
+
 class _Guard:
     """Per-episode filter of info and observation for one controller."""
 
@@ -184,10 +198,7 @@ class _Guard:
         self.signals, self.env_view = guard(controller, base)
         self.oracle = "oracle" in self.signals
         self.who = f"controller {getattr(controller, 'name', type(controller).__name__)!r}"
-        allowed = set(ALWAYS_READABLE) | {"sensors"}
-        for s in self.signals:
-            allowed.update(SIGNAL_INFO.get(s, ()))
-        self.allowed = frozenset(allowed)
+        self.allowed = readable_info(self.signals)
         carried = obs_signals(base.config)
         missing = [s for s in carried if s not in self.signals]
         self.obs_open = self.oracle or not missing
@@ -195,7 +206,7 @@ class _Guard:
                     f"{base.config.observation.mode!r}), signals it did not declare {self.signals}")
 
     def info(self, info: dict) -> Any:
-        full = dict(info, sensors=sensors(info))
+        full = with_sensors(info)
         return full if self.oracle else SignalView(full, self.allowed, self.who)
 
     def obs(self, obs: np.ndarray) -> Any:

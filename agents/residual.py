@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .base import ALWAYS_READABLE, SIGNAL_INFO, EnvView, SignalView, declared_signals, sensors
+from .base import EnvView, SignalView, declared_signals, readable_info, with_sensors
 
 __all__ = ["ResidualLaw", "check_residual_scale", "residual_vec_env"]
 
@@ -54,10 +54,7 @@ class ResidualLaw:
         if "oracle" in self.signals:
             raise ValueError(f"residual_controller = {controller!r}: reads {self.signals}; a residual law must read "
                              "measurable signals (accelerometers, ride height, pressures, valve positions, preview)")
-        allowed = set(ALWAYS_READABLE) | {"sensors"}
-        for s in self.signals:
-            allowed.update(SIGNAL_INFO.get(s, ()))
-        self._allowed = frozenset(allowed)
+        self._allowed = readable_info(self.signals)
         self._who = f"residual law {controller!r}"
 
     def reset(self, env: Any, dt_s: float) -> None:
@@ -68,7 +65,7 @@ class ResidualLaw:
         ``rollout``'s view of one: the law sees only its own signals) and, if it reads the road
         preview, the env's (unnormalised) observation ``obs``."""
         if "sensors" not in info:
-            info = dict(info, sensors=sensors(info))
+            info = with_sensors(info)
         law = np.asarray(self.law.act(obs, SignalView(info, self._allowed, self._who)), dtype=np.float64)
         return np.clip(law + self.scale * np.asarray(agent_action, dtype=np.float64), -1.0, 1.0)
 
@@ -105,13 +102,12 @@ def _residual_vec_env_class() -> type:
             config = core.config
             view = types.SimpleNamespace(  # what rollout's EnvView opens of a MonoShockEnv
                 config=config, action_space=venv.action_space, observation_space=venv.observation_space,
-                observation_labels=core.obs_labels, nominal_action=lambda: (2.0 * core.nominal_normalised() - 1.0).astype(np.float32))
+                observation_labels=core.obs_labels, nominal_action=core.nominal_action)
             self._env_view = EnvView(view, f"residual law {controller!r}")
             self._dt_s = 1.0 / config.control_rate_hz
-            self._agent = np.zeros((self.num_envs, venv.action_space.shape[0]))
             self._infos: list[dict] = [{} for _ in range(self.num_envs)]
             self._obs = np.zeros((self.num_envs, *venv.observation_space.shape), dtype=np.float32)
-            self.last_commands = np.zeros_like(self._agent)  # what the cars got in the last step
+            self.last_commands = np.zeros((self.num_envs, venv.action_space.shape[0]))  # what the cars got last
 
         def _start(self, i: int, info: dict) -> None:
             self.laws[i].reset(self._env_view, self._dt_s)
@@ -126,7 +122,7 @@ def _residual_vec_env_class() -> type:
             return obs
 
         def step_async(self, actions: np.ndarray) -> None:
-            agent = np.asarray(actions, dtype=np.float64).reshape(self._agent.shape)
+            agent = np.asarray(actions, dtype=np.float64).reshape(self.last_commands.shape)
             for i, law in enumerate(self.laws):
                 info = self._infos[i]
                 self.last_commands[i] = law.command(agent[i], info, self._obs[i])

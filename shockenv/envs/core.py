@@ -316,6 +316,11 @@ class SimCore:
                 c[ch] = (nominal[s] - lo) / (hi - lo)
         return np.clip(c, 0.0, 1.0)
 
+    def nominal_action(self, i: int | None = None) -> np.ndarray:
+        """The action (float32, -1 soft .. 1 firm) that holds the damper's own valve setting, on
+        car ``i``'s command map (None: the configured car's)."""
+        return (2.0 * self.nominal_normalised(i) - 1.0).astype(np.float32)
+
     def _initial_report(self, i: int) -> None:
         r = self.reports[i]
         r[:] = 0.0

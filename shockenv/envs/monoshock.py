@@ -163,7 +163,7 @@ class MonoShockEnv(gym.Env):
 
     def nominal_action(self) -> np.ndarray:
         """The action that holds the damper's own (passive nominal) valve setting."""
-        return (2.0 * self._core.nominal_normalised() - 1.0).astype(np.float32)
+        return self._core.nominal_action()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
