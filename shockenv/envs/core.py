@@ -14,7 +14,7 @@ and ``shockenv.envs.info`` builds the flat ``info`` from its state. Each car own
 sensor noise are drawn at reset.
 
 Health guard (issue 11): after every control step the kernel checks each car
-(``kernel.check_health``): a solver failure, a non-finite state or report, a chamber or the gas
+(``kernel.car_health``, in the same compiled call as the physics): a solver failure, a non-finite state or report, a chamber or the gas
 at zero volume, a pressure above the model's validity bound (0.1 x the oil's bulk modulus), or
 the chambers' oil changed by more than ``kernel.OIL_STEP_LIMIT_M3`` in the step (solver error)
 is a physics failure, and no value of such a step reaches an observation, reward or info. With
@@ -82,9 +82,9 @@ def command_map(config: EnvConfig) -> np.ndarray:
 _PARALLEL_LOCK = threading.Lock()
 
 
-def _advance_batch_locked(*args) -> None:
+def _advance_batch_locked(*args) -> int:
     with _PARALLEL_LOCK:
-        kn.advance_batch(*args)
+        return kn.advance_batch(*args)
 
 
 def cars_of(active: np.ndarray) -> Cars:
@@ -160,6 +160,12 @@ class SimCore:
         self.profiles: list[roads.RoadProfile | None] = [None] * n
         self.scenarios: list[Scenario | None] = [None] * n
         self._shadow: SimCore | None = None  # one passive car for the reward's passive reference
+        # the kernel's arrays after (full, active), in its argument order: bound once (the arrays
+        # are only ever changed in place), so a step passes one tuple instead of 24 lookups
+        self._kernel_arrays = (self.ys, self.ks, self.n_sub, self.h, self.roads, self.ps, self.targets, self.cs,
+                               self.act, self.cmd_maps, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_,
+                               self.pivs, self.k1s, self.k2s, self.ytmps, self.reports, self.status, self.solver_tol,
+                               self.inps)
 
     # --- views of the composed models -----------------------------------------------------
     @property
@@ -389,11 +395,9 @@ class SimCore:
         if flag:
             for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
                 np.copyto(saved, now)
-        fn = _advance_batch_locked if self.n > 1 else kn.advance_serial
-        fn(self.full, active, self.ys, self.ks, self.n_sub, self.h, self.roads, self.ps, self.targets, self.cs,
-           self.act, self.cmd_maps, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_, self.pivs, self.k1s,
-           self.k2s, self.ytmps, self.reports, self.status, self.solver_tol, self.inps)
-        if kn.check_health(active, self.ys, self.reports, self.ps, self.status):
+        # physics, health guard and road index in one compiled call (returns the failed cars' count)
+        advance = _advance_batch_locked if self.n > 1 else kn.advance_serial
+        if advance(self.full, active, *self._kernel_arrays):
             bad = np.flatnonzero(active & (self.status != 0))
             if not flag:
                 raise self.solver_error(int(bad[0]), whose)
@@ -404,11 +408,11 @@ class SimCore:
             for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
                 now[bad] = saved[bad]
             self.failed[bad] = True
-            self.ks += self.n_sub * (active & ~failed)
-            self._heat(active & ~failed)
+            if self.oil_temperatures_c is not None:
+                self._heat(active & ~failed)
             return failed
-        self.ks += self.n_sub * active
-        self._heat(active)
+        if self.oil_temperatures_c is not None:
+            self._heat(active)
         return None
 
     def _heat(self, cars: np.ndarray) -> None:

@@ -204,21 +204,40 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     return OK
 
 
+@njit(**NJIT)
+def _advance_car(i: int, full: bool, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float, roads: np.ndarray,
+                 ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray, cmd_maps: np.ndarray,
+                 sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray, jacs: np.ndarray, ws: np.ndarray,
+                 pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray, ytmps: np.ndarray, reports: np.ndarray,
+                 status: np.ndarray, tol: np.ndarray, inps: np.ndarray) -> None:
+    """Car ``i`` of a batch: ``advance_one``, then its health (``car_health``) into ``status[i]``;
+    a healthy car's road index ``ks[i]`` moves on by the step's substeps."""
+    st = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], ps[i], targets[i], cs[i], act, cmd_maps[i], sos,
+                     wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i], reports[i], tol,
+                     inps[i])
+    if st == OK:
+        st = car_health(ys[i], reports[i], ps[i])
+    status[i] = st
+    if st == OK:
+        ks[i] += n_sub
+
+
 @njit(parallel=True, **NJIT)
 def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray, n_sub: int, h: float,
                   roads: np.ndarray, ps: np.ndarray, targets: np.ndarray, cs: np.ndarray, act: np.ndarray,
                   cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                   jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
-                  tol: np.ndarray, inps: np.ndarray) -> None:
-    """``advance_one`` for every active car, in parallel over the cores: each car with its own
-    packed parameters ``ps[i]`` and command map ``cmd_maps[i]`` (``inps``: a pair of scratch rows
-    per car; each car keeps its own step size)."""
+                  tol: np.ndarray, inps: np.ndarray) -> int:
+    """One control step of every active car (``_advance_car``), in parallel over the cores: each car
+    with its own packed parameters ``ps[i]`` and command map ``cmd_maps[i]`` (``inps``: a pair of
+    scratch rows per car; each car keeps its own step size). Returns how many active cars failed
+    (solver or health guard; their ``status`` says why, their ``ks`` stay)."""
     for i in prange(ys.shape[0]):
         if active[i]:
-            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], ps[i], targets[i], cs[i], act, cmd_maps[i], sos,
-                                    wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
-                                    reports[i], tol, inps[i])
+            _advance_car(i, full, ys, ks, n_sub, h, roads, ps, targets, cs, act, cmd_maps, sos, wk_zs, us, fs, jacs,
+                         ws, pivs, k1s, k2s, ytmps, reports, status, tol, inps)
+    return _failures(active, status)
 
 
 @njit(**NJIT)
@@ -227,13 +246,22 @@ def advance_serial(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarra
                    cmd_maps: np.ndarray, sos: np.ndarray, wk_zs: np.ndarray, us: np.ndarray, fs: np.ndarray,
                    jacs: np.ndarray, ws: np.ndarray, pivs: np.ndarray, k1s: np.ndarray, k2s: np.ndarray,
                    ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
-                   tol: np.ndarray, inps: np.ndarray) -> None:
+                   tol: np.ndarray, inps: np.ndarray) -> int:
     """``advance_batch`` on one core (no thread start-up: the single environment's path)."""
     for i in range(ys.shape[0]):
         if active[i]:
-            status[i] = advance_one(full, ys[i], ks[i], n_sub, h, roads[i], ps[i], targets[i], cs[i], act, cmd_maps[i], sos,
-                                    wk_zs[i], us[i], fs[i], jacs[i], ws[i], pivs[i], k1s[i], k2s[i], ytmps[i],
-                                    reports[i], tol, inps[i])
+            _advance_car(i, full, ys, ks, n_sub, h, roads, ps, targets, cs, act, cmd_maps, sos, wk_zs, us, fs, jacs,
+                         ws, pivs, k1s, k2s, ytmps, reports, status, tol, inps)
+    return _failures(active, status)
+
+
+@njit(**NJIT)
+def _failures(active: np.ndarray, status: np.ndarray) -> int:
+    bad = 0
+    for i in range(status.shape[0]):
+        if active[i] and status[i] != OK:
+            bad += 1
+    return bad
 
 
 # --- health guard (issue 11): what no accepted step may hand to an observation, reward or info ---
@@ -274,18 +302,3 @@ def car_health(y: np.ndarray, report: np.ndarray, p: np.ndarray) -> int:
     if abs(report[R_OIL]) > OIL_STEP_LIMIT_M3:
         return H_OIL
     return OK
-
-
-@njit(**NJIT)
-def check_health(active: np.ndarray, ys: np.ndarray, reports: np.ndarray, ps: np.ndarray,
-                 status: np.ndarray) -> bool:
-    """``car_health`` of every active car whose step the solver accepted, into ``status``;
-    True if any active car failed (solver or health)."""
-    bad = False
-    for i in range(ys.shape[0]):
-        if active[i]:
-            if status[i] == OK:
-                status[i] = car_health(ys[i], reports[i], ps[i])
-            if status[i] != OK:
-                bad = True
-    return bad
