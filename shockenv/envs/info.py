@@ -32,6 +32,7 @@ A failed car's other entries are those of its last good step, its reward terms z
 
 from __future__ import annotations
 
+import operator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -57,10 +58,10 @@ REPORT_FLOATS = {
 #: bool entries read from the report row (set when > 0)
 REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": kn.R_BO_C,
                 "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
-_FLOAT_COLUMNS = np.array(list(REPORT_FLOATS.values()))
-_FLAG_COLUMNS = np.array(list(REPORT_FLAGS.values()))
-_N_FLOATS = len(REPORT_FLOATS)
-_REPORT_COLUMNS = np.concatenate([_FLOAT_COLUMNS, _FLAG_COLUMNS])  # one gather for the single env's info
+# the single env's info reads the report row once, as a list: these pick its entries
+_GET_FLOATS = operator.itemgetter(*REPORT_FLOATS.values())
+_GET_FLAGS = operator.itemgetter(*REPORT_FLAGS.values())
+_POSITIVE = (0.0).__lt__
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
 FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order
@@ -71,17 +72,10 @@ KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
     """The info of car ``i``: Python scalars, the ``valve_position`` array and the
     ``failure_reason`` string, gathered from the report row in one pass."""
-    row = core.reports[i, _REPORT_COLUMNS].tolist()
-    values = [float(core.ks[i]) * core.h]
-    values += row[:_N_FLOATS]
-    values.append(core.cs[i].copy())
-    values += [v > 0.0 for v in row[_N_FLOATS:]]
-    values.append(float(core.speeds[i]))
-    values += core.reward_model.terms[i].tolist()
-    values += core.car_values[i].tolist()
-    values.append(bool(core.failed[i]))
-    values.append(core.failure_reasons[i])
-    info = dict(zip(KEYS, values))
+    row = core.reports[i].tolist()
+    info = dict(zip(KEYS, (float(core.ks[i]) * core.h, *_GET_FLOATS(row), core.cs[i].copy(),
+                           *map(_POSITIVE, _GET_FLAGS(row)), float(core.speeds[i]), *core.reward_model.terms[i].tolist(),
+                           *core.car_values[i].tolist(), bool(core.failed[i]), core.failure_reasons[i])))
     temps = getattr(core, "oil_temperatures_c", None)  # DamperParams.thermal on (shockenv.damper.thermal)
     if temps is not None:
         info["oil_temperature_c"] = float(temps[i])
