@@ -84,22 +84,25 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
 
 @njit(**NJIT)
 def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
-    """Solve ``A z = b`` in place with the factors of ``lu_factor``."""
+    """Solve ``A z = b`` in place with the factors of ``lu_factor``, column by column: each solved
+    entry updates those after it, independent updates instead of one long chain of sums per entry
+    (the solves of a step ran at that chain's latency)."""
     n = a.shape[0]
     for k in range(n):
         ip = piv[k]
         if ip != k:
             b[k], b[ip] = b[ip], b[k]
-    for i in range(1, n):
-        s = b[i]
-        for j in range(i):
-            s -= a[i, j] * b[j]
-        b[i] = s
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= a[i, j] * b[j]
-        b[i] = s / a[i, i]
+    for j in range(n - 1):
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j + 1, n):
+                b[i] -= a[i, j] * bj
+    for j in range(n - 1, -1, -1):
+        bj = b[j] / a[j, j]
+        b[j] = bj
+        if bj != 0.0:
+            for i in range(j):
+                b[i] -= a[i, j] * bj
 
 
 class Workspace:

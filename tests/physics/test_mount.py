@@ -61,8 +61,12 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: The reduced model's two were recorded again when ``model.chain_flow`` came to take its last
 #: Newton step (issue 11: one flow evaluation less per call; its flows moved by <= 1e-11 of
 #: themselves, tests/unit/test_damper_model.py) and were 0e526507058b2159 and 720b4b21e75ae58f.
-RIG_BYTES = {("full", "adaptive"): "16dd2e749d6c48c2", ("full", "fixed"): "c7662ff4e68c117a",
-             ("reduced", "adaptive"): "6076d07f91a08aaa", ("reduced", "fixed"): "35ff9d1eb4cd8372"}
+#: All four were recorded again when ``fast.lu_solve`` came to solve column by column (the same
+#: arithmetic in another order: states within 1.5e-14 of their range, forces within 1.2e-12 N of
+#: those bytes, measured against them); they were 16dd2e749d6c48c2, c7662ff4e68c117a,
+#: 6076d07f91a08aaa and 35ff9d1eb4cd8372.
+RIG_BYTES = {("full", "adaptive"): "430208f88cf4debd", ("full", "fixed"): "d943917637f6def7",
+             ("reduced", "adaptive"): "9750cb25261c8a5a", ("reduced", "fixed"): "7c3685feef055136"}
 VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
                                                                                 continuity="volume"))
 
