@@ -41,6 +41,7 @@ from ..vehicle import quarter_car as qc
 from . import cars
 from . import info as info_
 from . import kernel as kn
+from . import stepper
 from .config import EnvConfig
 from .observation import Cars, ObservationModel
 from .reward import RewardModel
@@ -166,6 +167,12 @@ class SimCore:
                                self.act, self.cmd_maps, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_,
                                self.pivs, self.k1s, self.k2s, self.ytmps, self.reports, self.status, self.solver_tol,
                                self.inps)
+        # the whole control step as one compiled call (shockenv.envs.stepper) unless the observation
+        # needs Python between the physics and its rows (the preview's road profiles, the estimates)
+        om, rm = self.observation_model, self.reward_model
+        self._compiled_step = om.preview_m.size == 0 and om.n_estimates == 0
+        self._step_arrays = (*self._kernel_arrays, om._index, om._offset, om._gain, om._valves, om.has_noise, om.noise,
+                             om._scales, om.history, rm.gain, rm.passive_terms, rm.weights, *rm._consts, rm.terms)
 
     # --- views of the composed models -----------------------------------------------------
     @property
@@ -345,7 +352,13 @@ class SimCore:
         the valve targets, the physics, the observations and the reward terms. Returns every
         car's reward (0 for inactive cars) and whether its episode is truncated now. A car
         whose physics fails raises ``SolverError`` (``failures="raise"``) or is flagged
-        (``failed``), truncated, given reward 0 and left as before the step (``"flag"``)."""
+        (``failed``), truncated, given reward 0 and left as before the step (``"flag"``).
+
+        Unless the observation has a preview or velocity estimates (Python between the physics
+        and the observation rows), the whole step is one compiled call (``stepper.control_step``),
+        bit for bit what the Python path below computes."""
+        if self._compiled_step:
+            return self._step_compiled(actions, active)
         cars = slice(None) if self.n == 1 and active[0] else cars_of(active)
         every = isinstance(cars, slice)  # all cars step: whole-array arithmetic
         if every:
@@ -377,6 +390,37 @@ class SimCore:
         if failed is not None:
             self.reward_model.terms[failed] = 0.0
             truncated |= failed
+        return rewards, truncated
+
+    def _step_compiled(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``step`` as one compiled call (``stepper.control_step``); failures as in ``_advance_physics``."""
+        flag = self.failures == "flag"
+        if flag:
+            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+                np.copyto(saved, now)
+        rewards, truncated = np.empty(self.n), np.empty(self.n, dtype=bool)
+        head = (self.full, active, actions, self.steps, self.last_action, self.max_steps, rewards, truncated)
+        if self.n > 1:
+            with _PARALLEL_LOCK:
+                bad = stepper.control_step(True, *head, *self._step_arrays)
+        else:
+            bad = stepper.control_step(False, *head, *self._step_arrays)
+        stepped = active
+        if bad:
+            ids = np.flatnonzero(active & (self.status != 0))
+            if not flag:
+                raise self.solver_error(int(ids[0]))
+            for i in ids:
+                self.failure_reasons[i] = self.failure_reason(int(i))
+            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+                now[ids] = saved[ids]
+            self.failed[ids] = True
+            self.reward_model.terms[ids] = 0.0
+            truncated[ids] = True
+            stepped = active.copy()
+            stepped[ids] = False
+        if self.oil_temperatures_c is not None:
+            self._heat(stepped)
         return rewards, truncated
 
     def _measure(self, cars: Cars) -> np.ndarray:

@@ -233,6 +233,52 @@ def test_vector_env_matches_single_envs_bitwise():
     venv.close()
 
 
+COMPILED_STEP_VARIANTS = [
+    pytest.param({}, id="default"),
+    pytest.param(dict(fidelity="reduced"), id="reduced"),
+    pytest.param(dict(obs_mode="sensors", overrides=SENSORS), id="sensors-noise-delay"),
+    pytest.param(dict(action_mode="both", action_channels="separate"), id="separate"),
+    pytest.param(dict(overrides=["reward.relative_to_passive=true"]), id="relative-reward"),
+]
+
+
+@pytest.mark.parametrize("kwargs", COMPILED_STEP_VARIANTS)
+def test_the_compiled_control_step_is_the_python_step_bit_for_bit(kwargs):
+    """``shockenv.envs.stepper.control_step`` (one compiled call per step) against SimCore's
+    Python path, which the preview and the velocity estimates still take: observations,
+    rewards, truncations and infos bit for bit, over an episode's end and a reset."""
+    envs = [MonoShockEnv(episode_duration_s=0.2, **kwargs) for _ in range(2)]
+    assert envs[0].core._compiled_step
+    envs[1].core._compiled_step = False  # the Python path
+    out = [env.reset(seed=5) for env in envs]
+    assert_bitwise_equal(out[0], out[1], "reset")
+    for k, a in enumerate(actions_for(90, envs[0].action_space.shape, seed=2)):
+        out = [env.step(a) for env in envs]
+        assert_bitwise_equal(out[0], out[1], f"step {k}")
+        if out[0][3]:
+            out = [env.reset() for env in envs]
+            assert_bitwise_equal(out[0], out[1], f"reset after step {k}")
+    assert k >= 40 and envs[0].core.steps[0] == 90 - 40 - 40  # two episode ends crossed
+
+
+def test_the_compiled_vector_step_is_the_python_step_with_cars_out_of_step():
+    """The batched compiled step with some cars inactive (one car reset mid-episode, so the cars'
+    episodes end at different steps and NEXT_STEP autoreset steps only some of them) against the
+    Python path: bit for bit."""
+    venvs = [MonoShockVectorEnv(3, episode_duration_s=0.1) for _ in range(2)]
+    venvs[1].core._compiled_step = False
+    outs = [v.reset(seed=7) for v in venvs]
+    for k, a in enumerate(actions_for(60, (3, 2), seed=4)):
+        if k == 7:
+            outs = [v.reset(options={"reset_mask": np.array([False, True, False])}) for v in venvs]
+            assert_bitwise_equal(outs[0], outs[1], "masked reset")
+        outs = [v.step(a) for v in venvs]
+        assert_bitwise_equal(outs[0], outs[1], f"step {k}")
+    assert venvs[0].core.steps.tolist() != [venvs[0].core.steps[0]] * 3  # out of step
+    for v in venvs:
+        v.close()
+
+
 def test_vector_env_next_step_autoreset():
     n, horizon = 2, 20
     venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
