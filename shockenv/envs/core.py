@@ -536,6 +536,10 @@ class SimCore:
         """Car ``i``'s flat info (``shockenv.envs.info``): the same keys after a reset and a step."""
         return info_.car_info(self, i)
 
+    def car_infos(self) -> list[dict]:
+        """Every car's flat info (``info(i)`` for each car), read in one pass."""
+        return info_.car_infos(self)
+
     def infos(self, mask: np.ndarray) -> dict:
         """All cars' infos in Gymnasium's vector layout, ``mask`` marking the cars they are set for."""
         return info_.batch_info(self, mask)

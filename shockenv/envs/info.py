@@ -72,14 +72,34 @@ KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
     """The info of car ``i``: Python scalars, the ``valve_position`` array and the
     ``failure_reason`` string, gathered from the report row in one pass."""
-    row = core.reports[i].tolist()
-    info = dict(zip(KEYS, (float(core.ks[i]) * core.h, *_GET_FLOATS(row), core.cs[i].copy(),
-                           *map(_POSITIVE, _GET_FLAGS(row)), float(core.speeds[i]), *core.reward_model.terms[i].tolist(),
-                           *core.car_values[i].tolist(), bool(core.failed[i]), core.failure_reasons[i])))
+    info = _info(float(core.ks[i]) * core.h, core.reports[i].tolist(), core.cs[i].copy(), float(core.speeds[i]),
+                 core.reward_model.terms[i].tolist(), core.car_values[i].tolist(), bool(core.failed[i]),
+                 core.failure_reasons[i])
     temps = getattr(core, "oil_temperatures_c", None)  # DamperParams.thermal on (shockenv.damper.thermal)
     if temps is not None:
         info["oil_temperature_c"] = float(temps[i])
     return info
+
+
+def car_infos(core: SimCore) -> list[dict[str, Any]]:
+    """``[car_info(core, i) for every car]``, each array read once for all cars (the SB3 VecEnv's
+    list of infos)."""
+    temps = getattr(core, "oil_temperatures_c", None)
+    infos = [_info(float(k) * core.h, row, c, speed, terms, car, failed, reason) for k, row, c, speed, terms, car,
+             failed, reason in zip(core.ks.tolist(), core.reports.tolist(), core.cs.copy(), core.speeds.tolist(),
+                                   core.reward_model.terms.tolist(), core.car_values.tolist(), core.failed.tolist(),
+                                   core.failure_reasons)]
+    if temps is not None:
+        for info, t in zip(infos, temps.tolist()):
+            info["oil_temperature_c"] = t
+    return infos
+
+
+def _info(time_s: float, row: list, valves: np.ndarray, speed: float, terms: list, car: list, failed: bool,
+          reason: str) -> dict[str, Any]:
+    """One car's info from its report row (a list) and its other values, in the order of ``KEYS``."""
+    return dict(zip(KEYS, (time_s, *_GET_FLOATS(row), valves, *map(_POSITIVE, _GET_FLAGS(row)), speed, *terms,
+                           *car, failed, reason)))
 
 
 def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:

@@ -53,7 +53,7 @@ class MonoShockSB3VecEnv(VecEnv):
         core = self.core
         rewards, dones = core.step(self._actions, self._all)
         obs = core.observations()
-        infos = [core.info(i) for i in range(self.num_envs)]
+        infos = core.car_infos()
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = True
