@@ -14,8 +14,9 @@ What is measured
   it is a one-core figure even though the single env's kernel is serial anyway; the child is
   started before the vector part, so the two never compete for the cores.
 * ``halfcheetah``: ``gymnasium.make("HalfCheetah-v5")`` (MuJoCo, with the same wrappers) in
-  the same one-thread child right after the single envs, when ``mujoco`` is installed (the
-  ``bench`` extra); the reference of the ratios below.
+  the same one-thread child, when ``mujoco`` is installed (the ``bench`` extra); the reference
+  of the ratios below. The single envs and HalfCheetah take turns in five rounds (each warmed
+  up first), so a change of the machine's load during the run falls on all of them.
 * ``vector``: ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``, full
   fidelity, N cars stepped in one compiled call in parallel over all cores numba uses
   (``NUMBA_NUM_THREADS``, default: every core). Steps/s counts env steps (N per call); the
@@ -87,9 +88,13 @@ def has_torch() -> bool:
     return importlib.util.find_spec("torch") is not None
 
 
-def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0) -> dict:
-    """Steps/s of one wrapped ``MonoShock-v0`` (``fidelity`` "full" or "reduced") or of
-    ``HalfCheetah-v5`` (``fidelity="halfcheetah"``) in this process."""
+#: the single-env measurements take turns in this many rounds (``measure_singles``)
+SINGLE_ROUNDS = 5
+
+
+def _single_stepper(fidelity: str, seed: int = 0):
+    """A wrapped ``MonoShock-v0`` (``fidelity`` "full" or "reduced") or ``HalfCheetah-v5``
+    (``fidelity="halfcheetah"``) and ``loop(duration) -> (steps, wall s)`` stepping it; then ``close``."""
     import gymnasium as gym
 
     import shockenv  # noqa: F401
@@ -106,15 +111,16 @@ def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (N_PREDRAWN, *env.action_space.shape)) \
         .astype(np.float32)
     step, reset = env.step, env.reset
+    k = [0]
 
     def loop(duration: float) -> tuple[int, float]:
-        n, k = 0, 0
+        n = 0
         t0 = time.perf_counter()
         deadline = t0 + duration
         while True:
             for _ in range(64):
-                _, _, terminated, truncated, _ = step(actions[k])
-                k = k + 1 if k + 1 < N_PREDRAWN else 0
+                _, _, terminated, truncated, _ = step(actions[k[0]])
+                k[0] = k[0] + 1 if k[0] + 1 < N_PREDRAWN else 0
                 if terminated or truncated:
                     reset()
             n += 64
@@ -122,14 +128,38 @@ def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0
             if t >= deadline:
                 return n, t - t0
 
-    loop(warmup_s)
-    c0 = time.process_time()
-    n, dt = loop(seconds)
-    cpu = time.process_time() - c0
-    env.close()
-    mode = "mujoco" if fidelity == "halfcheetah" else "single"
-    return {"mode": mode, "fidelity": fidelity, "num_envs": 1, "steps": n, "seconds": dt,
-            "steps_per_s": n / dt, "threads": 1, "cpu_s": cpu, "steps_per_cpu_s": n / cpu}
+    return loop, env.close
+
+
+def measure_singles(fidelities: Sequence[str], seconds: float, warmup_s: float, seed: int = 0,
+                    rounds: int = SINGLE_ROUNDS) -> list[dict]:
+    """Steps/s of each single env of ``fidelities`` ("full", "reduced", "halfcheetah") in this
+    process. After each one's warm-up they take turns, ``seconds / rounds`` each per round, so a
+    change in the machine's load over the run touches all of them alike and their ratios hold."""
+    steppers = {f: _single_stepper(f, seed) for f in fidelities}
+    for loop, _ in steppers.values():
+        loop(warmup_s)
+    total = {f: [0, 0.0, 0.0] for f in fidelities}  # steps, wall s, CPU s
+    for _ in range(rounds):
+        for f, (loop, _) in steppers.items():
+            c0 = time.process_time()
+            n, dt = loop(seconds / rounds)
+            acc = total[f]
+            acc[0] += n
+            acc[1] += dt
+            acc[2] += time.process_time() - c0
+    rows = []
+    for f, (_, close) in steppers.items():
+        close()
+        n, dt, cpu = total[f]
+        rows.append({"mode": "mujoco" if f == "halfcheetah" else "single", "fidelity": f, "num_envs": 1, "steps": n,
+                     "seconds": dt, "steps_per_s": n / dt, "threads": 1, "cpu_s": cpu, "steps_per_cpu_s": n / cpu})
+    return rows
+
+
+def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0) -> dict:
+    """Steps/s of one single env (``measure_singles`` of one)."""
+    return measure_singles((fidelity,), seconds, warmup_s, seed, rounds=1)[0]
 
 
 def _learner(num_envs: int, n_obs: int):
@@ -265,7 +295,7 @@ def run(seconds: float = 5.0, sizes: Sequence[int] = DEFAULT_SIZES, fidelities: 
         if single_in_subprocess:
             rows += _single_in_child(fidelities, seconds, warmup_s)
         else:
-            rows += [measure_single(f, seconds, warmup_s) for f in fidelities]
+            rows += measure_singles(fidelities, seconds, warmup_s)
         if verbose:
             for r in rows:
                 print(f"  {r['mode']} {r['fidelity']}: {r['steps_per_s']:.0f} steps/s", flush=True)
@@ -365,7 +395,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     if args.single_worker is not None:  # child: single-env measurements, JSON on the last line
         w = warmup if warmup is not None else min(2.0, max(0.3, 0.3 * seconds))
-        print(json.dumps([measure_single(f, seconds, w) for f in args.single_worker.split(",")]))
+        print(json.dumps(measure_singles(args.single_worker.split(","), seconds, w)))
         return 0
     if args.vector_worker is not None:  # child: one vector-env measurement after importing `first` first
         n, first = args.vector_worker.split(",")
