@@ -394,10 +394,7 @@ class SimCore:
 
     def _step_compiled(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``step`` as one compiled call (``stepper.control_step``); failures as in ``_advance_physics``."""
-        flag = self.failures == "flag"
-        if flag:
-            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
-                np.copyto(saved, now)
+        self._save_state()
         rewards, truncated = np.empty(self.n), np.empty(self.n, dtype=bool)
         head = (self.full, active, actions, self.steps, self.last_action, self.max_steps, rewards, truncated)
         if self.n > 1:
@@ -405,22 +402,12 @@ class SimCore:
                 bad = stepper.control_step(True, *head, *self._step_arrays)
         else:
             bad = stepper.control_step(False, *head, *self._step_arrays)
-        stepped = active
         if bad:
-            ids = np.flatnonzero(active & (self.status != 0))
-            if not flag:
-                raise self.solver_error(int(ids[0]))
-            for i in ids:
-                self.failure_reasons[i] = self.failure_reason(int(i))
-            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
-                now[ids] = saved[ids]
-            self.failed[ids] = True
-            self.reward_model.terms[ids] = 0.0
-            truncated[ids] = True
-            stepped = active.copy()
-            stepped[ids] = False
-        if self.oil_temperatures_c is not None:
-            self._heat(stepped)
+            failed = self._fail(active)
+            self.reward_model.terms[failed] = 0.0
+            truncated |= failed
+            active = active & ~failed
+        self._heat(active)
         return rewards, truncated
 
     def _measure(self, cars: Cars) -> np.ndarray:
@@ -435,29 +422,37 @@ class SimCore:
         time and the named state (``whose`` says whose car) under ``failures="raise"``; under
         ``"flag"`` the failed cars are put back as before the step and flagged, and their mask
         is returned (None when every car is healthy). Healthy cars advance either way."""
-        flag = self.failures == "flag"
-        if flag:
-            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
-                np.copyto(saved, now)
+        self._save_state()
         # physics, health guard and road index in one compiled call (returns the failed cars' count)
         advance = _advance_batch_locked if self.n > 1 else kn.advance_serial
         if advance(self.full, active, *self._kernel_arrays):
-            bad = np.flatnonzero(active & (self.status != 0))
-            if not flag:
-                raise self.solver_error(int(bad[0]), whose)
-            failed = np.zeros(self.n, dtype=bool)
-            failed[bad] = True
-            for i in bad:
-                self.failure_reasons[i] = self.failure_reason(int(i))
-            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
-                now[bad] = saved[bad]
-            self.failed[bad] = True
-            if self.oil_temperatures_c is not None:
-                self._heat(active & ~failed)
+            failed = self._fail(active, whose)
+            self._heat(active & ~failed)
             return failed
-        if self.oil_temperatures_c is not None:
-            self._heat(active)
+        self._heat(active)
         return None
+
+    def _save_state(self) -> None:
+        """Under ``failures="flag"``: keep the state before a step, to put failed cars back."""
+        if self.failures == "flag":
+            for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+                np.copyto(saved, now)
+
+    def _fail(self, active: np.ndarray, whose: str = "") -> np.ndarray:
+        """After a step in which active cars failed (their ``status``): raise ``SolverError`` for
+        the first (``failures="raise"``), or name each failure, put the failed cars back as before
+        the step (``_save_state``), flag them and return their mask (``"flag"``)."""
+        bad = np.flatnonzero(active & (self.status != 0))
+        if self.failures != "flag":
+            raise self.solver_error(int(bad[0]), whose)
+        for i in bad:
+            self.failure_reasons[i] = self.failure_reason(int(i))
+        for saved, now in zip(self._saved, (self.ys, self.cs, self.wk_zs, self.reports)):
+            now[bad] = saved[bad]
+        self.failed[bad] = True
+        failed = np.zeros(self.n, dtype=bool)
+        failed[bad] = True
+        return failed
 
     def _heat(self, cars: np.ndarray) -> None:
         """The oil temperature of the cars that stepped, from the work done on their dampers."""
