@@ -49,16 +49,8 @@ def control_step(parallel: bool, full: bool, active: np.ndarray, actions: np.nda
     args = (ys, ks, n_sub, h, roads, ps, targets, cs, act, cmd_maps, sos, wk_zs, us, fs, jacs, ws, pivs, k1s, k2s,
             ytmps, reports, status, tol, inps)
     bad = kn.advance_batch(full, active, *args) if parallel else kn.advance_serial(full, active, *args)
-    m = 0
-    for i in range(n):
-        if active[i] and status[i] == kn.OK:
-            m += 1
-    ids = np.empty(m, dtype=np.int64)
-    m = 0
-    for i in range(n):
-        if active[i] and status[i] == kn.OK:
-            ids[m] = i
-            m += 1
+    ids = np.flatnonzero(active & (status == kn.OK))  # the cars that stepped healthily
+    m = ids.shape[0]
     stepped = np.empty(m, dtype=np.int64)
     for k in range(m):
         steps[ids[k]] += 1
