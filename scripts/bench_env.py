@@ -111,16 +111,17 @@ def _single_stepper(fidelity: str, seed: int = 0):
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (N_PREDRAWN, *env.action_space.shape)) \
         .astype(np.float32)
     step, reset = env.step, env.reset
-    k = [0]
+    k = 0  # the next predrawn action, carried from round to round
 
     def loop(duration: float) -> tuple[int, float]:
+        nonlocal k
         n = 0
         t0 = time.perf_counter()
         deadline = t0 + duration
         while True:
             for _ in range(64):
-                _, _, terminated, truncated, _ = step(actions[k[0]])
-                k[0] = k[0] + 1 if k[0] + 1 < N_PREDRAWN else 0
+                _, _, terminated, truncated, _ = step(actions[k])
+                k = k + 1 if k + 1 < N_PREDRAWN else 0
                 if terminated or truncated:
                     reset()
             n += 64
@@ -155,11 +156,6 @@ def measure_singles(fidelities: Sequence[str], seconds: float, warmup_s: float, 
         rows.append({"mode": "mujoco" if f == "halfcheetah" else "single", "fidelity": f, "num_envs": 1, "steps": n,
                      "seconds": dt, "steps_per_s": n / dt, "threads": 1, "cpu_s": cpu, "steps_per_cpu_s": n / cpu})
     return rows
-
-
-def measure_single(fidelity: str, seconds: float, warmup_s: float, seed: int = 0) -> dict:
-    """Steps/s of one single env (``measure_singles`` of one)."""
-    return measure_singles((fidelity,), seconds, warmup_s, seed, rounds=1)[0]
 
 
 def _learner(num_envs: int, n_obs: int):
