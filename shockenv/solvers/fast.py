@@ -57,10 +57,8 @@ def tolerances(rtol: float, atol: np.ndarray, relative: np.ndarray | None = None
     return out
 
 
-@njit(**NJIT)
-def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
-    """In-place LU factorisation with partial pivoting; returns SINGULAR on a zero pivot."""
-    n = a.shape[0]
+@njit(inline="always", **NJIT)
+def _factor(a: np.ndarray, piv: np.ndarray, n: int) -> int:
     for k in range(n):
         best, imax = abs(a[k, k]), k
         for i in range(k + 1, n):
@@ -82,27 +80,89 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     return OK
 
 
-@njit(**NJIT)
-def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
-    """Solve ``A z = b`` in place with the factors of ``lu_factor``, column by column: each solved
-    entry updates those after it, independent updates instead of one long chain of sums per entry
-    (the solves of a step ran at that chain's latency)."""
-    n = a.shape[0]
+@njit(inline="always", **NJIT)
+def _solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray, n: int) -> None:
+    # column by column: each solved entry updates those after it, independent updates instead
+    # of one long chain of sums per entry. A zero entry updates nothing (b - a * 0 is b), so
+    # it is not tested for, and the loops of a constant size unroll.
     for k in range(n):
         ip = piv[k]
         if ip != k:
             b[k], b[ip] = b[ip], b[k]
     for j in range(n - 1):
         bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, n):
-                b[i] -= a[i, j] * bj
+        for i in range(j + 1, n):
+            b[i] -= a[i, j] * bj
     for j in range(n - 1, -1, -1):
         bj = b[j] / a[j, j]
         b[j] = bj
-        if bj != 0.0:
-            for i in range(j):
-                b[i] -= a[i, j] * bj
+        for i in range(j):
+            b[i] -= a[i, j] * bj
+
+
+def _lu_kernels(n: int):
+    """``(factor, solve)`` of ``n x n`` systems: ``_factor`` and ``_solve`` compiled with the
+    size a constant, so LLVM unrolls their loops (a solve of the 12-state car took 205 ns with
+    the size read at run time, 112 ns unrolled). The arithmetic and its order are the same."""
+
+    @njit(**NJIT)
+    def factor(a: np.ndarray, piv: np.ndarray) -> int:
+        return _factor(a, piv, n)
+
+    @njit(**NJIT)
+    def solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
+        _solve(a, piv, b, n)
+
+    return factor, solve
+
+
+# the models' state counts: the damper alone (reduced 4, full 8) and in the quarter car (+4),
+# each also with a mount bushing (+1); other sizes read their size at run time
+_factor_4, _solve_4 = _lu_kernels(4)
+_factor_5, _solve_5 = _lu_kernels(5)
+_factor_8, _solve_8 = _lu_kernels(8)
+_factor_9, _solve_9 = _lu_kernels(9)
+_factor_12, _solve_12 = _lu_kernels(12)
+_factor_13, _solve_13 = _lu_kernels(13)
+
+
+@njit(**NJIT)
+def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
+    """In-place LU factorisation with partial pivoting; returns SINGULAR on a zero pivot."""
+    n = a.shape[0]
+    if n == 12:
+        return _factor_12(a, piv)
+    if n == 8:
+        return _factor_8(a, piv)
+    if n == 4:
+        return _factor_4(a, piv)
+    if n == 13:
+        return _factor_13(a, piv)
+    if n == 9:
+        return _factor_9(a, piv)
+    if n == 5:
+        return _factor_5(a, piv)
+    return _factor(a, piv, n)
+
+
+@njit(**NJIT)
+def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
+    """Solve ``A z = b`` in place with the factors of ``lu_factor``."""
+    n = a.shape[0]
+    if n == 12:
+        _solve_12(a, piv, b)
+    elif n == 8:
+        _solve_8(a, piv, b)
+    elif n == 4:
+        _solve_4(a, piv, b)
+    elif n == 13:
+        _solve_13(a, piv, b)
+    elif n == 9:
+        _solve_9(a, piv, b)
+    elif n == 5:
+        _solve_5(a, piv, b)
+    else:
+        _solve(a, piv, b, n)
 
 
 class Workspace:
