@@ -26,7 +26,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from shockenv.damper import Damper, DamperParams, model as dm  # noqa: E402
-from shockenv.envs import kernel as kn  # noqa: E402
+from shockenv.envs import EnvConfig, kernel as kn  # noqa: E402
 from shockenv.envs.monoshock import MonoShockEnv  # noqa: E402
 from shockenv.rig import SineStroke, run_rig  # noqa: E402
 from shockenv.solvers import MAX_FIXED_STEP_S, SolverError, reference  # noqa: E402
@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"{r['rejected_per_s']:7.0f} {r['energy']:11.2e}{'  (cavitates)' if r['cavitates'] else ''}")
     if not args.no_env:
         duration = 0.25 if args.quick else 0.5
-        print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol 1e-2), damper force vs Radau "
+        print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol {EnvConfig().solver_rtol:g}), damper force vs Radau "
               f"rtol 1e-9 on the same car and road, passive valves")
         for road_class, speed in (ROADS[::3] if args.quick else ROADS):
             r = env_case(road_class, speed, duration)

@@ -24,7 +24,7 @@ from .._checks import fields_in_range, fields_non_negative, fields_positive, pla
 from ..config import ConfigError, apply_overrides, from_mapping, load_config, load_yaml_file
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
-from ..solvers import MAX_FIXED_STEP_S
+from ..solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S
 from ..vehicle.params import VehicleParams
 from ..vehicle.quarter_car import check_compatible
 
@@ -353,7 +353,7 @@ class EnvConfig:
     control_rate_hz: float = 200.0
     physics_step_s: float = 2.5e-4
     solver_mode: Literal["adaptive", "fixed"] = "adaptive"
-    solver_rtol: float = 1e-2
+    solver_rtol: float = DEFAULT_RTOL
     episode_duration_s: float = 10.0
 
     def __post_init__(self) -> None:

@@ -272,9 +272,10 @@ H_NON_FINITE, H_VOLUME, H_PRESSURE, H_OIL = 16, 17, 18, 19
 VALIDITY_PRESSURE_FRACTION = 0.1
 #: the oil the chambers hold changes only by solver error (the ports and valves move it between
 #: them): more than this in one control step [m^3] is a failed integration. Measured per control
-#: step: <= 4e-9 error-controlled (aerated heavy car on class D, the training env with its
-#: randomised cars and events), <= 1.1e-8 with fixed 2.5e-4 s steps without entrained air; up to
-#: 2e-5 with fixed steps on an aerated car, which loses its oil until the head side runs dry.
+#: step, error-controlled: <= 8.4e-9 on the aerated heavy car on class D and <= 5.5e-9 in the
+#: training env with its randomised cars and events at the default rtol 2e-2 (<= 4e-9 at 1e-2);
+#: <= 1.1e-8 with fixed 2.5e-4 s steps without entrained air; up to 2e-5 with fixed steps on an
+#: aerated car, which loses its oil until the head side runs dry.
 OIL_STEP_LIMIT_M3 = 1e-7
 
 

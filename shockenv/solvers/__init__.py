@@ -31,12 +31,12 @@ __all__ = ["DEFAULT_ATOL_SCALE", "DEFAULT_RTOL", "MAX_FIXED_STEP_S", "SolverErro
 
 #: default relative tolerance of the error-controlled fast solver (meets the 0.5 % force NRMSE
 #: bar of issue 11 on the validation strokes; scripts/bench_accuracy.py)
-DEFAULT_RTOL = 1e-2
+DEFAULT_RTOL = 2e-2
 #: absolute tolerance per state = ``DEFAULT_ATOL_SCALE * rtol * Damper.state_scales``
 DEFAULT_ATOL_SCALE = 1.0
 #: error scales of the fast solver's states: ``atol = rtol * scale``, and whether the relative part
 #: applies. The chamber pressures ride on the 2 MPa gas charge, so only an absolute error means
-#: anything (2e5 Pa: ~2 N of force at rtol 1e-2); the gas volume likewise (1e-6 m^3, ~50 kPa of
+#: anything (2e5 Pa: ~4 N of force at rtol 2e-2); the gas volume likewise (1e-6 m^3, ~50 kPa of
 #: gas pressure per unit); the floating piston at 0.3 m/s (its ~1 kHz ringing barely moves the
 #: force); flows and valve pressures also relative to their own size. Tuned on the rig and road
 #: cases of scripts/bench_accuracy.py: tighter scales cost ~15 % more steps on ISO roads for no

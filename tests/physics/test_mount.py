@@ -67,6 +67,9 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: 6076d07f91a08aaa and 35ff9d1eb4cd8372.
 RIG_BYTES = {("full", "adaptive"): "430208f88cf4debd", ("full", "fixed"): "d943917637f6def7",
              ("reduced", "adaptive"): "9750cb25261c8a5a", ("reduced", "fixed"): "7c3685feef055136"}
+#: the error control's tolerance all the adaptive runs here were recorded at (the default until
+#: it became 2e-2): they pin the model, so they keep the tolerance they were recorded with
+RECORDED_RTOL = 1e-2
 VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replace(DamperParams().fluid,
                                                                                 continuity="volume"))
 
@@ -74,8 +77,9 @@ VOLUME_CONTINUITY = dataclasses.replace(DamperParams(), fluid=dataclasses.replac
 @pytest.mark.parametrize("fidelity", FIDELITIES)
 @pytest.mark.parametrize("mode", ["adaptive", "fixed"])
 def test_thesis_rig_run_is_bit_for_bit_what_it_was(fidelity, mode):
+    options = {"mode": mode, "rtol": RECORDED_RTOL} if mode == "adaptive" else {"mode": mode}
     r = run_rig(Damper(VOLUME_CONTINUITY, fidelity), SineStroke(frequency_hz=10.0, peak_velocity_mps=0.5, cycles=1),
-                mode=mode)
+                **options)
     digest = hashlib.sha256(np.ascontiguousarray(r.states).tobytes()).hexdigest()[:16]
     assert digest == RIG_BYTES[(fidelity, mode)]
 
@@ -95,7 +99,7 @@ def test_thesis_env_episode_is_what_it_was(fidelity, mode):
     import gymnasium as gym
 
     env = gym.make("MonoShock-v0", fidelity=fidelity, episode_duration_s=0.25,
-                   overrides=[f"solver_mode={mode}", "damper.fluid.continuity=volume"])
+                   overrides=[f"solver_mode={mode}", f"solver_rtol={RECORDED_RTOL}", "damper.fluid.continuity=volume"])
     env.reset(seed=5)
     obs, rewards = [], []
     for _ in range(50):

@@ -72,7 +72,7 @@ def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity,
 
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
 @pytest.mark.parametrize("stroke", DYNO)
-@pytest.mark.parametrize("rtol", [DEFAULT_RTOL, SOLVER_RTOL_RANGE[1]])
+@pytest.mark.parametrize("rtol", sorted({DEFAULT_RTOL, SOLVER_RTOL_RANGE[1]}))
 def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, stroke, rtol):
     damper = Damper(DamperParams(), fidelity)
     for dt in (2e-4, 1e-3):  # the rig's default output spacing and the env's largest physics step
@@ -140,7 +140,7 @@ def _bench_accuracy():
 
 
 def test_env_kernel_matches_reference_on_a_road():
-    """Default env (adaptive, rtol 1e-2) on ISO C at 20 m/s for 0.1 s against Radau (rtol 1e-9)
+    """Default env (adaptive, rtol 2e-2) on ISO C at 20 m/s for 0.1 s against Radau (rtol 1e-9)
     on the same quarter car + damper and road samples; measured 0.07 % force NRMSE."""
     r = _bench_accuracy().env_case("C", 20.0, 0.1)
     assert r["nrmse"] <= 0.005, r
@@ -288,7 +288,9 @@ def test_an_aerated_heavy_car_on_a_rough_road_keeps_its_oil(fidelity):
         oil.append(core.reports[0, kn.R_OIL])
     # measured 35.9-54.5 cm^3 in either fidelity; 249 cm^3 before the weights
     assert max(gas) < 60e-6 and min(gas) > 25e-6, (min(gas), max(gas))
-    assert abs(sum(oil)) < 1e-8 and max(map(abs, oil)) < 0.1 * kn.OIL_STEP_LIMIT_M3  # measured 9e-10, 4e-9
+    # measured 1.5e-8 in the episode and 8.4e-9 in one step at the default rtol 2e-2 (9e-10 and
+    # 4e-9 at 1e-2): the oil's balance follows the chamber pressures' tolerance
+    assert abs(sum(oil)) < 3e-8 and max(map(abs, oil)) < 0.2 * kn.OIL_STEP_LIMIT_M3
 
 
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
