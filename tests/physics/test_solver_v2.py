@@ -141,7 +141,7 @@ def _bench_accuracy():
 
 def test_env_kernel_matches_reference_on_a_road():
     """Default env (adaptive, rtol 2e-2) on ISO C at 20 m/s for 0.1 s against Radau (rtol 1e-9)
-    on the same quarter car + damper and road samples; measured 0.07 % force NRMSE."""
+    on the same quarter car + damper and road samples; measured 0.057 % force NRMSE (0.07 % at rtol 1e-2)."""
     r = _bench_accuracy().env_case("C", 20.0, 0.1)
     assert r["nrmse"] <= 0.005, r
     assert r["peak"] <= 0.01, r
