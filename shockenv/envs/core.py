@@ -361,10 +361,7 @@ class SimCore:
             return self._step_compiled(actions, active)
         cars = slice(None) if self.n == 1 and active[0] else cars_of(active)
         every = isinstance(cars, slice)  # all cars step: whole-array arithmetic
-        if every:
-            np.multiply(actions + 1.0, 0.5, out=self.targets)
-        else:
-            self.targets[cars] = 0.5 * (actions[cars] + 1.0)
+        stepper.valve_targets(active, actions, self.targets)
         failed = self._advance_physics(active)
         if failed is not None:
             active = active & ~failed

@@ -4,9 +4,9 @@
 targets, the step counters, the observation and reward kernels' wrappers, the truncation test):
 at the single env's rate that Python was over a third of a step. The call composes the kernels
 that own each part (``kernel.advance_serial`` / ``advance_batch``,
-``observation._observation_rows``, ``reward._reward_rows``) and adds no arithmetic of its own
-beyond ``target = (action + 1) / 2``, so a step taken here is bit for bit the step of the
-Python path that remains for the observations that need Python between physics and
+``observation._observation_rows``, ``reward._reward_rows``, and ``valve_targets``, which maps the
+actions for both paths) and adds no arithmetic of its own, so a step taken here is bit for bit the step of
+the Python path that remains for the observations that need Python between physics and
 observation (the road preview, whose profiles are Python objects, and the velocity estimates).
 """
 
@@ -19,6 +19,16 @@ from .._jit import NJIT
 from . import kernel as kn
 from .observation import _observation_rows
 from .reward import _reward_rows
+
+
+@njit(**NJIT)
+def valve_targets(active: np.ndarray, actions: np.ndarray, targets: np.ndarray) -> None:
+    """The valve targets (0 soft .. 1 firm) of the ``active`` cars from their actions in [-1, 1];
+    both step paths set them here."""
+    for i in range(actions.shape[0]):
+        if active[i]:
+            for j in range(actions.shape[1]):
+                targets[i, j] = 0.5 * (actions[i, j] + 1.0)
 
 
 @njit(**NJIT)
@@ -41,11 +51,7 @@ def control_step(parallel: bool, full: bool, active: np.ndarray, actions: np.nda
     its action kept in ``last_actions``, and ``truncated`` set at ``max_steps``. Cars that failed
     keep their counters, delay line and last terms (the caller flags or raises). Returns how
     many active cars failed (their ``status`` says why)."""
-    n = ys.shape[0]
-    for i in range(n):
-        if active[i]:
-            for j in range(targets.shape[1]):
-                targets[i, j] = 0.5 * (actions[i, j] + 1.0)
+    valve_targets(active, actions, targets)
     args = (ys, ks, n_sub, h, roads, ps, targets, cs, act, cmd_maps, sos, wk_zs, us, fs, jacs, ws, pivs, k1s, k2s,
             ytmps, reports, status, tol, inps)
     bad = kn.advance_batch(full, active, *args) if parallel else kn.advance_serial(full, active, *args)
