@@ -38,7 +38,7 @@ from ..metrics.iso2631 import wk_sos
 from ..solvers import SolverError
 from ..solvers import fast as fast_solver
 from ..vehicle import quarter_car as qc
-from . import cars
+from . import arena, cars
 from . import info as info_
 from . import kernel as kn
 from . import stepper
@@ -161,18 +161,39 @@ class SimCore:
         self.profiles: list[roads.RoadProfile | None] = [None] * n
         self.scenarios: list[Scenario | None] = [None] * n
         self._shadow: SimCore | None = None  # one passive car for the reward's passive reference
-        # the kernel's arrays after (full, active), in its argument order: bound once (the arrays
-        # are only ever changed in place), so a step passes one tuple instead of 24 lookups
+        # the whole control step as one compiled call (shockenv.envs.stepper) unless the observation
+        # needs Python between the physics and its rows (the preview's road profiles, the estimates)
+        om = self.observation_model
+        self._compiled_step = om.preview_m.size == 0 and om.n_estimates == 0
+        self._pack_arrays()
+
+    def _pack_arrays(self) -> None:
+        """Move the control step's arrays (``stepper.PACKED``) into two buffers
+        (``shockenv.envs.arena``): the attributes become views of them, and the compiled step
+        takes the buffers instead of forty arrays. Called at construction and after unpickling
+        (a pickled view is an array of its own)."""
+        owners = {"core": self, "obs": self.observation_model, "reward": self.reward_model}
+        self._packed, views = arena.pack([getattr(owners[o], name) for o, name in stepper.PACKED])
+        for (o, name), view in zip(stepper.PACKED, views):
+            setattr(owners[o], name, view)
+        # the Python path's kernel arguments after (full, active), in their order: bound once (the
+        # arrays are only ever changed in place), so a step passes one tuple instead of 24 lookups
         self._kernel_arrays = (self.ys, self.ks, self.n_sub, self.h, self.roads, self.ps, self.targets, self.cs,
                                self.act, self.cmd_maps, self.sos, self.wk_zs, self.us, self.fs, self.jacs, self.ws_,
                                self.pivs, self.k1s, self.k2s, self.ytmps, self.reports, self.status, self.solver_tol,
                                self.inps)
-        # the whole control step as one compiled call (shockenv.envs.stepper) unless the observation
-        # needs Python between the physics and its rows (the preview's road profiles, the estimates)
         om, rm = self.observation_model, self.reward_model
-        self._compiled_step = om.preview_m.size == 0 and om.n_estimates == 0
-        self._step_arrays = (*self._kernel_arrays, om._index, om._offset, om._gain, om._valves, om.has_noise, om.noise,
-                             om._scales, om.history, rm.gain, rm.passive_terms, rm.weights, *rm._consts, rm.terms)
+        self._step_args = (*self._packed.args, self.n_sub, self.h, om._valves, om.has_noise, *rm._consts)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        for derived in ("_packed", "_kernel_arrays", "_step_args"):
+            del state[derived]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._pack_arrays()
 
     # --- views of the composed models -----------------------------------------------------
     @property
@@ -393,12 +414,13 @@ class SimCore:
         """``step`` as one compiled call (``stepper.control_step``); failures as in ``_advance_physics``."""
         self._save_state()
         rewards, truncated = np.empty(self.n), np.empty(self.n, dtype=bool)
-        head = (self.full, active, actions, self.steps, self.last_action, self.max_steps, rewards, truncated)
         if self.n > 1:
             with _PARALLEL_LOCK:
-                bad = stepper.control_step(True, *head, *self._step_arrays)
+                bad = stepper.control_step(True, self.full, active, actions, self.max_steps, rewards, truncated,
+                                           *self._step_args)
         else:
-            bad = stepper.control_step(False, *head, *self._step_arrays)
+            bad = stepper.control_step(False, self.full, active, actions, self.max_steps, rewards, truncated,
+                                       *self._step_args)
         if bad:
             failed = self._fail(active)
             self.reward_model.terms[failed] = 0.0
