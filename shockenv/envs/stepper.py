@@ -8,6 +8,10 @@ that own each part (``kernel.advance_serial`` / ``advance_batch``,
 actions for both paths) and adds no arithmetic of its own, so a step taken here is bit for bit the step of
 the Python path that remains for the observations that need Python between physics and
 observation (the road preview, whose profiles are Python objects, and the velocity estimates).
+
+The call's 34 arrays (``PACKED``) reach it as two buffers and a layout table
+(``shockenv.envs.arena``): numba unboxes each array argument on every call, and passing them
+one by one cost 4-5 µs of the single env's ~55 µs step.
 """
 
 from __future__ import annotations
