@@ -65,8 +65,12 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: arithmetic in another order: states within 1.5e-14 of their range, forces within 1.2e-12 N of
 #: those bytes, measured against them); they were 16dd2e749d6c48c2, c7662ff4e68c117a,
 #: 6076d07f91a08aaa and 35ff9d1eb4cd8372.
-RIG_BYTES = {("full", "adaptive"): "430208f88cf4debd", ("full", "fixed"): "d943917637f6def7",
-             ("reduced", "adaptive"): "9750cb25261c8a5a", ("reduced", "fixed"): "7c3685feef055136"}
+#: All four again when the kernels came to compile with LLVM's ``contract`` and ``arcp`` flags
+#: (``shockenv._jit.FASTMATH``: fused multiply-adds, divisions as reciprocal products): states
+#: within 2.7e-14 of their range, forces within 1.3e-12 N of those bytes, measured against
+#: them; they were 430208f88cf4debd, d943917637f6def7, 9750cb25261c8a5a and 7c3685feef055136.
+RIG_BYTES = {("full", "adaptive"): "b37fbe27e72df989", ("full", "fixed"): "19fe63ffa5368563",
+             ("reduced", "adaptive"): "a043f1cd4e3a2866", ("reduced", "fixed"): "f5fdfd021d6c6714"}
 #: the error control's tolerance all the adaptive runs here were recorded at (the default until
 #: it became 2e-2): they pin the model, so they keep the tolerance they were recorded with
 RECORDED_RTOL = 1e-2
