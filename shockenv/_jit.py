@@ -21,7 +21,8 @@ import tempfile
 from collections.abc import MutableMapping
 from pathlib import Path
 
-__all__ = ["CACHE", "NJIT", "NJIT_UNCACHED", "configure_cache", "invalidate_stale_kernels", "kernel_cache_dir"]
+__all__ = ["CACHE", "FASTMATH", "NJIT", "NJIT_EXACT", "NJIT_UNCACHED", "configure_cache", "invalidate_stale_kernels",
+           "kernel_cache_dir"]
 
 
 def _writable(folder: Path) -> bool:
@@ -137,3 +138,7 @@ FASTMATH = {"contract", "arcp"}
 NJIT = {"cache": CACHE, "error_model": "numpy", "fastmath": FASTMATH}
 #: the same for kernels that take compiled functions as arguments (numba cannot cache those)
 NJIT_UNCACHED = {"cache": False, "error_model": "numpy", "fastmath": FASTMATH}
+#: without the fast-math flags, for a kernel whose results are defined bit for bit by NumPy
+#: arithmetic (the reward terms: ``tests/unit/test_reward_kernel.py``); inlined into a kernel
+#: with the flags, its instructions keep their own
+NJIT_EXACT = {"cache": CACHE, "error_model": "numpy"}

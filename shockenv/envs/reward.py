@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .._jit import NJIT
+from .._jit import NJIT_EXACT
 from ..road.iso8608 import ISO8608_GD_N0, gd_n0
 from . import kernel as kn
 from .config import EnvConfig
@@ -81,7 +81,7 @@ class RewardModel:
         return out.copy()
 
 
-@njit(**NJIT)
+@njit(**NJIT_EXACT)
 def _reward_rows(ids: np.ndarray, reports: np.ndarray, actions: np.ndarray, last_actions: np.ndarray,
                  steps: np.ndarray, gain: np.ndarray, passive_terms: np.ndarray, weights: np.ndarray, comfort_col: int,
                  comfort2: float, travel2: float, relative: bool, terms: np.ndarray, rewards: np.ndarray) -> None:
