@@ -139,6 +139,7 @@ NJIT = {"cache": CACHE, "error_model": "numpy", "fastmath": FASTMATH}
 #: the same for kernels that take compiled functions as arguments (numba cannot cache those)
 NJIT_UNCACHED = {"cache": False, "error_model": "numpy", "fastmath": FASTMATH}
 #: without the fast-math flags, for a kernel whose results are defined bit for bit by NumPy
-#: arithmetic (the reward terms: ``tests/unit/test_reward_kernel.py``); inlined into a kernel
-#: with the flags, its instructions keep their own
-NJIT_EXACT = {"cache": CACHE, "error_model": "numpy"}
+#: arithmetic (the reward terms: ``tests/unit/test_reward_kernel.py``). ``fastmath=False`` is
+#: spelled out: numba gives a callee that leaves it unset its caller's flags, and keeps that
+#: compiled copy for Python's calls too
+NJIT_EXACT = {"cache": CACHE, "error_model": "numpy", "fastmath": False}
