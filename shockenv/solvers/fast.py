@@ -103,17 +103,23 @@ def _solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray, n: int) -> None:
 def _lu_kernels(n: int):
     """``(factor, solve)`` of ``n x n`` systems: ``_factor`` and ``_solve`` compiled with the
     size a constant, so LLVM unrolls their loops (a solve of the 12-state car took 205 ns with
-    the size read at run time, 112 ns unrolled). The arithmetic and its order are the same."""
+    the size read at run time, 112 ns unrolled). The arithmetic and its order are the same.
 
-    @njit(**NJIT)
+    Each copy gets a name of its own, hence a numba cache index of its own: copies that shared
+    one (same name and line, same signature, told apart by their closure's ``n`` only) could be
+    given one data file by two processes compiling at once (numba numbers the data files from
+    the index each process read), and a third process then loaded the 8-state kernel for the
+    12-state one: the benchmark's process pool failed every episode on a cold cache."""
+
     def factor(a: np.ndarray, piv: np.ndarray) -> int:
         return _factor(a, piv, n)
 
-    @njit(**NJIT)
     def solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         _solve(a, piv, b, n)
 
-    return factor, solve
+    factor.__name__ = factor.__qualname__ = f"lu_factor_{n}"
+    solve.__name__ = solve.__qualname__ = f"lu_solve_{n}"
+    return njit(**NJIT)(factor), njit(**NJIT)(solve)
 
 
 # the models' state counts: the damper alone (reduced 4, full 8) and in the quarter car (+4),
