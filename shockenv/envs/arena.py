@@ -1,4 +1,4 @@
-"""Many arrays in two buffers, so that a compiled call takes three arguments instead of forty.
+"""Many arrays in two buffers, so that a compiled call takes three arguments instead of dozens.
 
 numba's dispatcher types and unboxes every array argument of every call, about 80 ns each on
 this machine: the single env's control step passed 41 arrays, 4-5 µs of its ~55 µs. ``pack``

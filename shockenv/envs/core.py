@@ -167,13 +167,23 @@ class SimCore:
         self._compiled_step = om.preview_m.size == 0 and om.n_estimates == 0
         self._pack_arrays()
 
+    def _packed_owners(self) -> dict[str, object]:
+        """The objects that ``stepper.PACKED`` names as owners of its arrays."""
+        return {"core": self, "obs": self.observation_model, "reward": self.reward_model}
+
+    def packed_arrays(self) -> list[np.ndarray]:
+        """The control step's arrays, in the order of ``stepper.PACKED`` (after construction:
+        views of the buffers in ``_packed``)."""
+        owners = self._packed_owners()
+        return [getattr(owners[o], name) for o, name in stepper.PACKED]
+
     def _pack_arrays(self) -> None:
         """Move the control step's arrays (``stepper.PACKED``) into two buffers
         (``shockenv.envs.arena``): the attributes become views of them, and the compiled step
-        takes the buffers instead of forty arrays. Called at construction and after unpickling
+        takes the buffers instead of 34 arrays. Called at construction and after unpickling
         (a pickled view is an array of its own)."""
-        owners = {"core": self, "obs": self.observation_model, "reward": self.reward_model}
-        self._packed, views = arena.pack([getattr(owners[o], name) for o, name in stepper.PACKED])
+        self._packed, views = arena.pack(self.packed_arrays())
+        owners = self._packed_owners()
         for (o, name), view in zip(stepper.PACKED, views):
             setattr(owners[o], name, view)
         # the Python path's kernel arguments after (full, active), in their order: bound once (the

@@ -174,7 +174,7 @@ def test_env_reports_the_damper_rod_force():
         _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
         y = core.ys[0]
         fd, *_ = dm.rod_force(y[qc.N_CAR], y[qc.N_CAR + 1], y[1] - y[3], pd)
-        # the same functions; compiled into the kernel, LLVM's contract/arcp flags
+        assert info["damper_force_n"] == fd
+        # the same function; compiled into the kernel, LLVM's contract/arcp flags
         # (shockenv._jit.FASTMATH) may round the copy there differently by an ulp
-        assert info["damper_force_n"] == pytest.approx(fd, rel=1e-14, abs=1e-9)
         assert info["p_gas_pa"] == pytest.approx(dm.gas_pressure_at(y[-1], pd)[0], rel=1e-14)

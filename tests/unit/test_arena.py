@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numba import njit
 
-from shockenv.envs import arena, stepper
+from shockenv.envs import arena
 
 
 @njit
@@ -71,11 +71,6 @@ def test_only_float64_and_int64_arrays_of_one_to_three_axes_pack(bad):
         arena.pack([np.zeros(2), bad])
 
 
-def _packed_attributes(core):
-    owners = {"core": core, "obs": core.observation_model, "reward": core.reward_model}
-    return [getattr(owners[o], name) for o, name in stepper.PACKED]
-
-
 @pytest.mark.parametrize("duplicate", [copy.deepcopy, lambda env: pickle.loads(pickle.dumps(env))])
 def test_a_copied_env_steps_its_own_packed_arrays(duplicate):
     """After a copy the core's attributes are views of the copy's buffers again (a pickled view
@@ -85,9 +80,9 @@ def test_a_copied_env_steps_its_own_packed_arrays(duplicate):
     env.step(np.zeros(env.action_space.shape, dtype=np.float32))
     twin = duplicate(env)
     core = twin._core
-    for a in _packed_attributes(core):
+    for a in core.packed_arrays():
         assert a.size == 0 or np.shares_memory(a, core._packed.i64 if a.dtype == np.int64 else core._packed.f64)
-    for a, b in zip(_packed_attributes(env._core), _packed_attributes(core)):
+    for a, b in zip(env._core.packed_arrays(), core.packed_arrays()):
         assert not np.shares_memory(a, b)
     action = np.full(env.action_space.shape, 0.3, dtype=np.float32)
     for _ in range(3):
