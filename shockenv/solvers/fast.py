@@ -187,13 +187,16 @@ class Workspace:
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                  u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
-                 k2: np.ndarray, ytmp: np.ndarray) -> int:
+                 k2: np.ndarray, ytmp: np.ndarray, have_jac: bool) -> int:
     """The two stages of one ROS2 step of size ``h`` from ``y`` (untouched): the new state in
-    ``ytmp`` (not yet projected), the stage increments in ``k1`` and ``k2``. Returns a status."""
+    ``ytmp`` (not yet projected), the stage increments in ``k1`` and ``k2``. Returns a status.
+    ``f`` and ``jac`` are left holding the rate and Jacobian at ``(y, inp0)``; ``have_jac`` says
+    they already do (a retry of a rejected step from the same point), which saves evaluating them."""
     n = y.shape[0]
-    st = rhs(y, inp0, p, u, f, jac, True)
-    if st != OK:
-        return st
+    if not have_jac:
+        st = rhs(y, inp0, p, u, f, jac, True)
+        if st != OK:
+            return st
     gh = GAMMA * h
     for i in range(n):
         for j in range(n):
@@ -209,11 +212,11 @@ def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: 
     # the stage state obeys the constraints too, so no stage evaluates friction or valve flow
     # beyond a switch that the step has not yet decided to take
     project(y, ytmp)
-    st = rhs(ytmp, inp1, p, u, f, jac, False)
+    st = rhs(ytmp, inp1, p, u, k2, jac, False)  # the stage rate into k2: f stays the first stage's
     if st != OK:
         return st
     for i in range(n):
-        k2[i] = f[i] - 2.0 * k1[i]
+        k2[i] -= 2.0 * k1[i]
     lu_solve(w, piv, k2)
     for i in range(n):
         yi = y[i] + h * (1.5 * k1[i] + 0.5 * k2[i])
@@ -235,7 +238,7 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
     valves, stiction).
     Returns a status code; ``y`` is left unchanged unless the step succeeded.
     """
-    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp)
+    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, False)
     if st != OK:
         return st
     project(y, ytmp)
@@ -247,7 +250,7 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
-               k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray) -> tuple[int, float]:
+               k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray, have_jac: bool) -> tuple[int, float]:
     """One ROS2 step of size ``h`` from ``y`` into ``ytmp`` (``y`` untouched) with its error.
 
     The embedded first-order solution is the linearly implicit Euler step ``y + h k1`` that
@@ -256,9 +259,10 @@ def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, i
     estimate's components in place first (the damper measures its chamber pressures by the oil
     volume they stand for, ``model.weigh_chamber_errors``). Returned as its largest component
     scaled by ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an
-    average); ``err <= 1`` accepts the step. Returns ``(status, err)``.
+    average); ``err <= 1`` accepts the step. ``have_jac``: ``f`` and ``jac`` already hold the
+    rate and Jacobian at ``(y, inp0)`` (``_ros2_stages``). Returns ``(status, err)``.
     """
-    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp)
+    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, have_jac)
     if st != OK:
         return st, math.inf
     n = y.shape[0]
@@ -300,6 +304,7 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
     h = min(max(h_try, h_min), h_max, h_out)
     n_acc, n_rej = 0, 0
     last_rejected = False
+    have_jac = False  # f and jac hold the rate and Jacobian at (y, inp0): a retry reuses them
     b_now = branches(y, p, u)
     while True:
         remaining = h_out - t
@@ -310,7 +315,8 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
         for i in range(m):
             inp0[i] = inp_a[i] + th0 * (inp_b[i] - inp_a[i])
             inp1[i] = inp_a[i] + th1 * (inp_b[i] - inp_a[i])
-        st, err = ros2_trial(rhs, project, weigh, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol)
+        st, err = ros2_trial(rhs, project, weigh, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol,
+                             have_jac)
         b_new = b_now
         if st == OK and err <= 1.0:
             b_new = branches(ytmp, p, u)
@@ -325,6 +331,7 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
             if last_rejected:
                 fac = min(fac, 1.0)
             last_rejected = False
+            have_jac = False
             if last:  # the next interval starts from the proposal, not a shortened final step
                 return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej
             h_new = min(h_step * fac, h_max)
@@ -333,6 +340,9 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
         else:
             n_rej += 1
             last_rejected = True
+            # a retry starts from the same state and inputs (t stays): the first stage's rate and
+            # Jacobian are still valid unless that stage itself failed (its status is not OK then)
+            have_jac = st == OK
             fac = SHRINK_MIN if st != OK else max(SHRINK_MIN, SAFETY / math.sqrt(err))
             h = h_step * fac
             if h < h_min:

@@ -147,6 +147,49 @@ def test_env_kernel_matches_reference_on_a_road():
     assert r["peak"] <= 0.01, r
 
 
+# --- a rejected step's retry ------------------------------------------------------------------
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_a_retried_step_reuses_the_first_stage_exactly(fidelity):
+    """A retry after a rejection starts from the same state and inputs, so ``ros2_trial`` may take
+    the first stage's rate and Jacobian from the failed trial (``have_jac``): the retry must give
+    bit for bit what a fresh trial gives, and ``f``/``jac`` must hold the rate at (y, inp0).
+    States from a 1 m/s, 10 Hz stroke (check valves, blow-off and cavitation switching)."""
+    from shockenv.solvers import fast, fast_tolerances, solve_fast
+
+    damper = Damper(DamperParams(), fidelity)
+    t = np.arange(0.0, 0.1, 2.5e-4)
+    w = 2 * np.pi * 10.0
+    inputs = np.stack([np.sin(w * t) / w, np.cos(w * t), -w * np.sin(w * t)], axis=1)
+    u = damper.nominal_command()
+    states = solve_fast(damper, t, inputs, u)
+    tol = fast_tolerances(damper, DEFAULT_RTOL)
+    n = damper.n_states
+
+    def trial(ws, y, h, inp0, inp1, have_jac):
+        st, err = fast.ros2_trial(damper.rhs, damper.project, model.damper_weigh, y, h, inp0, inp1, damper.packed, u,
+                                  ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp, tol, have_jac)
+        return st, err, ws.ytmp.copy()
+
+    checked = 0
+    for k in range(0, t.size - 1, 7):
+        y, inp0, inp1 = states[k].copy(), inputs[k], inputs[k + 1]
+        reused, fresh = fast.Workspace(n), fast.Workspace(n)
+        st, _, _ = trial(reused, y, 2.5e-4, inp0, inp1, False)
+        if st != fast.OK:
+            continue
+        f0, jac0 = np.zeros(n), np.zeros((n, n))
+        assert damper.rhs(y, inp0, damper.packed, u, f0, jac0, True) == fast.OK
+        assert np.array_equal(reused.f, f0) and np.array_equal(reused.jac, jac0), k
+        half = 0.5 * (inp0 + inp1)
+        again = trial(reused, y, 1.25e-4, inp0, half, True)
+        assert again[0] == fast.OK
+        first = trial(fresh, y, 1.25e-4, inp0, half, False)
+        assert again[1] == first[1] and np.array_equal(again[2], first[2]), k
+        checked += 1
+    assert checked >= 50
+
+
 # --- the Jacobian through valve events -----------------------------------------------------
 
 def _one_sided(damper, y, inp, j, sign):
