@@ -32,7 +32,6 @@ A failed car's other entries are those of its last good step, its reward terms z
 
 from __future__ import annotations
 
-import operator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -58,10 +57,6 @@ REPORT_FLOATS = {
 #: bool entries read from the report row (set when > 0)
 REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": kn.R_BO_C,
                 "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
-# the single env's info reads the report row once, as a list: these pick its entries
-_GET_FLOATS = operator.itemgetter(*REPORT_FLOATS.values())
-_GET_FLAGS = operator.itemgetter(*REPORT_FLAGS.values())
-_POSITIVE = (0.0).__lt__
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
 FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order
@@ -95,11 +90,29 @@ def car_infos(core: SimCore) -> list[dict[str, Any]]:
     return infos
 
 
-def _info(time_s: float, row: list, valves: np.ndarray, speed: float, terms: list, car: list, failed: bool,
-          reason: str) -> dict[str, Any]:
-    """One car's info from its report row (a list) and its other values, in the order of ``KEYS``."""
-    return dict(zip(KEYS, (time_s, *_GET_FLOATS(row), valves, *map(_POSITIVE, _GET_FLAGS(row)), speed, *terms,
-                           *car, failed, reason)))
+def _info_builder():
+    """``_info(time_s, row, valves, speed, terms, car, failed, reason)``: one car's info from its
+    report row (a list) and its other values, in the order of ``KEYS``.
+
+    Generated from the tables above as one function that copies a dict already holding every
+    key and stores each value under its constant key (``row[R_FD]``, ``row[R_BO_R] > 0.0``, ...).
+    That takes 1.5 us against 3.5 us for ``dict(zip(KEYS, values))``, which also builds the
+    value tuple and grows the dict's table as it fills (measured for the single env's step,
+    whose whole Python part is ~20 us)."""
+    stores = ["time_s"] + [f"row[{col}]" for col in REPORT_FLOATS.values()] + ["valves"]
+    stores += [f"row[{col}] > 0.0" for col in REPORT_FLAGS.values()] + ["speed"]
+    stores += [f"terms[{j}]" for j in range(len(REWARD_KEYS))] + [f"car[{j}]" for j in range(len(CAR_KEYS))]
+    stores += ["failed", "reason"]
+    assert len(stores) == len(KEYS)
+    body = "\n".join(f"    info[{key!r}] = {value}" for key, value in zip(KEYS, stores))
+    source = (f"def _info(time_s, row, valves, speed, terms, car, failed, reason):\n    info = _EMPTY.copy()\n"
+              f"{body}\n    return info\n")
+    namespace = {"_EMPTY": dict.fromkeys(KEYS)}
+    exec(compile(source, f"<{__name__}._info>", "exec"), namespace)
+    return namespace["_info"]
+
+
+_info = _info_builder()
 
 
 def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
