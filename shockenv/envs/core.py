@@ -378,10 +378,12 @@ class SimCore:
         r[kn.R_U0:kn.R_U3 + 1] = u
 
     # --- step ---------------------------------------------------------------------------
-    def step(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, actions: np.ndarray, active: np.ndarray,
+             out: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """One control step of the ``active`` cars under ``actions`` (rows in [-1, 1], float64):
         the valve targets, the physics, the observations and the reward terms. Returns every
-        car's reward (0 for inactive cars) and whether its episode is truncated now. A car
+        car's reward (0 for inactive cars) and whether its episode is truncated now, in ``out``
+        (a float and a bool array of ``n``, reused by the single env) if given. A car
         whose physics fails raises ``SolverError`` (``failures="raise"``) or is flagged
         (``failed``), truncated, given reward 0 and left as before the step (``"flag"``).
 
@@ -389,7 +391,16 @@ class SimCore:
         and the observation rows), the whole step is one compiled call (``stepper.control_step``),
         bit for bit what the Python path below computes."""
         if self._compiled_step:
-            return self._step_compiled(actions, active)
+            return self._step_compiled(actions, active, out)
+        rewards, truncated = self._step_python(actions, active)
+        if out is None:
+            return rewards, truncated
+        np.copyto(out[0], rewards)
+        np.copyto(out[1], truncated)
+        return out
+
+    def _step_python(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``step`` with the observation (preview, velocity estimates) in Python."""
         cars = slice(None) if self.n == 1 and active[0] else cars_of(active)
         every = isinstance(cars, slice)  # all cars step: whole-array arithmetic
         stepper.valve_targets(active, actions, self.targets)
@@ -420,10 +431,11 @@ class SimCore:
             truncated |= failed
         return rewards, truncated
 
-    def _step_compiled(self, actions: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _step_compiled(self, actions: np.ndarray, active: np.ndarray,
+                       out: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray]:
         """``step`` as one compiled call (``stepper.control_step``); failures as in ``_advance_physics``."""
         self._save_state()
-        rewards, truncated = np.empty(self.n), np.empty(self.n, dtype=bool)
+        rewards, truncated = (np.empty(self.n), np.empty(self.n, dtype=bool)) if out is None else out
         if self.n > 1:
             with _PARALLEL_LOCK:
                 bad = stepper.control_step(True, self.full, active, actions, self.max_steps, rewards, truncated,

@@ -149,6 +149,10 @@ class MonoShockEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._core.n_obs,), dtype=np.float32)
         self._active = np.ones(1, dtype=bool)
         self._action_shape = self.action_space.shape
+        # the step's buffers: the checked action (one row), and the core's reward and truncation
+        # (no view of them is kept: a pickled copy would have it as an array of its own)
+        self._actions = np.zeros((1, n_act))
+        self._outcome = (np.zeros(1), np.zeros(1, dtype=bool))
         self._renderer = None
         self._needs_reset = True
 
@@ -174,9 +178,9 @@ class MonoShockEnv(gym.Env):
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        a = check_action(action, self._action_shape, "action")
+        check_action(action, self._action_shape, "action", self._actions[0])
         try:
-            rewards, truncated = self._core.step(a.reshape(1, -1), self._active)
+            rewards, truncated = self._core.step(self._actions, self._active, self._outcome)
         except SolverError:
             self._needs_reset = True  # the state is that of the failed step: start a new episode
             raise
@@ -206,25 +210,32 @@ class MonoShockEnv(gym.Env):
             self._renderer = None
 
 
-def check_action(action, shape: tuple[int, ...], name: str) -> np.ndarray:
-    """The action as float64, clipped to [-1, 1]; wrong shapes and NaN/inf raise ``ValueError``.
-    One pass over the entries (a single env's few entries as Python floats: cheaper than numpy
-    reductions): a finite sum means no NaN or inf, and the range check decides the clip."""
+def check_action(action, shape: tuple[int, ...], name: str, out: np.ndarray | None = None) -> np.ndarray:
+    """The action as float64, clipped to [-1, 1] (written into ``out``, a float64 array of
+    ``shape``, if given); wrong shapes and NaN/inf raise ``ValueError``.
+
+    A single env's action (a 1-D array of a few entries) is checked as Python floats, cheaper
+    than numpy reductions: a finite sum means no NaN or inf, and the range check decides the
+    clip. Larger arrays take one min and one max (finite min + max: no NaN or inf)."""
+    if type(action) is np.ndarray and action.ndim == 1 and action.shape == shape and action.size <= 8:
+        values = action.tolist()
+        if math.isfinite(sum(values)) and -1.0 <= min(values) and max(values) <= 1.0:
+            if out is None:
+                return np.array(values)
+            out[:] = values
+            return out
     a = np.asarray(action, dtype=np.float64)
     if a.shape != shape:
         raise ValueError(f"{name} has shape {np.shape(action)}, expected {shape}")
-    if a.size <= 8:
-        values = a.ravel().tolist()
-        lo, hi, total = min(values), max(values), sum(values)
-    else:
-        lo, hi = a.min(), a.max()
-        total = lo + hi
-    if not math.isfinite(total):
-        if not np.isfinite(a).all():
-            raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")
-    elif -1.0 <= lo and hi <= 1.0:
+    lo, hi = a.min(), a.max()
+    if not math.isfinite(lo + hi) and not np.isfinite(a).all():
+        raise ValueError(f"{name} = {np.asarray(action)!r}: contains NaN or infinite values")
+    if not (-1.0 <= lo and hi <= 1.0):
+        a = a.clip(-1.0, 1.0)
+    if out is None:
         return a
-    return a.clip(-1.0, 1.0)
+    out[...] = a
+    return out
 
 
 def frame_data(core: SimCore, i: int):
