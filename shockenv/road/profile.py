@@ -13,9 +13,11 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from shockenv import _checks
+from shockenv._jit import NJIT
 
 FloatArray = NDArray[np.float64]
 
@@ -31,6 +33,30 @@ def _checked_copy(name: str, values: ArrayLike) -> FloatArray:
     if bad.size:
         raise ValueError(f"{name} must be finite; {name}[{bad[0]}]={array[bad[0]]!r}")
     return array
+
+
+@njit(**NJIT)
+def _search_right(x: FloatArray, q: FloatArray) -> NDArray[np.int64]:
+    """``np.searchsorted(x, q, side="right")`` for increasing ``x`` and 1-D ``q``: a walk along
+    ``x`` while ``q`` ascends (O(len(x) + len(q)); the env samples its whole road at increasing
+    distances at each reset, 2-3x faster than numpy's binary searches), a binary search at each
+    step back. NaN goes to the end, as numpy sorts it."""
+    n = x.shape[0]
+    out = np.empty(q.shape[0], dtype=np.int64)
+    j = 0
+    previous = -np.inf
+    for k in range(q.shape[0]):
+        v = q[k]
+        if v != v:
+            out[k] = n
+            continue
+        if v < previous:
+            j = np.searchsorted(x, v, side="right")
+        while j < n and x[j] <= v:
+            j += 1
+        out[k] = j
+        previous = v
+    return out
 
 
 def _read_only(array: FloatArray) -> FloatArray:
@@ -146,7 +172,10 @@ class RoadProfile:
         numpy.ndarray or numpy.float64
             Slope in m/m, same shape as ``x_m``.
         """
-        return self._dzdx[np.searchsorted(self._x, x_m, side="right")]
+        q = np.asarray(x_m)
+        if q.ndim == 1 and q.dtype == np.float64:
+            return self._dzdx[_search_right(self._x, q)]
+        return self._dzdx[np.searchsorted(self._x, q, side="right")]
 
     def preview(self, x_m: ArrayLike, distances_m: ArrayLike) -> FloatArray:
         """Road heights ahead of ``x_m``: ``height(x_m + d)`` for each look-ahead distance ``d``.

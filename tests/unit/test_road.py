@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import signal
 
 from shockenv import road
@@ -185,6 +187,29 @@ def test_profile_interpolation_slope_and_preview() -> None:
     shifted = p.translated(distance_m=10.0, height_m=-0.2)
     np.testing.assert_allclose(shifted.x_m, [10.0, 11.0, 13.0])
     np.testing.assert_allclose(shifted.z_m, [-0.2, 0.0, -0.4])
+
+
+@settings(max_examples=200, deadline=None)
+@given(steps=st.lists(st.floats(1e-3, 10.0), min_size=1, max_size=60),
+       queries=st.lists(st.one_of(st.floats(-5.0, 400.0), st.sampled_from([0.0, 1.0, np.inf, -np.inf, np.nan])),
+                        max_size=80),
+       on_samples=st.lists(st.integers(0, 60), max_size=20), ascending=st.booleans())
+def test_slope_indexes_exactly_as_numpy_searchsorted(steps, queries, on_samples, ascending) -> None:
+    """``slope`` finds its segment with a compiled walk (``profile._search_right``) for 1-D
+    float queries: it must pick exactly numpy's ``searchsorted(side="right")`` index, for
+    ascending queries (the env's road samples), queries that step back, queries on the
+    samples themselves, beyond the ends, infinite and NaN."""
+    from shockenv.road.profile import _search_right
+
+    x = np.cumsum(np.array(steps))
+    q = np.array(queries + [x[min(i, x.size - 1)] for i in on_samples], dtype=float)
+    if ascending:
+        q = np.sort(q)
+    assert np.array_equal(_search_right(x, q), np.searchsorted(x, q, side="right"))
+    if x.size >= 2:
+        p = road.RoadProfile(x, np.sin(x))
+        expected = p._dzdx[np.searchsorted(p._x, q, side="right")]
+        assert np.array_equal(p.slope(q), expected, equal_nan=True)
 
 
 @pytest.mark.parametrize(
