@@ -21,7 +21,7 @@ import tempfile
 from collections.abc import MutableMapping
 from pathlib import Path
 
-__all__ = ["CACHE", "FASTMATH", "NJIT", "NJIT_EXACT", "NJIT_UNCACHED", "configure_cache", "invalidate_stale_kernels",
+__all__ = ["CACHE", "FASTMATH", "NJIT", "NJIT_EXACT", "NJIT_UNCACHED", "PIPELINE", "configure_cache", "invalidate_stale_kernels",
            "kernel_cache_dir"]
 
 
@@ -123,7 +123,7 @@ CACHE: bool = configure_cache()
 if CACHE:
     invalidate_stale_kernels()
 
-#: numba options of every shockenv kernel (``@njit(**NJIT)``). ``error_model="numpy"``: a division
+#: numba options of every shockenv kernel (``@njit(**NJIT)``, below). ``error_model="numpy"``: a division
 #: by zero gives inf or NaN, which the solver's and the health guard's non-finite checks turn
 #: into a status (shockenv.envs.kernel), instead of a ZeroDivisionError raised out of compiled
 #: code; it also spares a branch per division (the compiled control step ~16 % faster, results
@@ -135,11 +135,63 @@ if CACHE:
 #: assume away NaN or inf (``nnan``/``ninf`` would drop the non-finite checks above) or reorder
 #: sums (``reassoc``).
 FASTMATH = {"contract", "arcp"}
-NJIT = {"cache": CACHE, "error_model": "numpy", "fastmath": FASTMATH}
-#: the same for kernels that take compiled functions as arguments (numba cannot cache those)
-NJIT_UNCACHED = {"cache": False, "error_model": "numpy", "fastmath": FASTMATH}
-#: without the fast-math flags, for a kernel whose results are defined bit for bit by NumPy
-#: arithmetic (the reward terms: ``tests/unit/test_reward_kernel.py``). ``fastmath=False`` is
-#: spelled out: numba gives a callee that leaves it unset its caller's flags, and keeps that
-#: compiled copy for Python's calls too
-NJIT_EXACT = {"cache": CACHE, "error_model": "numpy", "fastmath": False}
+
+
+def _scalar_loops_compiler():
+    """numba's compiler pipeline with LLVM's loop vectorizer off while a shockenv kernel compiles.
+
+    numba links a callee's optimised IR into every caller and optimises it again there, so the
+    compiled control step holds its own copy of the LU factorisation (and of everything else),
+    optimised again at each level of calls. In those later rounds the loop vectorizer turned the
+    12-state factorisation's short loops into two-wide vector code (1388 lines of assembly in the
+    control step's copy against 403 without it), 2.7x slower: the control step loaded from the
+    cache, which runs its own copies, took 29 us against 24 us right after compiling, where the
+    calls happened to reach the callees' first, once-optimised copies. Without the vectorizer
+    both take 24 us (the kernels' loops are a dozen entries long; none gains from vector code;
+    ``scripts/bench_env.py``, README "Speed"). The switch is numba's
+    ``config.LOOP_VECTORIZE``, read while a library is optimised; it is set only for the
+    duration of a shockenv compile (numba compiles under one global lock), so other numba code
+    in the process keeps its own setting."""
+    from numba.core import compiler, config
+
+    class ScalarLoopsCompiler(compiler.Compiler):
+        def _compile_core(self):
+            saved = config.LOOP_VECTORIZE
+            config.LOOP_VECTORIZE = 0
+            try:
+                return super()._compile_core()
+            finally:
+                config.LOOP_VECTORIZE = saved
+
+    return ScalarLoopsCompiler
+
+
+def _kernel_options() -> dict[str, dict]:
+    """The numba options below, made on first use: they hold the compiler pipeline, whose module
+    imports numba, and ``import shockenv`` alone should not (numba reads its threading layer
+    from the environment that ``shockenv/__init__.py`` sets first)."""
+    pipeline = _scalar_loops_compiler()
+    return {
+        "PIPELINE": pipeline,
+        "NJIT": {"cache": CACHE, "error_model": "numpy", "fastmath": FASTMATH, "pipeline_class": pipeline},
+        # the same for kernels that take compiled functions as arguments (numba cannot cache those)
+        "NJIT_UNCACHED": {"cache": False, "error_model": "numpy", "fastmath": FASTMATH, "pipeline_class": pipeline},
+        # without the fast-math flags, for a kernel whose results are defined bit for bit by NumPy
+        # arithmetic (the reward terms: tests/unit/test_reward_kernel.py). fastmath=False is spelled
+        # out: numba gives a callee that leaves it unset its caller's flags, and keeps that compiled
+        # copy for Python's calls too
+        "NJIT_EXACT": {"cache": CACHE, "error_model": "numpy", "fastmath": False, "pipeline_class": pipeline},
+    }
+
+
+_OPTIONS: dict[str, dict] = {}
+
+
+def __getattr__(name: str):
+    """``NJIT``, ``NJIT_UNCACHED``, ``NJIT_EXACT`` (options of every shockenv kernel:
+    ``@njit(**NJIT)``) and ``PIPELINE`` (their compiler pipeline), made on first access."""
+    if name in ("PIPELINE", "NJIT", "NJIT_UNCACHED", "NJIT_EXACT"):
+        if not _OPTIONS:
+            _OPTIONS.update(_kernel_options())
+        return _OPTIONS[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
