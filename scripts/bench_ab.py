@@ -7,8 +7,8 @@
 On a shared machine two runs of the same code can differ by 10-20 %, so a speed-up is measured
 here as a ratio of paired rounds: the revision's package (``git archive`` into a temporary folder)
 and the working tree's each run in a child process of its own (one numba thread, one BLAS thread)
-that builds ``gymnasium.make("MonoShock-v0")``, compiles and warms up, and then steps it for one
-round whenever the parent asks. The children take turns (the order alternating each round), so
+that builds ``gymnasium.make("MonoShock-v0")`` with its kernels loaded from numba's cache (a
+child before it compiled them), warms up, and then steps it for one round whenever the parent asks. The children take turns (the order alternating each round), so
 a change of the machine's load falls on both; each round resets the env with the round's seed
 and steps it with the same random actions. Printed: each side's median CPU time per step and
 the median ratio revision / working tree of the rounds, with its quartiles.
@@ -77,6 +77,18 @@ def answer(child: subprocess.Popen) -> dict:
 
 
 def start(tree: Path, args: argparse.Namespace) -> subprocess.Popen:
+    """The measuring child of the package in ``tree``, ready. A first child compiles the kernels
+    into numba's cache and exits, so the measured one loads them from there, as every run after
+    a user's first does (a kernel loaded from the cache ran up to 1.2x slower than the same
+    kernel right after compiling before the loop vectorizer was switched off, shockenv._jit:
+    timing one side fresh and the other cached measured the cache, not the change)."""
+    warm_up = _child(tree, args)
+    warm_up.stdin.close()
+    warm_up.wait()
+    return _child(tree, args)
+
+
+def _child(tree: Path, args: argparse.Namespace) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1",
                OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     cmd = [sys.executable, str(Path(__file__).resolve()), "--_worker", "--fidelity", args.fidelity,
