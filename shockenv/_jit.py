@@ -147,8 +147,8 @@ def _scalar_loops_compiler():
     control step's copy against 403 without it), 2.7x slower: the control step loaded from the
     cache, which runs its own copies, took 29 us against 24 us right after compiling, where the
     calls happened to reach the callees' first, once-optimised copies. Without the vectorizer
-    both take 24 us (the kernels' loops are a dozen entries long; none gains from vector code;
-    ``scripts/bench_env.py``, README "Speed"). The switch is numba's
+    both take 24 us (a freshly compiled step was no slower without it; ``scripts/bench_ab.py``,
+    README "Kernels loaded from the cache"). The switch is numba's
     ``config.LOOP_VECTORIZE``, read while a library is optimised; it is set only for the
     duration of a shockenv compile (numba compiles under one global lock), so other numba code
     in the process keeps its own setting."""
