@@ -151,7 +151,14 @@ def _scalar_loops_compiler():
     README "Kernels loaded from the cache"). The switch is numba's
     ``config.LOOP_VECTORIZE``, read while a library is optimised; it is set only for the
     duration of a shockenv compile (numba compiles under one global lock), so other numba code
-    in the process keeps its own setting."""
+    in the process keeps its own setting.
+
+    The kernels that take compiled functions as arguments (``NJIT_UNCACHED``: the ROS2 steps,
+    the rig's loops) keep numba's own pipeline: compiled inside a cached kernel (the env's
+    control step) they compile under its setting, and compiled from Python (the rig) they are
+    compiled in every process, whose calls reach each callee's own once-optimised code, where
+    the vectorizer pays: the rig ran 1.08x faster with it (``scripts/bench_damper.py``,
+    error-controlled, 135 -> 147 rig seconds per second)."""
     from numba.core import compiler, config
 
     class ScalarLoopsCompiler(compiler.Compiler):
@@ -174,8 +181,9 @@ def _kernel_options() -> dict[str, dict]:
     return {
         "PIPELINE": pipeline,
         "NJIT": {"cache": CACHE, "error_model": "numpy", "fastmath": FASTMATH, "pipeline_class": pipeline},
-        # the same for kernels that take compiled functions as arguments (numba cannot cache those)
-        "NJIT_UNCACHED": {"cache": False, "error_model": "numpy", "fastmath": FASTMATH, "pipeline_class": pipeline},
+        # the same for kernels that take compiled functions as arguments (numba cannot cache those);
+        # numba's own pipeline (see _scalar_loops_compiler)
+        "NJIT_UNCACHED": {"cache": False, "error_model": "numpy", "fastmath": FASTMATH},
         # without the fast-math flags, for a kernel whose results are defined bit for bit by NumPy
         # arithmetic (the reward terms: tests/unit/test_reward_kernel.py). fastmath=False is spelled
         # out: numba gives a callee that leaves it unset its caller's flags, and keeps that compiled
