@@ -214,10 +214,12 @@ def check_action(action, shape: tuple[int, ...], name: str, out: np.ndarray | No
     """The action as float64, clipped to [-1, 1] (written into ``out``, a float64 array of
     ``shape``, if given); wrong shapes and NaN/inf raise ``ValueError``.
 
-    A single env's action (a 1-D array of a few entries) is checked as Python floats, cheaper
-    than numpy reductions: a finite sum means no NaN or inf, and the range check decides the
-    clip. Larger arrays take one min and one max (finite min + max: no NaN or inf)."""
-    if type(action) is np.ndarray and action.ndim == 1 and action.shape == shape and action.size <= 8:
+    A single env's action (a 1-D float array of a few entries) is checked as Python floats,
+    cheaper than numpy reductions: a finite sum means no NaN or inf, and the range check decides
+    the clip. Other input (larger arrays, other dtypes, lists) is converted to float64 first and
+    takes one min and one max (finite min + max: no NaN or inf)."""
+    if (type(action) is np.ndarray and action.ndim == 1 and action.dtype.kind == "f" and action.shape == shape
+            and action.size <= 8):
         values = action.tolist()
         if math.isfinite(sum(values)) and -1.0 <= min(values) and max(values) <= 1.0:
             if out is None:

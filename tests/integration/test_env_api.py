@@ -576,6 +576,20 @@ def test_non_finite_actions_raise_and_leave_the_state_alone(bad):
     assert_bitwise_equal(env.step(a)[:2], ref.step(a)[:2])
 
 
+def test_checked_actions_are_float64_whatever_their_dtype():
+    """The single env's fast path (a few float entries as Python floats) and the general one
+    (anything else, converted first) give the same float64 action; text raises ValueError."""
+    from shockenv.envs.monoshock import check_action
+
+    for action in ([1, 0], np.array([1, 0]), np.array([True, False]), np.array([1.0, 0.0], np.float32),
+                   np.array([1.0, 0.0]), np.array([3.0, 0.0], np.float16)):
+        checked = check_action(action, (2,), "action")
+        assert checked.dtype == np.float64
+        np.testing.assert_array_equal(checked, [1.0, 0.0])
+    with pytest.raises(ValueError, match="could not convert"):
+        check_action(np.array(["a", "b"]), (2,), "action")
+
+
 @pytest.mark.parametrize("shape", [(3,), (1,), (), (2, 2)])
 def test_wrong_size_action_raises(shape):
     env = make()
