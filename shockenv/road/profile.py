@@ -173,7 +173,9 @@ class RoadProfile:
             Slope in m/m, same shape as ``x_m``.
         """
         q = np.asarray(x_m)
-        if q.ndim == 1 and q.dtype == np.float64:
+        # the compiled walk for the env's queries; only for the one array type it is compiled for
+        # (a strided or read-only query would compile and cache another copy: numpy's search then)
+        if q.ndim == 1 and q.dtype == np.float64 and q.flags.c_contiguous and q.flags.writeable:
             return self._dzdx[_search_right(self._x, q)]
         return self._dzdx[np.searchsorted(self._x, q, side="right")]
 

@@ -210,6 +210,10 @@ def test_slope_indexes_exactly_as_numpy_searchsorted(steps, queries, on_samples,
         p = road.RoadProfile(x, np.sin(x))
         expected = p._dzdx[np.searchsorted(p._x, q, side="right")]
         assert np.array_equal(p.slope(q), expected, equal_nan=True)
+        frozen, strided = q.copy(), np.repeat(q, 2)[::2]  # the queries numpy searches instead
+        frozen.flags.writeable = False
+        assert np.array_equal(p.slope(frozen), expected, equal_nan=True)
+        assert np.array_equal(p.slope(strided), expected, equal_nan=True)
 
 
 @pytest.mark.parametrize(
