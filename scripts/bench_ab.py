@@ -8,9 +8,10 @@ On a shared machine two runs of the same code can differ by 10-20 %, so a speed-
 here as a ratio of paired rounds: the revision's package (``git archive`` into a temporary folder)
 and the working tree's each run in a child process of its own (one numba thread, one BLAS thread)
 that builds ``gymnasium.make("MonoShock-v0")`` with its kernels loaded from numba's cache (a
-child before it compiled them), warms up, and then steps it for one round whenever the parent asks. The children take turns (the order alternating each round), so
-a change of the machine's load falls on both; each round resets the env with the round's seed
-and steps it with the same random actions. Printed: each side's median CPU time per step and
+child before it compiled them), warms up, and then steps it for one round whenever the parent
+asks. The children take turns (the order alternating each round), so a change of the machine's
+load falls on both; each round resets the env with the round's seed and steps it with the same
+random actions. Printed: each side's median CPU time per step and
 the median ratio revision / working tree of the rounds, with its quartiles.
 """
 

@@ -21,8 +21,8 @@ import tempfile
 from collections.abc import MutableMapping
 from pathlib import Path
 
-__all__ = ["CACHE", "FASTMATH", "NJIT", "NJIT_EXACT", "NJIT_UNCACHED", "PIPELINE", "configure_cache", "invalidate_stale_kernels",
-           "kernel_cache_dir"]
+__all__ = ["CACHE", "FASTMATH", "NJIT", "NJIT_EXACT", "NJIT_UNCACHED", "PIPELINE", "configure_cache",
+           "invalidate_stale_kernels", "kernel_cache_dir"]
 
 
 def _writable(folder: Path) -> bool:
