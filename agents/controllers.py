@@ -2,8 +2,9 @@
 
 Every controller here reads only measurable signals (``info["sensors"]``: body acceleration,
 wheel acceleration, ride height) and estimates the velocities it needs with
-``VelocityEstimator``, except the two oracle bounds registered here (``oracle``,
-``oracle_ideal_valve``; agents/oracle.py), which read the true state and declare it.
+``VelocityEstimator``, except the three oracle bounds registered here (``oracle``,
+``oracle_ideal_valve``, ``oracle_preview``; agents/oracle.py), which read the true state (the
+last also the true road ahead) and declare it.
 Force-based laws (continuous skyhook, groundhook, hybrid) turn their desired force into a valve
 firmness through the damper's own inverse map; switching laws (on-off skyhook, ADD, Mixed
 SH-ADD) pick the firmest or softest setting.
@@ -43,7 +44,7 @@ from shockenv.resources import config_dir
 
 from .estimators import PreviewRoadVelocity, VelocityEstimator
 from .inverse import firmness_action, force_map
-from .oracle import Oracle, OracleIdealValve
+from .oracle import Oracle, OracleIdealValve, OraclePreview
 
 
 @dataclass
@@ -224,9 +225,10 @@ CONTROLLERS = {
     # bounds, not baselines: true states no car measures (agents/oracle.py, signal class "oracle")
     "oracle": Oracle,
     "oracle_ideal_valve": OracleIdealValve,
+    "oracle_preview": OraclePreview,  # also reads the true road ahead: the preview task's bound
 }
 #: the oracle bounds: shown beside the controllers, never counted as a baseline to beat
-ORACLE_CONTROLLERS: tuple[str, ...] = ("oracle", "oracle_ideal_valve")
+ORACLE_CONTROLLERS: tuple[str, ...] = ("oracle", "oracle_ideal_valve", "oracle_preview")
 
 
 #: where tuned gains live, one YAML per controller (scripts/tune_baselines.py writes them)

@@ -36,6 +36,11 @@ the valve reaches its command within the first physics substep) and refuses any 
 so a row labelled "ideal valve" can never silently run the 10 ms actuator. Its weights are
 tuned by the same procedure under the same tyre-load cap (scripts/tune_baselines.py), so the
 two rows sit at the same tyre load and their comfort differs by what the actuator costs.
+
+``OraclePreview`` adds the true road ahead (the bound of the road-preview task): the same cost,
+designed in discrete time at the control period, with the optimal feed-forward of the road
+velocity over the preview sensor's reach (``preview_design``); it is tuned under the preview
+law's tyre load.
 """
 
 from __future__ import annotations
@@ -297,10 +302,126 @@ class OracleIdealValve(Oracle):
                 f"MonoShockEnv(overrides={list(IDEAL_VALVE_OVERRIDES)!r}) for this row")
 
 
+# --------------------------------------------------------------------------- preview bound
+@dataclass(frozen=True)
+class PreviewDesign:
+    """The discrete-time design of :class:`OraclePreview` at the control period ``dt_s``.
+
+    ``x_{k+1} = ad x_k + bd u_k + gd w_k`` (zero-order hold of the force ``u`` and of the road
+    velocity ``w_k``, the mean over step ``k``); the optimal law ``u_k = -k x_k - sum_j
+    k_ff[j] w_{k+j}`` over ``j = 0 .. len(k_ff) - 1``."""
+
+    car: LinearCar
+    ad: np.ndarray
+    bd: np.ndarray
+    gd: np.ndarray
+    k: np.ndarray       # (n,) state feedback
+    k_ff: np.ndarray    # (n_preview,) feed-forward of the road velocity j steps ahead
+
+
+def discrete_cost(car: LinearCar, r: float, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Q, N, R)`` of the cost ``integral z'z + r u^2 dt`` over one hold period, exactly
+    (Van Loan 1978, "Computing integrals involving the matrix exponential", IEEE TAC 23(3)):
+    the state between samples follows the continuous model under the held force."""
+    n, m = car.a.shape[0], car.b.shape[1]
+    f = np.zeros((n + m, n + m))
+    f[:n, :n], f[:n, n:] = car.a, car.b
+    czu = np.hstack([car.cz, car.dz])
+    mw = czu.T @ czu
+    mw[n:, n:] += r
+    blk = np.block([[-f.T, mw], [np.zeros_like(f), f]]) * dt_s
+    e = sla.expm(blk)
+    phi = e[n + m:, n + m:]
+    qd = phi.T @ e[:n + m, n + m:]
+    qd = 0.5 * (qd + qd.T)
+    return qd[:n, :n], qd[:n, n:], qd[n:, n:]
+
+
+def preview_design(car: LinearCar, r: float, dt_s: float, n_preview: int) -> PreviewDesign:
+    """Discrete LQR with the road velocity known ``n_preview`` steps ahead (Tomizuka 1975,
+    "Optimal continuous finite preview problem", IEEE TAC 20(3), in its discrete form): with
+    ``P`` the Riccati solution, ``S = R + B'PB`` and ``A_c = A - BK``, the value function's
+    linear term gives ``u_k = -K x_k - S^-1 B' sum_j (A_c')^j P G w_{k+j}``."""
+    if not (math.isfinite(dt_s) and dt_s > 0):
+        raise ValueError(f"dt_s = {dt_s!r}: must be finite and > 0")
+    if n_preview < 0:
+        raise ValueError(f"n_preview = {n_preview!r}: must be >= 0")
+    n = car.a.shape[0]
+    f = np.zeros((n + 2, n + 2))
+    f[:n, :n], f[:n, n:n + 1], f[:n, n + 1:] = car.a, car.b, car.g
+    e = sla.expm(f * dt_s)
+    ad, bd, gd = e[:n, :n], e[:n, n:n + 1], e[:n, n + 1:]
+    q, nn, rr = discrete_cost(car, r, dt_s)
+    p = sla.solve_discrete_are(ad, bd, q, rr, s=nn)
+    s = rr + bd.T @ p @ bd
+    k = np.linalg.solve(s, bd.T @ p @ ad + nn.T)
+    acl_t = (ad - bd @ k).T
+    k_ff = np.empty(n_preview)
+    v = p @ gd  # (A_c')^j P G
+    for j in range(n_preview):
+        k_ff[j] = np.linalg.solve(s, bd.T @ v).item()
+        v = acl_t @ v
+    return PreviewDesign(car, ad, bd, gd, k[0], k_ff)
+
+
+@dataclass
+class OraclePreview(Oracle):
+    """:class:`Oracle` that also knows the road ahead: a bound for the road-preview task.
+
+    It reads the true road profile (no sensor noise) up to ``preview_distance_m`` ahead of the
+    tyre, the reach of the env's preview sensor (``shockenv.PREVIEW_OBSERVATION``, 5 m), and adds
+    the optimal feed-forward of the road velocity over that horizon (:func:`preview_design`).
+    The design is discrete at the control period: the state feedback is the discrete LQR of the
+    same cost (close to :class:`Oracle`'s continuous one at 200 Hz). The lag compensation
+    predicts the linear closed loop, road ahead included, that far. Past the end of the
+    episode's road the preview reads a level road."""
+
+    name: str = "oracle_preview"
+    preview_distance_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (math.isfinite(self.preview_distance_m) and 0.0 <= self.preview_distance_m <= 100.0):
+            raise ValueError(f"{type(self).__name__}.preview_distance_m = {self.preview_distance_m!r}: must be in "
+                             f"[0, 100] m")
+
+    def reset(self, env: Any, dt_s: float) -> None:
+        super().reset(env, dt_s)
+        speed = max(float(self._core.speeds[0]), 0.1)
+        car = linear_car(env.config.vehicle, speed, wk_order=self.wk_order, q_tyre=self.q_tyre_m2ps4,
+                         q_travel=self.q_travel_ps4)
+        self._lead = int(round(self.lag_compensation_s / dt_s))
+        n_preview = int(self.preview_distance_m / (speed * dt_s))
+        self.plan = preview_design(car, self.r_force_pkg2, dt_s, n_preview + self._lead)
+        self._n_sub = self._core.n_sub
+        self._dt = dt_s
+
+    def road_velocities(self) -> np.ndarray:
+        """The true road's mean velocity over each of the next control steps [m/s]."""
+        road, k0 = self._core.roads[0], int(self._core.ks[0])
+        idx = np.minimum(k0 + self._n_sub * np.arange(self.plan.k_ff.size + 1), road.shape[0] - 1)
+        return np.diff(road[idx, 0]) / self._dt
+
+    def act(self, obs, info) -> np.ndarray:
+        car = self.true_state()
+        self._xw = self._wk_ad @ self._xw + self._wk_bd * float(info["acc_sprung_mps2"])
+        self._x[:5], self._x[5:] = car, self._xw
+        w = self.road_velocities()
+        x, pl = self._x.copy(), self.plan
+        n_ff = pl.k_ff.size - self._lead
+        for i in range(self._lead):  # the linear loop ahead, over the valve's lag
+            u_i = -float(pl.k @ x) - float(pl.k_ff[:n_ff] @ w[i:i + n_ff])
+            x = pl.ad @ x + pl.bd[:, 0] * u_i + pl.gd[:, 0] * w[i]
+        u = -float(pl.k @ x) - float(pl.k_ff[:n_ff] @ w[self._lead:self._lead + n_ff])
+        self.last_force_n = u
+        return self.force_action(u, car[1] - car[3])
+
+
 def ideal_valve_overrides() -> list[str]:
     """The env overrides of the ideal-valve row (see :data:`IDEAL_VALVE_OVERRIDES`)."""
     return list(IDEAL_VALVE_OVERRIDES)
 
 
-__all__ = ["IDEAL_VALVE_OVERRIDES", "LinearCar", "Oracle", "OracleIdealValve", "ideal_valve_overrides",
-           "linear_car", "lqr_gain", "stationary_cost", "wk_state_space"]
+__all__ = ["IDEAL_VALVE_OVERRIDES", "LinearCar", "Oracle", "OracleIdealValve", "OraclePreview", "PreviewDesign",
+           "discrete_cost", "ideal_valve_overrides", "linear_car", "lqr_gain", "preview_design", "stationary_cost",
+           "wk_state_space"]

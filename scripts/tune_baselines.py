@@ -32,6 +32,9 @@ on the same road, averaged over the split's scenarios.
   bisection of q_tyre towards that tyre load); the Wk realisation order and the lag
   compensation on validation at those weights, by the front-relative a_w gain (the structures
   land at different tyre loads, which the front comparison puts on one footing).
+* **Preview bound** (``oracle_preview``, agents/oracle.py: the oracle plus the true road ahead):
+  the oracle's procedure, with the tuned preview law's tyre load as its cap and its own choice
+  of structure on validation.
 
     python scripts/tune_baselines.py --cache tune_cache.pkl   # writes configs/agents/*.yaml
     # (43 min measured on 2 cores shared with other jobs, ~6 500 episodes; a rerun with the same
@@ -39,6 +42,7 @@ on the same road, averaged over the split's scenarios.
     python scripts/tune_baselines.py --dry-run       # print only
     python scripts/tune_baselines.py --controllers hybrid oracle
     python scripts/tune_baselines.py --controllers skyhook_preview --cache tune_cache.pkl
+    python scripts/tune_baselines.py --controllers oracle_preview --cache tune_cache.pkl
     # (preview law alone, the grid below: 215 coarse points x 27 roads, then fine points on the 51
     #  tuning roads and 2 x 78 validation: 7 900 episodes with the passive ones; 17 min wall,
     #  1 590 s CPU, measured from an empty --cache on 2 cores shared with other jobs)
@@ -96,7 +100,14 @@ COARSE = {
     "oracle": {"q_tyre_m2ps4": [10.0, 30.0, 100.0], "r_force_pkg2": [1e-7, 1e-6, 1e-5]},
 }
 COARSE["oracle_ideal_valve"] = COARSE["oracle"]
-ORACLES = ("oracle", "oracle_ideal_valve")
+# the preview bound lowers the tyre load at given weights (the road ahead is known), so its cap
+# is met at smaller tyre weights
+COARSE["oracle_preview"] = {"q_tyre_m2ps4": [1.0, 3.0, 10.0, 30.0], "r_force_pkg2": [1e-7, 1e-6, 1e-5]}
+ORACLES = ("oracle", "oracle_ideal_valve", "oracle_preview")
+#: each bound's tyre-load cap: the law it is set beside (the preview bound beside the preview law)
+ORACLE_CAP_LAW = {"oracle": "hybrid", "oracle_ideal_valve": "hybrid", "oracle_preview": "skyhook_preview"}
+#: the order of tuning: each cap law before its bound
+TUNING_ORDER = ("hybrid", "oracle", "oracle_ideal_valve", *CLASSIC, *PREVIEW, "oracle_preview")
 #: grid axes searched geometrically in the fine stage (the others arithmetically)
 LOG_AXES = {"c_sky_nspm", "c_gnd_nspm", "c_nspm", "q_tyre_m2ps4", "r_force_pkg2", "alpha_s"}
 BOUNDS = {"min_firmness": (0.0, 1.0), "max_firmness": (0.0, 1.0), "alpha": (0.0, 1.0)}
@@ -283,17 +294,19 @@ def tune_classic(name: str, ev: Evaluator, log=print) -> dict:
 
 
 def tune_oracle(ev: Evaluator, best: dict, log=print, name: str = "oracle") -> dict:
-    """Weights on tuning under the hybrid law's tyre load; structure on validation.
+    """Weights on tuning under the tyre load of the law in ``ORACLE_CAP_LAW``; structure on validation.
 
     ``oracle_ideal_valve``: the same procedure for the weights on the instant valve, with the
     structure the oracle's validation chose (its lag compensation unused: the valve has no lag),
-    so the two rows meet the same tyre-load cap and differ by the actuator alone."""
-    if "hybrid" in best:  # the tyre-load cap: the hybrid law as tuned now, or as configs/agents has it
-        cap = {sp: best["hybrid"][sp][1] for sp in ("tuning", "validation")}
+    so the two rows meet the same tyre-load cap and differ by the actuator alone.
+    ``oracle_preview``: capped at the preview law's tyre load, its structure its own choice."""
+    law = ORACLE_CAP_LAW[name]
+    if law in best:  # the tyre-load cap: the law as tuned now, or as configs/agents has it
+        cap = {sp: best[law][sp][1] for sp in ("tuning", "validation")}
     else:
-        g = {k: v for k, v in controller_gains("hybrid").items() if k != "name"}
-        cap = {sp: ev.many([("hybrid", g)], sp)[0][1] for sp in ("tuning", "validation")}
-    if name == "oracle":
+        g = {k: v for k, v in controller_gains(law).items() if k != "name"}
+        cap = {sp: ev.many([(law, g)], sp)[0][1] for sp in ("tuning", "validation")}
+    if name in ("oracle", "oracle_preview"):
         structures = ORACLE_STRUCTURE
     else:
         chosen = best["oracle"]["gains"] if "oracle" in best else controller_gains("oracle")
@@ -308,7 +321,7 @@ def tune_oracle(ev: Evaluator, best: dict, log=print, name: str = "oracle") -> d
              "validation_front_gain": ev.front_gain(w, t, "validation")}
         if extra != structures[0]:
             c["tuning"] = ev.many([(name, g)], "tuning")[0]
-        log(f"  {name} {extra} validation: a_w {w:+.1%} tyre {t:+.1%} (hybrid's tyre {cap['validation']:+.1%}) "
+        log(f"  {name} {extra} validation: a_w {w:+.1%} tyre {t:+.1%} ({law}'s tyre {cap['validation']:+.1%}) "
             f"front gain {c['validation_front_gain']:+.2%}")
         cands.append(c)
     b = min(cands, key=lambda c: c["validation_front_gain"])
@@ -353,8 +366,8 @@ def run(names: list[str], *, workers: int = 2, log=print, on_done=None, cache_pa
             log(f"passive front ({sp}, firmness sweep): " + ", ".join(
                 f"({t:+.1%}, {w:+.1%})" for t, w in ev.front[sp]))
         best: dict[str, dict] = {}
-        # the hybrid law first: the oracle's tyre-load cap is the tuned hybrid law's
-        for name in dict.fromkeys(n for n in ("hybrid", *ORACLES, *CLASSIC, *PREVIEW) if n in names):
+        # each bound's cap law before it: its tyre-load cap is that law's as tuned now
+        for name in dict.fromkeys(n for n in TUNING_ORDER if n in names):
             best[name] = tune_oracle(ev, best, log, name) if name in ORACLES else tune_classic(name, ev, log)
             if on_done is not None:
                 on_done(name, best[name])
@@ -379,12 +392,13 @@ def write_configs(best: dict, folder: Path = ROOT / "configs" / "agents") -> Non
                  f"#   then on all tuning roads the fine points {b['fine']}:"]
         if name in ORACLES:
             cap = b["tyre_cap"]
-            lines += [f"#   weights minimise a_w with tyre load <= the tuned hybrid law's ({cap['tuning']:+.1%} "
+            law = ORACLE_CAP_LAW[name]
+            lines += [f"#   weights minimise a_w with tyre load <= the tuned {law} law's ({cap['tuning']:+.1%} "
                       f"vs passive nominal on tuning).",
                       f"# Validation: structure (wk_order, lag_compensation_s) among {b['structures']}",
-                      "#   at those weights," if name == "oracle" else
-                      "#   (the oracle's validation choice; an instant valve needs no lag compensation),",
-                      f"#   by the front-relative a_w gain ({b['validation_front_gain']:+.2%} on validation; hybrid's "
+                      "#   (the oracle's validation choice; an instant valve needs no lag compensation),"
+                      if name == "oracle_ideal_valve" else "#   at those weights,",
+                      f"#   by the front-relative a_w gain ({b['validation_front_gain']:+.2%} on validation; {law}'s "
                       f"tyre load there {cap['validation']:+.1%})."]
             if name == "oracle_ideal_valve":
                 lines.append("# Env: agents/oracle.py IDEAL_VALVE_OVERRIDES (instant valve, no rate limit).")
