@@ -2,21 +2,38 @@
 # the noisy road preview of MonoShockPreview-v0 (shockenv.PREVIEW_OBSERVATION: road heights 0.5 to
 # 5 m ahead every 0.5 m, 2 mm noise), domain randomisation as configs/train/ppo_sensors.yaml.
 #   shockenv train --algo ppo --config configs/train/ppo_preview.yaml
-# Warm start from the classic preview law (skyhook_preview, configs/agents/skyhook_preview.yaml),
-# the opponent this policy has to beat. Everything else is ppo_sensors.yaml's (see its header for
-# the observation, noise, delay and learning-rate choices), but for the valve rows, which the
-# preview law does not declare (its demonstrations come from an env without them).
-# Seed 1 of this file is shipped: agents/policies/ppo_preview/ (the seed chosen on `validation`;
+# Seed 2 of this file is shipped: agents/policies/ppo_preview/ (the seed chosen on `validation`;
 # its README has the results on `test` and on held-out cars).
-# Tried since, on `validation` (suite full), not adopted:
+#
+# Warm start from a privileged teacher: the preview bound oracle_preview (agents/oracle.py: the
+# clipped LQR on the true car state with the true road 5 m ahead). The demonstration episodes are
+# driven by the teacher, and the actor is fitted to the teacher's commands *from this file's
+# observation*: the teacher reads what no car measures, the policy never does (its inputs are
+# the sensors, the noisy preview, the speed and the velocity estimates; signal classes
+# accelerometers, ride height, preview). The clone is poor (action mean squared error 0.32,
+# against 0.044 for a clone of skyhook_preview): the sensors cannot tell what the true state
+# tells the teacher. PPO starts from there and improves on it (the evaluation roads' return
+# rises from about 700 at 100k steps to 1100 at 3M).
+# Everything else is the former recipe's, below: the teacher was the one change.
+# Chosen on `validation` (suite full, 72 ISO roads; shockenv evaluate RUN_s0 RUN_s1 RUN_s2 --suite
+# full --split validation --fidelity full --controllers passive_nominal,skyhook,mixed_sh_add,hybrid,skyhook_preview):
+# - the teacher, seed 0: +20.4 [+17.2, +21.4] pts, +8.2 [+5.1, +10.6] over skyhook_preview;
+# - then seeds 0/1/2: +20.4 / +20.2 / +20.5; as a family +20.4 [+19.5, +21.2], minus
+#   skyhook_preview +8.2 [+7.6, +8.8], minus mixed_sh_add +17.6 [+16.8, +18.3];
+# - the former recipe, the same but warm-started from skyhook_preview (the law it has to beat,
+#   cloned to 0.044): seeds +14.8 / +16.0 / +15.6, family +15.5 [+14.7, +16.3], minus
+#   skyhook_preview +3.4 [+2.8, +3.9]. On `test` it gave +2.5 [+1.8, +3.3] over skyhook_preview.
+# Wall-clock per seed here: about 10.5 minutes (demonstrations and warm start 1 minute, 566 s of
+# PPO at 5,700 steps/s, two trainings at once on the 2 cores).
+# Tried before the teacher (warm start from skyhook_preview), on `validation`, not adopted:
 # - road_holding 2.5, the front-aligned weight at skyhook_preview's point (scripts/front_weight.py),
 #   with gamma 0.95, gae_lambda 0.9, a constant learning rate 3e-4 and log_std_init -1.0 (with
 #   this file's settings PPO hardly moves off the law: the evaluation return stays flat). Seeds
 #   0/1/2: +16.0 / +14.0 / +8.1 pts (seed 2 slid to softer settings, tyre load +2 %); as a family
-#   +12.7 [+12.0, +13.4], minus skyhook_preview +0.6 [-0.0, +1.2], where this file's three seeds
-#   give +3.4 [+2.8, +3.9];
+#   +12.7 [+12.0, +13.4], minus skyhook_preview +0.6 [-0.0, +1.2], where the former recipe's three
+#   seeds give +3.4 [+2.8, +3.9];
 # - road_holding 4.5 with the same settings: beyond the front's firm end, +1.0 [-1.8, +3.8] over
-#   skyhook_preview at 800k steps; road_holding 0.5 and 1.0 with this file's settings: no
+#   skyhook_preview at 800k steps; road_holding 0.5 and 1.0 with the former settings: no
 #   movement off the law in 1.1M steps.
 MonoShock-v0:
   n_timesteps: 3000000
@@ -59,6 +76,6 @@ training:
     - {name: iso_C_20mps_s1, road_class: C, speed_mps: 20.0, road_seed: 1}
     - {name: iso_D_10mps_s1, road_class: D, speed_mps: 10.0, road_seed: 1}
   baselines: [passive_nominal, skyhook]
-  warm_start_controller: skyhook_preview
+  warm_start_controller: oracle_preview
   warm_start_episodes: 64
   warm_start_epochs: 50

@@ -319,16 +319,20 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
 
 
 def test_preview_config_trains_and_evaluates_on_its_own_observation(train_script, tmp_path):
-    """configs/train/ppo_preview.yaml, shrunk: the warm start from skyhook_preview runs on the
-    training env's observation (sensors, estimates, preview), and the evaluations during training
-    see the same rows as the policy (a layout mismatch fails in VecNormalize)."""
+    """configs/train/ppo_preview.yaml, shrunk: the warm start from the privileged teacher
+    oracle_preview (true state and road ahead) runs on the training env's observation (sensors,
+    estimates, preview: no oracle row), and the evaluations during training see the same rows as
+    the policy (a layout mismatch fails in VecNormalize)."""
+    from shockenv.envs.observation import obs_signals
+
     path = ROOT / "configs" / "train" / "ppo_preview.yaml"
     config = load_train_config(path, algo="ppo", overrides={
         **TINY, **TINY_ALGO["ppo"], "run.warm_start_episodes": 2, "run.warm_start_epochs": 1, "run.eval_freq": 256},
         seed=1, n_envs=2, total_timesteps=512)
     env = config.env_config()
     assert env.observation.sensor_estimates and env.observation.preview_distances_m
-    assert config.run.warm_start_controller == "skyhook_preview"
+    assert config.run.warm_start_controller == "oracle_preview"
+    assert obs_signals(env) == ("accelerometers", "ride_height", "preview")  # the teacher's inputs stay its own
     run_dir = train_script.run(config, tmp_path, progress_bar=False)
     ev = json.loads((run_dir / "eval.json").read_text())
     assert ev["training"]["timesteps"] >= 512

@@ -1,9 +1,9 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-15 22:04
+# resolved training configuration, written by scripts/train.py on 2026-12-24 09:00
 train:
   algo: ppo
   total_timesteps: 3000000
   n_envs: 16
-  seed: 1
+  seed: 2
   policy: MlpPolicy
   normalize:
     enabled: true
@@ -81,9 +81,14 @@ train:
     device: cpu
     progress_bar: true
     verbose: 0
-    warm_start_controller: skyhook_preview
+    warm_start_controller: oracle_preview
     warm_start_episodes: 64
     warm_start_epochs: 50
+    warm_start_action_noise: 0.0
+    warm_start_td_steps: 0
+    warm_start_bc_weight: 0.0
+    residual_controller: ''
+    residual_scale: 0.5
 env:
   fidelity: reduced
   vehicle:
@@ -276,5 +281,5 @@ env:
   control_rate_hz: 200.0
   physics_step_s: 0.00025
   solver_mode: adaptive
-  solver_rtol: 0.01
+  solver_rtol: 0.02
   episode_duration_s: 10.0
