@@ -52,6 +52,13 @@ Three options serve SAC, whose actor follows its critics' slope in the action:
 
 The policy that results is an ordinary SB3 policy of the observation alone: the controller is
 not needed to run it.
+
+The controller may also be a bound that reads the true state (``oracle``, ``oracle_preview``):
+a privileged teacher. Its demonstrations are driven by what no car measures, but the actor is
+fitted to its commands from the training env's observation, so a policy trained on a sensors
+observation still reads the sensors alone (``configs/train/ppo_preview.yaml`` warm-starts so).
+The fit is then the best the observation allows, not a copy: where the sensors cannot tell what
+the teacher knows, the clone's error stays large and the RL that follows has to make up for it.
 """
 
 from __future__ import annotations
