@@ -16,6 +16,10 @@
 # -0.4, -0.2, -0.3). The learning curves are flat (the evaluation roads' return stays at 880
 # +- 3 for the 800k steps): PPO stays at the law. The residual removes the clone's loss but finds
 # nothing beyond the law. 6 minutes per seed here (no warm start); `test` not read.
+# Tried since (seed 0, same command): trained on the full damper model, -0.1 [-0.2, -0.1]; with
+# larger batches and gentler steps (n_steps 2048, batch_size 2048, n_epochs 5, learning rate 1e-4,
+# gamma 0.98, gae_lambda 0.95, log_std_init -1.5, 4M steps, 11 minutes), +2.7 [+2.4, +3.0], -0.0
+# [-0.1, +0.1] against mixed_sh_add: the residual still finds nothing beyond the law.
 MonoShock-v0:
   n_timesteps: 800000
   policy: 'MlpPolicy'

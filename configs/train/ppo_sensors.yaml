@@ -32,6 +32,16 @@
 # +2.8], +2.4 [+2.1, +2.7]; against mixed_sh_add -0.4 [-0.5, -0.3], -0.2 [-0.3, -0.1],
 # -0.3 [-0.4, -0.2]. Seed 1, the highest, is shipped. Wall-clock: 6.5 minutes per seed here
 # (warm start 1 minute; 2,900 steps/s learning, one other training on the machine).
+# Tried since, on `validation` (same command), not adopted: the privileged teacher that carries
+# the preview task (agents/warm_start.py; configs/train/ppo_preview.yaml) with the no-preview
+# bound `oracle` as teacher (clone error 0.21): with this file's PPO settings, seed 0 at 800k
+# steps +2.5 [+2.1, +2.9], -0.2 [-0.5, +0.0] against mixed_sh_add, and at 3M steps +1.4 (slid to
+# firmer settings, -1.3); with the preview recipe's (learning rate 1e-4 decaying, gamma 0.99,
+# gae_lambda 0.95, log_std_init -1.5, 3M steps) seeds 0/1/2 +3.0 / +2.8 / +2.5, as a family +2.8
+# [+2.0, +3.6], +0.0 [-0.6, +0.7] against mixed_sh_add: level with the law, not beyond it.
+# Trained on the full damper model instead of the reduced one (this file, seed 0; the benchmark
+# runs the full model): +2.3 [+1.9, +2.6], -0.5 [-0.6, -0.4] against mixed_sh_add (the reduced
+# model's seed 0: -0.4), so the training model's mismatch is not what holds PPO back.
 # Without preview this recipe does not get past the best classic law: PPO stays within half a
 # point below mixed_sh_add. The room is small: the oracle LQR bound (full true state) gains
 # +3.5 [+2.8, +4.4] pts on `test`, against mixed_sh_add's +2.4.
