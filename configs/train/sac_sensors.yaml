@@ -32,6 +32,9 @@
 # -1.3 [-1.6, -1.0]; seeds 1 and 2 touch the bump stops on 2 and 3 roads. Seed 0, the highest,
 # is shipped. SAC ends near the front's soft end (a_w x0.65, tyre load x1.32 of passive nominal
 # on its evaluation roads), below the law it started from.
+# Tried since (seed 0, same command), not adopted: the no-preview bound `oracle` as a privileged
+# teacher in place of mixed_sh_add (clone error 0.24; the regulariser then pulls towards the
+# teacher's commands): +0.9 [+0.6, +1.2], -1.9 [-2.2, -1.5] against mixed_sh_add.
 # Without preview neither SAC nor PPO gets past the best classic law (see ppo_sensors.yaml); the
 # room is small (the oracle LQR bound, full true state: +3.5 [+2.8, +4.4] pts on `test`, against
 # mixed_sh_add's +2.4).
