@@ -14,6 +14,10 @@
 # - the same with warm_start_bc_weight 3.0 (this file): +8.9 [+7.4, +11.4], minus skyhook_preview
 #   -3.2 [-4.2, -1.5].
 # So SAC, held at the law, stays below it; PPO from the same warm start ends above it (+3 to +4).
+# - this file with the privileged teacher of configs/train/ppo_preview.yaml (oracle_preview)
+#   in place of skyhook_preview, seeds 0 and 1: +8.3 [+7.4, +9.3] and +8.0 [+6.8, +8.9], minus
+#   skyhook_preview -3.8 [-6.3, -1.3] and -4.1 [-6.7, -1.7]: the teacher that lifts PPO by five
+#   points leaves SAC where it was.
 MonoShock-v0:
   n_timesteps: 400000
   policy: 'MlpPolicy'
