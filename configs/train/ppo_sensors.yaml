@@ -38,7 +38,9 @@
 # steps +2.5 [+2.1, +2.9], -0.2 [-0.5, +0.0] against mixed_sh_add, and at 3M steps +1.4 (slid to
 # firmer settings, -1.3); with the preview recipe's (learning rate 1e-4 decaying, gamma 0.99,
 # gae_lambda 0.95, log_std_init -1.5, 3M steps) seeds 0/1/2 +3.0 / +2.8 / +2.5, as a family +2.8
-# [+2.0, +3.6], +0.0 [-0.6, +0.7] against mixed_sh_add: level with the law, not beyond it.
+# [+2.0, +3.6], +0.0 [-0.6, +0.7] against mixed_sh_add: level with the law, not beyond it. With
+# those settings and seed 0: 6M steps, +2.7, -0.0 [-0.5, +0.4]; chamber-pressure sensors added
+# (observation.sensor_pressures), 3M steps, +2.6, -0.2 [-0.6, +0.1].
 # Trained on the full damper model instead of the reduced one (this file, seed 0; the benchmark
 # runs the full model): +2.3 [+1.9, +2.6], -0.5 [-0.6, -0.4] against mixed_sh_add (the reduced
 # model's seed 0: -0.4), so the training model's mismatch is not what holds PPO back.
