@@ -244,12 +244,7 @@ class Oracle:
         self._size = env.action_space.shape[0]
         self._map = force_map(env.config.damper, env.config)
         # the road pole depends on the speed (set by the scenario at reset, before this call)
-        speed = float(self._core.speeds[0])
-        car, k = self.design(env.config.vehicle, max(speed, 0.1))
-        self.gain = k[0]
-        lead = 0.0 if self.ideal_valve else self.lag_compensation_s
-        if lead > 0.0:  # u(t + lead) = -K e^{(A - BK) lead} x(t) on the linear loop
-            self.gain = self.gain @ sla.expm((car.a - car.b @ k) * lead)
+        car = self._plan(env.config.vehicle, max(float(self._core.speeds[0]), 0.1), dt_s)
         nw = car.a.shape[0] - car.n_car
         # the Wk filter runs on the measured (step-mean) body acceleration: exact zero-order hold
         aw_, bw_, cw_, dw_ = wk_state_space(self.wk_order)
@@ -258,6 +253,19 @@ class Oracle:
         self._xw = np.zeros(nw)
         self._x = np.zeros(car.n_car + nw)
         self.last_force_n = 0.0
+
+    def _plan(self, vehicle: VehicleParams, speed_mps: float, dt_s: float) -> LinearCar:
+        """The episode's gains (``self.gain``) at the car's speed; returns the linear car."""
+        car, k = self.design(vehicle, speed_mps)
+        self.gain = k[0]
+        lead = 0.0 if self.ideal_valve else self.lag_compensation_s
+        if lead > 0.0:  # u(t + lead) = -K e^{(A - BK) lead} x(t) on the linear loop
+            self.gain = self.gain @ sla.expm((car.a - car.b @ k) * lead)
+        return car
+
+    def _force(self, x: np.ndarray) -> float:
+        """The force on the body [N] the law asks for in the augmented state ``x``."""
+        return -float(self.gain @ x)
 
     def true_state(self) -> np.ndarray:
         """``[z_s, zdot_s, z_u, zdot_u, z_r]`` of the car now (the env's report row)."""
@@ -269,7 +277,7 @@ class Oracle:
         # the Wk states after the last step, driven by its mean body acceleration
         self._xw = self._wk_ad @ self._xw + self._wk_bd * float(info["acc_sprung_mps2"])
         self._x[:5], self._x[5:] = car, self._xw
-        u = -float(self.gain @ self._x)
+        u = self._force(self._x)
         self.last_force_n = u
         return self.force_action(u, car[1] - car[3])
 
@@ -385,16 +393,15 @@ class OraclePreview(Oracle):
             raise ValueError(f"{type(self).__name__}.preview_distance_m = {self.preview_distance_m!r}: must be in "
                              f"[0, 100] m")
 
-    def reset(self, env: Any, dt_s: float) -> None:
-        super().reset(env, dt_s)
-        speed = max(float(self._core.speeds[0]), 0.1)
-        car = linear_car(env.config.vehicle, speed, wk_order=self.wk_order, q_tyre=self.q_tyre_m2ps4,
+    def _plan(self, vehicle: VehicleParams, speed_mps: float, dt_s: float) -> LinearCar:
+        car = linear_car(vehicle, speed_mps, wk_order=self.wk_order, q_tyre=self.q_tyre_m2ps4,
                          q_travel=self.q_travel_ps4)
         self._lead = int(round(self.lag_compensation_s / dt_s))
-        n_preview = int(self.preview_distance_m / (speed * dt_s))
+        n_preview = int(self.preview_distance_m / (speed_mps * dt_s))
         self.plan = preview_design(car, self.r_force_pkg2, dt_s, n_preview + self._lead)
         self._n_sub = self._core.n_sub
         self._dt = dt_s
+        return car
 
     def road_velocities(self) -> np.ndarray:
         """The true road's mean velocity over each of the next control steps [m/s]."""
@@ -402,19 +409,14 @@ class OraclePreview(Oracle):
         idx = np.minimum(k0 + self._n_sub * np.arange(self.plan.k_ff.size + 1), road.shape[0] - 1)
         return np.diff(road[idx, 0]) / self._dt
 
-    def act(self, obs, info) -> np.ndarray:
-        car = self.true_state()
-        self._xw = self._wk_ad @ self._xw + self._wk_bd * float(info["acc_sprung_mps2"])
-        self._x[:5], self._x[5:] = car, self._xw
+    def _force(self, x: np.ndarray) -> float:
         w = self.road_velocities()
-        x, pl = self._x.copy(), self.plan
+        pl = self.plan
         n_ff = pl.k_ff.size - self._lead
         for i in range(self._lead):  # the linear loop ahead, over the valve's lag
             u_i = -float(pl.k @ x) - float(pl.k_ff[:n_ff] @ w[i:i + n_ff])
             x = pl.ad @ x + pl.bd[:, 0] * u_i + pl.gd[:, 0] * w[i]
-        u = -float(pl.k @ x) - float(pl.k_ff[:n_ff] @ w[self._lead:self._lead + n_ff])
-        self.last_force_n = u
-        return self.force_action(u, car[1] - car[3])
+        return -float(pl.k @ x) - float(pl.k_ff[:n_ff] @ w[self._lead:self._lead + n_ff])
 
 
 def ideal_valve_overrides() -> list[str]:
