@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg as sla
@@ -55,15 +55,11 @@ from scipy import signal
 
 from shockenv.envs import kernel as kn
 from shockenv.metrics import iso2631
+from shockenv.metrics.iso2631 import WK_FACTORS, WkOrder, wk_state_space  # noqa: F401 (re-exported)
 from shockenv.vehicle.params import VehicleParams
 
 from .inverse import firmness_action, force_map
 
-WkOrder = Literal[4, 6, 8]
-#: which Wk factors (shockenv.metrics.iso2631) each order keeps
-WK_FACTORS: dict[int, tuple[str, ...]] = {8: ("high_pass", "low_pass", "transition", "step"),
-                                          6: ("high_pass", "transition", "step"),
-                                          4: ("transition", "step")}
 #: ISO 8608 lower band edge used for the road pole (RoadConfig's default, cycles/m)
 ROAD_N_MIN_CYCLES_PER_M = 0.011
 #: env overrides of an ideal valve: the smallest time constant and largest rate limit
@@ -76,34 +72,6 @@ IDEAL_RATE_LIMIT_PER_S = 1e5  # 10 full strokes of the valve per 1e-4 s substep
 
 
 # --------------------------------------------------------------------------- linear model
-def wk_state_space(order: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C, D) of the analog Wk weighting (ISO 2631-1 Annex A) with the factors of ``order``.
-
-    The factors are connected in series, each its own controllable canonical realisation, so
-    the states stay well scaled (no product polynomial of degree 8)."""
-    if order not in WK_FACTORS:
-        raise ValueError(f"wk_order = {order!r}: must be one of {sorted(WK_FACTORS)}")
-    sections = {name: (num, den) for name, num, den, _ in iso2631._analog_sections()}
-    a = np.zeros((0, 0))
-    b = np.zeros((0, 1))
-    c = np.zeros((1, 0))
-    d = np.ones((1, 1))
-    for name in WK_FACTORS[order]:
-        num, den = sections[name]
-        # iso2631 stores c0 + c1 s + c2 s^2; scipy wants the highest power first, monic, and
-        # the numerator without leading zeros (else scipy warns of bad conditioning)
-        den_hi = np.asarray(den[::-1], dtype=float)
-        num_hi = np.trim_zeros(np.asarray(num[::-1], dtype=float), "f") / den_hi[0]
-        ai, bi, ci, di = signal.tf2ss(num_hi, den_hi / den_hi[0])
-        n, m = a.shape[0], ai.shape[0]
-        # series: previous output y feeds section i: x_i' = A_i x_i + B_i (C x + D u)
-        a = np.block([[a, np.zeros((n, m))], [bi @ c, ai]])
-        b = np.vstack([b, bi @ d])
-        c = np.hstack([di @ c, ci])
-        d = di @ d
-    return a, b, c, d
-
-
 def wk_state_space_response(order: int, f_hz: np.ndarray) -> np.ndarray:
     """Complex response of :func:`wk_state_space` (for checks against ``iso2631.wk_analog``)."""
     a, b, c, d = wk_state_space(order)

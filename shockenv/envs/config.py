@@ -196,6 +196,12 @@ class ObservationConfig:
     sensor_estimates: bool = False
     # "sensors" mode: add the car's speed (its speedometer; every controller may read it)
     sensor_speed: bool = False
+    # "sensors" mode: add the states of the ISO 2631-1 Wk weighting filter run on the body
+    # accelerometer row the agent sees (the comfort metric's own filter; observation.py)
+    sensor_wk: bool = False
+    # "sensors" mode: add the previous control step's observation (every row before these): the
+    # trend of each signal, which a policy without memory cannot otherwise see
+    sensor_previous: bool = False
     accel_noise_std_mps2: float = 0.0
     height_noise_std_m: float = 0.0
     pressure_noise_std_pa: float = 0.0
@@ -207,7 +213,8 @@ class ObservationConfig:
         plain_fields(self)
         if self.mode not in ("full", "sensors"):
             _fail(self, "mode", "'full' or 'sensors'")
-        for name in ("sensor_pressures", "sensor_valves", "sensor_estimates", "sensor_speed"):
+        for name in ("sensor_pressures", "sensor_valves", "sensor_estimates", "sensor_speed", "sensor_wk",
+                     "sensor_previous"):
             if not isinstance(getattr(self, name), bool):
                 _fail(self, name, "true or false")
             if getattr(self, name) and self.mode != "sensors":

@@ -162,9 +162,8 @@ class SimCore:
         self.scenarios: list[Scenario | None] = [None] * n
         self._shadow: SimCore | None = None  # one passive car for the reward's passive reference
         # the whole control step as one compiled call (shockenv.envs.stepper) unless the observation
-        # needs Python between the physics and its rows (the preview's road profiles, the estimates)
-        om = self.observation_model
-        self._compiled_step = om.preview_m.size == 0 and om.n_estimates == 0
+        # needs Python between the physics and its rows (the preview's road profiles, the filters)
+        self._compiled_step = not self.observation_model.needs_python
         self._pack_arrays()
 
     def _packed_owners(self) -> dict[str, object]:

@@ -5,13 +5,22 @@ the height under it, over 0.05 m, with the white noise ``preview_noise_std_m`` (
 other sensors' noise at reset, one value per row and control step).
 
 With ``sensor_speed`` (sensors mode) a row reads the car's speed (its speedometer: what turns a
-preview distance into a time ahead). With ``sensor_estimates`` (sensors mode) the last rows are velocity estimates made from what
-the agent sees (the delayed, noisy accelerometer and ride-height rows): body and wheel velocity
+preview distance into a time ahead). With ``sensor_estimates`` (sensors mode) rows after those
+are velocity estimates made from what the agent sees (the delayed, noisy accelerometer and ride-height rows): body and wheel velocity
 by a leaky integrator of the accelerations, the stroke rate by a low-passed derivative of the
 ride height, the estimator the classic laws run on the same sensors
 (``shockenv.agents.estimators.VelocityEstimator``, whose filter gains are
 :func:`velocity_filter_gains`). A policy without memory cannot integrate an acceleration
 itself; with these rows it reads what a production controller's observer would give it.
+
+With ``sensor_wk`` (sensors mode) rows ``wk_state_<k>`` hold the states of the ISO 2631-1 Wk
+weighting (its transition and upward-step factors, the realisation the oracle bound's comfort
+cost uses) run on the body accelerometer row the agent sees, in balanced coordinates (each
+state equally excited and observed, :func:`wk_filter`): the memory of the body's motion that the
+comfort metric weighs. With ``sensor_previous`` (sensors mode) rows ``prev_<name>`` repeat every
+row before them as it was one control step earlier (at the first step: as it is now), so a
+policy without memory sees each signal's trend. Both are made from what every controller may
+read, and their signal classes are those of the rows they are made from.
 
 ``ObservationModel`` owns the observation layout (``labels``: name, unit, scale), the sensor
 state of ``n`` cars (the delay line ``history`` and each episode's noise draw) and turns the
@@ -28,8 +37,12 @@ from typing import Sequence
 import numpy as np
 from numba import njit
 
+import scipy.linalg as sla
+from scipy import signal
+
 from .. import road as roads
 from .._jit import NJIT
+from ..metrics import iso2631
 from . import kernel as kn
 from .config import EnvConfig
 
@@ -49,6 +62,29 @@ INTEGRATOR_CUTOFF_HZ = 0.1
 DIFFERENTIATOR_CUTOFF_HZ = 40.0
 #: the estimate rows of ``sensor_estimates``, in this order
 ESTIMATE_ROWS = ("est_zdot_sprung", "est_zdot_unsprung", "est_stroke_rate")
+#: the Wk realisation of ``sensor_wk`` (shockenv.metrics.iso2631.wk_state_space: transition and
+#: upward step; the band limits lie outside what a 200 Hz controller acts on)
+WK_OBS_ORDER = 4
+#: prefix of the ``sensor_previous`` rows
+PREVIOUS_PREFIX = "prev_"
+
+
+def wk_filter(dt_s: float, order: int = WK_OBS_ORDER) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(A, B, C, D) of the Wk weighting sampled every ``dt_s`` (zero-order hold: the accelerometer
+    row is the step's mean, held over the step), in balanced coordinates: its controllability and
+    observability Gramians are equal and diagonal (the Hankel singular values, largest first), so
+    a unit white input excites each state as much as the output sees it. ``x <- A x + B a``
+    with ``a`` the body acceleration [m/s^2]; the states are in m/s^2, the weighted acceleration
+    ``a_w = C x + D a``."""
+    a_c, b_c, c_c, d_c = iso2631.wk_state_space(order)
+    a, b, c, d, _ = signal.cont2discrete((a_c, b_c, c_c, d_c), dt_s, method="zoh")
+    wc = sla.solve_discrete_lyapunov(a, b @ b.T)
+    wo = sla.solve_discrete_lyapunov(a.T, c.T @ c)
+    lc = sla.cholesky(wc, lower=True)
+    u, s2, _ = np.linalg.svd(lc.T @ wo @ lc)
+    t = lc @ u / np.sqrt(np.sqrt(s2))  # x = T z
+    t_inv = np.linalg.inv(t)
+    return t_inv @ a @ t, (t_inv @ b)[:, 0], (c @ t)[0], float(d[0, 0])
 
 
 def velocity_filter_gains(dt_s: float, integrator_cutoff_hz: float = INTEGRATOR_CUTOFF_HZ,
@@ -82,7 +118,8 @@ Cars = slice | np.ndarray
 #: the signal class (shockenv.agents.base.SIGNALS) of each entry of the ``sensors`` mode
 SENSOR_SIGNALS = {"acc_sprung": "accelerometers", "acc_unsprung": "accelerometers", "ride_height": "ride_height",
                   "p_rod": "pressures", "p_head": "pressures", "est_zdot_sprung": "accelerometers",
-                  "est_zdot_unsprung": "accelerometers", "est_stroke_rate": "ride_height"}
+                  "est_zdot_unsprung": "accelerometers", "est_stroke_rate": "ride_height",
+                  **{f"wk_state_{k}": "accelerometers" for k in range(WK_OBS_ORDER)}}
 
 
 def obs_signals(config: EnvConfig) -> tuple[str, ...]:
@@ -96,6 +133,7 @@ def obs_signals(config: EnvConfig) -> tuple[str, ...]:
         return ("oracle",)
     out = []
     for name, _, _ in obs_labels(config):
+        name = name.removeprefix(PREVIOUS_PREFIX)  # a previous row reads what its row reads
         if name == "speed":  # the speedometer: readable by every controller (agents.base.ALWAYS_READABLE)
             continue
         sig = ("preview" if name.startswith("road_ahead_") else "valve_position" if name.startswith("valve_")
@@ -127,6 +165,10 @@ def obs_labels(config: EnvConfig) -> tuple[tuple[str, str, float], ...]:
         rows += [("speed", "m/s", SPEED_SCALE_MPS)]
     if ob.mode == "sensors" and ob.sensor_estimates:
         rows += [(name, "m/s", VELOCITY_SCALE_MPS) for name in ESTIMATE_ROWS]
+    if ob.mode == "sensors" and ob.sensor_wk:
+        rows += [(f"wk_state_{k}", "m/s2", BODY_ACC_SCALE_MPS2) for k in range(WK_OBS_ORDER)]
+    if ob.mode == "sensors" and ob.sensor_previous:
+        rows += [(PREVIOUS_PREFIX + name, unit, scale) for name, unit, scale in rows]
     return tuple(rows)
 
 
@@ -142,11 +184,19 @@ class ObservationModel:
         self._valves = ob.mode == "full" or ob.sensor_valves
         self.preview_m = np.asarray(ob.preview_distances_m, dtype=float)
         self.delay = ob.delay_steps if ob.mode == "sensors" else 0
-        # the measured rows go through the delay line; the speed and the estimates (the derived
-        # rows, last) are set at reset and made from the line's output
-        self.n_estimates = len(ESTIMATE_ROWS) if ob.mode == "sensors" and ob.sensor_estimates else 0
-        self._speed_row = ob.mode == "sensors" and ob.sensor_speed
-        self.n_measured = self.size - self.n_estimates - int(self._speed_row)
+        self._acc_row = [name for name, _, _ in self.labels].index("acc_sprung") if ob.mode == "sensors" else -1
+        # the measured rows go through the delay line; the speed, the estimates, the Wk states
+        # and the previous rows (the derived rows, last, in this order) are set at reset and
+        # made from the line's output
+        sensors = ob.mode == "sensors"
+        self.n_estimates = len(ESTIMATE_ROWS) if sensors and ob.sensor_estimates else 0
+        self.n_wk = WK_OBS_ORDER if sensors and ob.sensor_wk else 0
+        self._speed_row = sensors and ob.sensor_speed
+        n_current = self.size // 2 if sensors and ob.sensor_previous else self.size
+        self.n_previous = self.size - n_current
+        self.n_measured = n_current - self.n_estimates - self.n_wk - int(self._speed_row)
+        #: whether a step needs Python between the physics and the rows (the compiled step does not)
+        self.needs_python = bool(self.preview_m.size or self.n_estimates or self.n_wk or self.n_previous)
         self.derived = np.zeros((n, self.size - self.n_measured))  # scaled, as the agent sees them
         self.history = np.zeros((n, self.delay + 1, self.n_measured))  # row 0: what the agent sees now
         self.noise = np.zeros((n, self.max_steps + 1, self.n_measured))
@@ -161,6 +211,11 @@ class ObservationModel:
             self._est_rows = np.array([names.index(k) for k in ("acc_sprung", "acc_unsprung", "ride_height")])
             self._est_dt = 1.0 / config.control_rate_hz
             self._leak, self._alpha = velocity_filter_gains(self._est_dt)
+        # Wk filter state per car [m/s^2] (balanced coordinates) and its column in ``derived``
+        self.wk_states = np.zeros((n, self.n_wk))
+        self._wk_col = self._est_col + self.n_estimates
+        if self.n_wk:
+            self._wk_a, self._wk_b, _, _ = wk_filter(1.0 / config.control_rate_hz)
         p0 = config.damper.gas.pressure_pa
         names = [name for name, _, _ in self.labels if name in _SOURCE]
         self._index = np.array([_SOURCE[name] for name in names], dtype=np.int64)
@@ -219,11 +274,23 @@ class ObservationModel:
                      profiles: Sequence[roads.RoadProfile | None], steps: np.ndarray) -> None:
         """``push(ids, measure(ids, ...))`` in one compiled pass for the cars ``ids`` (row k: car
         ``ids[k]`` at its step ``steps[k]``): the delay line moves on and takes the new rows."""
+        if self.n_previous:  # what the agents saw before this step
+            before = self._current(ids)
         _observation_rows(ids, reports, cs, steps, self._preview_rows(ids, reports, x_m, profiles), self._index,
                           self._offset, self._gain, self._valves, self.has_noise, self.noise, self._scales,
                           self.max_steps, self.history, ids)
         if self.n_estimates:
             self._estimate(ids)
+        if self.n_wk:
+            self._weigh(ids)
+        if self.n_previous:
+            self.derived[ids, self.derived.shape[1] - self.n_previous:] = before
+
+    def _current(self, ids: np.ndarray) -> np.ndarray:
+        """The cars' current rows before the previous ones: the delay line's output, then the
+        speed, estimates and Wk states."""
+        return np.concatenate((self.history[ids, 0], self.derived[ids, :self.derived.shape[1] - self.n_previous]),
+                              axis=1)
 
     def start(self, i: int, obs: np.ndarray, speed_mps: float) -> None:
         """Fill car ``i``'s delay line with its first measured rows (``measure``); its estimator
@@ -235,6 +302,10 @@ class ObservationModel:
         if self.n_estimates:
             self.estimates[i, :3] = 0.0
             self.estimates[i, 3] = self.history[i, 0, self._est_rows[2]] * TRAVEL_SCALE_M
+        self.wk_states[i] = 0.0  # the filter starts at rest
+        if self.n_previous:  # nothing was seen before: the previous rows repeat the first ones
+            ids = np.array([i])
+            self.derived[i, self.derived.shape[1] - self.n_previous:] = self._current(ids)[0]
 
     def _estimate(self, ids: np.ndarray) -> None:
         """One step of the cars' velocity estimators on what their agents now see (see the
@@ -248,6 +319,14 @@ class ObservationModel:
         e[ids, 3] = height
         c = self._est_col
         self.derived[ids, c:c + 3] = e[ids, :3] / VELOCITY_SCALE_MPS
+
+    def _weigh(self, ids: np.ndarray) -> None:
+        """One step of the cars' Wk filters on the body accelerometer row their agents now see."""
+        acc = self.history[ids, 0, self._acc_row] * BODY_ACC_SCALE_MPS2
+        x = self.wk_states[ids] @ self._wk_a.T + acc[:, None] * self._wk_b
+        self.wk_states[ids] = x
+        c = self._wk_col
+        self.derived[ids, c:c + self.n_wk] = x / BODY_ACC_SCALE_MPS2
 
     def observation(self, i: int) -> np.ndarray:
         """What car ``i``'s agent sees now, as float32."""

@@ -483,3 +483,38 @@ def comfort_category(a_w_rms: float) -> str:
         if value >= lower:
             label = name
     return label
+
+
+WkOrder = Literal[4, 6, 8]
+#: which Wk factors (``_analog_sections``) each order of :func:`wk_state_space` keeps
+WK_FACTORS: dict[int, tuple[str, ...]] = {8: ("high_pass", "low_pass", "transition", "step"),
+                                          6: ("high_pass", "transition", "step"),
+                                          4: ("transition", "step")}
+
+
+def wk_state_space(order: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of the analog Wk weighting (ISO 2631-1 Annex A) with the factors of ``order``.
+
+    The factors are connected in series, each its own controllable canonical realisation, so
+    the states stay well scaled (no product polynomial of degree 8)."""
+    if order not in WK_FACTORS:
+        raise ValueError(f"wk_order = {order!r}: must be one of {sorted(WK_FACTORS)}")
+    sections = {name: (num, den) for name, num, den, _ in _analog_sections()}
+    a = np.zeros((0, 0))
+    b = np.zeros((0, 1))
+    c = np.zeros((1, 0))
+    d = np.ones((1, 1))
+    for name in WK_FACTORS[order]:
+        num, den = sections[name]
+        # iso2631 stores c0 + c1 s + c2 s^2; scipy wants the highest power first, monic, and
+        # the numerator without leading zeros (else scipy warns of bad conditioning)
+        den_hi = np.asarray(den[::-1], dtype=float)
+        num_hi = np.trim_zeros(np.asarray(num[::-1], dtype=float), "f") / den_hi[0]
+        ai, bi, ci, di = signal.tf2ss(num_hi, den_hi / den_hi[0])
+        n, m = a.shape[0], ai.shape[0]
+        # series: previous output y feeds section i: x_i' = A_i x_i + B_i (C x + D u)
+        a = np.block([[a, np.zeros((n, m))], [bi @ c, ai]])
+        b = np.vstack([b, bi @ d])
+        c = np.hstack([di @ c, ci])
+        d = di @ d
+    return a, b, c, d
