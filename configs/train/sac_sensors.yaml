@@ -34,10 +34,13 @@
 # on its evaluation roads), below the law it started from.
 # Tried since (seed 0, same command), not adopted: the no-preview bound `oracle` as a privileged
 # teacher in place of mixed_sh_add (clone error 0.24; the regulariser then pulls towards the
-# teacher's commands): +0.9 [+0.6, +1.2], -1.9 [-2.2, -1.5] against mixed_sh_add.
-# Without preview neither SAC nor PPO gets past the best classic law (see ppo_sensors.yaml); the
-# room is small (the oracle LQR bound, full true state: +3.5 [+2.8, +4.4] pts on `test`, against
-# mixed_sh_add's +2.4).
+# teacher's commands): +0.9 [+0.6, +1.2], -1.9 [-2.2, -1.5] against mixed_sh_add. The same
+# teacher with the memory rows the shipped PPO reads (observation.sensor_wk, sensor_previous;
+# clone error 0.147): +1.9 [+1.5, +2.3], -0.8 [-1.2, -0.5]; its evaluation-road return
+# wandered about the clone's (800-823) for all 400k steps, where PPO's rose to 841.
+# Without preview SAC does not get past the best classic law; PPO does by +0.5 per seed
+# (ppo_sensors.yaml). The room is small (the oracle LQR bound, full true state: +3.5 [+2.8,
+# +4.4] pts on `test`, against mixed_sh_add's +2.4).
 # Randomisation ranges: configs/env/monoshock_randomised.yaml's (a test checks they agree).
 MonoShock-v0:
   n_timesteps: 400000

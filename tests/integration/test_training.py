@@ -293,7 +293,8 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     """configs/train/<algo>_sensors.yaml: sensors only, read as the classic laws read them (exact
     and undelayed: ``agents.base.sensors``), with the velocity estimates a memoryless policy
     needs; the warm start for the algorithm, and exactly the randomisation ranges of
-    configs/env/monoshock_randomised.yaml; the warm start from a law without preview; the
+    configs/env/monoshock_randomised.yaml; the warm start from a law without preview or the
+    no-preview bound as a privileged teacher; the
     reward of configs/train/ppo_oracle.yaml but for the road-holding weight (chosen per config, e.g. by
     scripts/front_weight.py); the header names the shipped policy it made."""
     import dataclasses
@@ -312,7 +313,10 @@ def test_sensor_configs_use_measurable_signals_and_the_randomised_ranges(algo):
     assert ob.sensor_estimates and ob.sensor_speed
     assert env.randomisation == make_config(ROOT / "configs" / "env" / "monoshock_randomised.yaml").randomisation
     assert env.randomisation.enabled
-    assert set(make_controller(cfg.run.warm_start_controller).signals) <= {"accelerometers", "ride_height"}
+    # the warm start: a law without preview, or the no-preview bound as a privileged teacher (it
+    # drives the demonstrations; the policy is fitted from its own observation, checked above)
+    teacher = make_controller(cfg.run.warm_start_controller)
+    assert set(teacher.signals) <= {"accelerometers", "ride_height"} or teacher.name == "oracle"
     full_state = load_train_config(ORACLE["ppo"]).env_config()  # the first PPO recipe's reward and roads
     assert env.reward == dataclasses.replace(full_state.reward, road_holding=env.reward.road_holding)
     assert env.road == full_state.road

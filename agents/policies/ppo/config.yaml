@@ -1,9 +1,9 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-23 16:33
+# resolved training configuration, written by scripts/train.py on 2026-12-24 11:56
 train:
   algo: ppo
-  total_timesteps: 800000
+  total_timesteps: 3000000
   n_envs: 16
-  seed: 1
+  seed: 0
   policy: MlpPolicy
   normalize:
     enabled: true
@@ -34,6 +34,8 @@ train:
       - 0.02
     overrides:
     - observation.sensor_estimates=true
+    - observation.sensor_wk=true
+    - observation.sensor_previous=true
     - observation.sensor_speed=true
     - observation.sensor_valves=true
     - reward.normalise_by=passive
@@ -44,17 +46,17 @@ train:
     n_steps: 512
     batch_size: 256
     n_epochs: 10
-    learning_rate: 0.0003
-    gamma: 0.95
-    gae_lambda: 0.9
+    learning_rate: lin_0.0001
+    gamma: 0.99
+    gae_lambda: 0.95
     clip_range: 0.2
     ent_coef: 0.0
     vf_coef: 0.5
     max_grad_norm: 0.5
-    policy_kwargs: dict(net_arch=[64, 64], log_std_init=-1.0)
+    policy_kwargs: dict(net_arch=[64, 64], log_std_init=-1.5)
   run:
     eval_freq: 100000
-    checkpoint_freq: 200000
+    checkpoint_freq: 400000
     eval_scenarios:
     - speed_mps: 30.0
       road_class: B
@@ -79,12 +81,14 @@ train:
     device: cpu
     progress_bar: true
     verbose: 0
-    warm_start_controller: mixed_sh_add
+    warm_start_controller: oracle
     warm_start_episodes: 64
     warm_start_epochs: 50
     warm_start_action_noise: 0.0
     warm_start_td_steps: 0
     warm_start_bc_weight: 0.0
+    residual_controller: ''
+    residual_scale: 0.5
 env:
   fidelity: reduced
   vehicle:
@@ -232,6 +236,8 @@ env:
     sensor_valves: true
     sensor_estimates: true
     sensor_speed: true
+    sensor_wk: true
+    sensor_previous: true
     accel_noise_std_mps2: 0.0
     height_noise_std_m: 0.0
     pressure_noise_std_pa: 0.0
@@ -267,5 +273,5 @@ env:
   control_rate_hz: 200.0
   physics_step_s: 0.00025
   solver_mode: adaptive
-  solver_rtol: 0.01
+  solver_rtol: 0.02
   episode_duration_s: 10.0
