@@ -56,9 +56,12 @@ not needed to run it.
 The controller may also be a bound that reads the true state (``oracle``, ``oracle_preview``):
 a privileged teacher. Its demonstrations are driven by what no car measures, but the actor is
 fitted to its commands from the training env's observation, so a policy trained on a sensors
-observation still reads the sensors alone (``configs/train/ppo_preview.yaml`` warm-starts so).
-The fit is then the best the observation allows, not a copy: where the sensors cannot tell what
-the teacher knows, the clone's error stays large and the RL that follows has to make up for it.
+observation still reads the sensors alone (``configs/train/ppo_preview.yaml`` and
+``ppo_sensors.yaml`` warm-start so). The fit is then the best the observation allows, not a copy:
+where the sensors cannot tell what the teacher knows, the clone's error stays large and the RL
+that follows has to make up for it. Observation rows that carry what the teacher reads, made
+from the sensors, shrink that error: with the Wk filter's states and the previous step's rows
+(``observation.sensor_wk``, ``sensor_previous``) the clone of ``oracle`` fell from 0.21 to 0.127.
 """
 
 from __future__ import annotations
