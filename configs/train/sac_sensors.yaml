@@ -37,7 +37,13 @@
 # teacher's commands): +0.9 [+0.6, +1.2], -1.9 [-2.2, -1.5] against mixed_sh_add. The same
 # teacher with the memory rows the shipped PPO reads (observation.sensor_wk, sensor_previous;
 # clone error 0.147): +1.9 [+1.5, +2.3], -0.8 [-1.2, -0.5]; its evaluation-road return
-# wandered about the clone's (800-823) for all 400k steps, where PPO's rose to 841.
+# wandered about the clone's (800-823) for all 400k steps, where PPO's rose to 841. With those
+# rows and teacher and gamma 0.99: +2.0, -0.7 [-1.1, -0.3]; and gamma 0.99 with learning rate
+# 3e-5: +2.8 [+2.4, +3.2], +0.0 [-0.2, +0.3], level with the law (its return rose steadily, 828
+# to 844, still rising at 400k). Run on to 800k steps, that run peaked at 845 near 400k and fell
+# to 796 by 800k, sliding to softer settings (tyre load x1.22 of passive nominal on its
+# evaluation roads); with warm_start_bc_weight 0.5 as well it stayed at 760-823. Neither was
+# evaluated on `validation`: their own evaluation roads already show them below the 400k run.
 # Without preview SAC does not get past the best classic law; PPO does by +0.5 per seed
 # (ppo_sensors.yaml). The room is small (the oracle LQR bound, full true state: +3.5 [+2.8,
 # +4.4] pts on `test`, against mixed_sh_add's +2.4).
