@@ -91,11 +91,15 @@ def test_valve_rows_are_the_valve_positions():
         np.testing.assert_allclose(obs[rows], 2.0 * info["valve_position"] - 1.0, rtol=0, atol=1e-6)
 
 
-def test_vector_env_estimates_equal_the_single_envs():
+@pytest.mark.parametrize("memory", [(), ("observation.sensor_wk=true", "observation.sensor_previous=true")],
+                         ids=["estimates", "with-memory-rows"])
+def test_vector_env_estimates_equal_the_single_envs(memory):
+    """Also with the memory rows (tests/unit/test_sensor_memory.py), which are made beside the estimates."""
     n = 3
+    extra = ("observation.accel_noise_std_mps2=0.05", *memory)
     venv = gym.make_vec("MonoShock-v0", num_envs=n, vectorization_mode="vector_entry_point", obs_mode="sensors",
-                        overrides=["observation.sensor_estimates=true", "observation.accel_noise_std_mps2=0.05"])
-    singles = [_env("observation.accel_noise_std_mps2=0.05") for _ in range(n)]
+                        overrides=["observation.sensor_estimates=true", *extra])
+    singles = [_env(*extra) for _ in range(n)]
     obs, _ = venv.reset(seed=[0, 1, 2], options=OPTIONS)
     for i, e in enumerate(singles):
         np.testing.assert_array_equal(obs[i], e.reset(seed=i, options=OPTIONS)[0])

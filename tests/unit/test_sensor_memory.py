@@ -3,7 +3,8 @@
 ``observation.sensor_wk`` adds the states of the ISO 2631-1 Wk weighting run on the body
 accelerometer row the agent sees: checked against an independent discretisation of the Wk
 transfer function driven by those rows, and for the balanced realisation's properties.
-``observation.sensor_previous`` repeats every row as it was one step earlier.
+``observation.sensor_previous`` repeats every row as it was one step earlier. That a vector env's
+rows equal the single envs' is checked with the estimates (test_sensor_estimates.py).
 """
 
 from __future__ import annotations
@@ -117,17 +118,3 @@ def test_memory_rows_outside_the_sensors_mode_are_refused(flag):
     with pytest.raises(ValueError, match=flag):
         make_config(overrides=[f"observation.{flag}=true"])
 
-
-def test_vector_env_memory_rows_equal_the_single_envs():
-    n = 3
-    venv = gym.make_vec("MonoShock-v0", num_envs=n, vectorization_mode="vector_entry_point", obs_mode="sensors",
-                        overrides=[*MEMORY, "observation.sensor_estimates=true",
-                                   "observation.accel_noise_std_mps2=0.05"])
-    singles = [_env("observation.sensor_estimates=true", "observation.accel_noise_std_mps2=0.05") for _ in range(n)]
-    obs, _ = venv.reset(seed=[0, 1, 2], options=OPTIONS)
-    for i, e in enumerate(singles):
-        np.testing.assert_array_equal(obs[i], e.reset(seed=i, options=OPTIONS)[0])
-    for a in np.random.default_rng(4).uniform(-1, 1, (60, n, 2)).astype(np.float32):
-        obs = venv.step(a)[0]
-        for i, e in enumerate(singles):
-            np.testing.assert_array_equal(obs[i], e.step(a[i])[0])
