@@ -6,9 +6,9 @@ other sensors' noise at reset, one value per row and control step).
 
 With ``sensor_speed`` (sensors mode) a row reads the car's speed (its speedometer: what turns a
 preview distance into a time ahead). With ``sensor_estimates`` (sensors mode) rows after those
-are velocity estimates made from what the agent sees (the delayed, noisy accelerometer and ride-height rows): body and wheel velocity
-by a leaky integrator of the accelerations, the stroke rate by a low-passed derivative of the
-ride height, the estimator the classic laws run on the same sensors
+are velocity estimates made from what the agent sees (the delayed, noisy accelerometer and
+ride-height rows): body and wheel velocity by a leaky integrator of the accelerations, the
+stroke rate by a low-passed derivative of the ride height, the estimator the classic laws run on the same sensors
 (``shockenv.agents.estimators.VelocityEstimator``, whose filter gains are
 :func:`velocity_filter_gains`). A policy without memory cannot integrate an acceleration
 itself; with these rows it reads what a production controller's observer would give it.
@@ -35,9 +35,8 @@ import math
 from typing import Sequence
 
 import numpy as np
-from numba import njit
-
 import scipy.linalg as sla
+from numba import njit
 from scipy import signal
 
 from .. import road as roads
@@ -184,11 +183,12 @@ class ObservationModel:
         self._valves = ob.mode == "full" or ob.sensor_valves
         self.preview_m = np.asarray(ob.preview_distances_m, dtype=float)
         self.delay = ob.delay_steps if ob.mode == "sensors" else 0
-        self._acc_row = [name for name, _, _ in self.labels].index("acc_sprung") if ob.mode == "sensors" else -1
         # the measured rows go through the delay line; the speed, the estimates, the Wk states
         # and the previous rows (the derived rows, last, in this order) are set at reset and
         # made from the line's output
         sensors = ob.mode == "sensors"
+        names = [name for name, _, _ in self.labels]
+        self._acc_row = names.index("acc_sprung") if sensors else -1
         self.n_estimates = len(ESTIMATE_ROWS) if sensors and ob.sensor_estimates else 0
         self.n_wk = WK_OBS_ORDER if sensors and ob.sensor_wk else 0
         self._speed_row = sensors and ob.sensor_speed
@@ -198,6 +198,7 @@ class ObservationModel:
         #: whether a step needs Python between the physics and the rows (the compiled step does not)
         self.needs_python = bool(self.preview_m.size or self.n_estimates or self.n_wk or self.n_previous)
         self.derived = np.zeros((n, self.size - self.n_measured))  # scaled, as the agent sees them
+        self._prev_col = self.derived.shape[1] - self.n_previous  # the previous rows' first column there
         self.history = np.zeros((n, self.delay + 1, self.n_measured))  # row 0: what the agent sees now
         self.noise = np.zeros((n, self.max_steps + 1, self.n_measured))
         self._noise_std = self._noise_scale(config)
@@ -207,7 +208,6 @@ class ObservationModel:
         self.estimates = np.zeros((n, 4))
         self._est_col = int(self._speed_row)  # the estimates' first column in ``derived``
         if self.n_estimates:
-            names = [name for name, _, _ in self.labels]
             self._est_rows = np.array([names.index(k) for k in ("acc_sprung", "acc_unsprung", "ride_height")])
             self._est_dt = 1.0 / config.control_rate_hz
             self._leak, self._alpha = velocity_filter_gains(self._est_dt)
@@ -217,9 +217,9 @@ class ObservationModel:
         if self.n_wk:
             self._wk_a, self._wk_b, _, _ = wk_filter(1.0 / config.control_rate_hz)
         p0 = config.damper.gas.pressure_pa
-        names = [name for name, _, _ in self.labels if name in _SOURCE]
-        self._index = np.array([_SOURCE[name] for name in names], dtype=np.int64)
-        self._offset = np.array([p0 if name.startswith("p_") else 0.0 for name in names])
+        sourced = [name for name in names if name in _SOURCE]
+        self._index = np.array([_SOURCE[name] for name in sourced], dtype=np.int64)
+        self._offset = np.array([p0 if name.startswith("p_") else 0.0 for name in sourced])
         self._gain = np.array([1.0 / s for name, _, s in self.labels if name in _SOURCE])
 
     def _noise_scale(self, config: EnvConfig) -> np.ndarray:
@@ -284,13 +284,12 @@ class ObservationModel:
         if self.n_wk:
             self._weigh(ids)
         if self.n_previous:
-            self.derived[ids, self.derived.shape[1] - self.n_previous:] = before
+            self.derived[ids, self._prev_col:] = before
 
     def _current(self, ids: np.ndarray) -> np.ndarray:
         """The cars' current rows before the previous ones: the delay line's output, then the
         speed, estimates and Wk states."""
-        return np.concatenate((self.history[ids, 0], self.derived[ids, :self.derived.shape[1] - self.n_previous]),
-                              axis=1)
+        return np.concatenate((self.history[ids, 0], self.derived[ids, :self._prev_col]), axis=1)
 
     def start(self, i: int, obs: np.ndarray, speed_mps: float) -> None:
         """Fill car ``i``'s delay line with its first measured rows (``measure``); its estimator
@@ -305,7 +304,7 @@ class ObservationModel:
         self.wk_states[i] = 0.0  # the filter starts at rest
         if self.n_previous:  # nothing was seen before: the previous rows repeat the first ones
             ids = np.array([i])
-            self.derived[i, self.derived.shape[1] - self.n_previous:] = self._current(ids)[0]
+            self.derived[i, self._prev_col:] = self._current(ids)[0]
 
     def _estimate(self, ids: np.ndarray) -> None:
         """One step of the cars' velocity estimators on what their agents now see (see the
