@@ -182,24 +182,22 @@ def seed_statistics(result: Any, names: Sequence[str], split: str = "validation"
 
 
 def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str, Any] | None:
-    """The runs ``names`` as one policy family on the passive front of ``split``: per road the
-    mean over the runs of the a_w gain at equal tyre load (each against its own compared front
-    point, held fixed), its mean with a BCa interval over the roads, each run's own gain, and the
-    same for the family minus each other controller (paired by road). None without a front."""
-    import numpy as np
+    """The runs ``names`` as one policy family on the passive front of ``split``
+    (:func:`agents.benchmark.front.family_gain`): the mean of the runs' a_w gains at equal tyre
+    load, each run's own gain, and the family minus each other controller, with intervals from
+    the benchmark's paired bootstrap (front recomputed on every resample). None without a front."""
+    from shockenv.agents.benchmark.front import Plane, family_gain
+    from shockenv.agents.benchmark.lineup import REFERENCE
 
-    from shockenv.agents.benchmark import stats
-
-    gains = result.front_gains.get(split)
-    if not gains:
+    if not result.front_gains.get(split):
         return None
-    per_road = np.mean([gains[n]["aw_gain_pts"]["per_scenario_pts"] for n in names], axis=0)
-    others = [c for c in result.controllers if c not in names and c != "passive_nominal"]
-    return {"split": split, "runs": list(names),
-            "aw_gain_pts": stats.mean_ci(per_road).as_dict(),
-            "per_run_aw_gain_pts": {n: gains[n]["aw_gain_pts"]["mean"] for n in names},
-            "minus": {c: stats.mean_ci(per_road - np.asarray(gains[c]["aw_gain_pts"]["per_scenario_pts"])).as_dict()
-                      for c in others}}
+    ref = result.metrics[REFERENCE]
+    plane = Plane.build({**result.front_metrics, REFERENCE: ref}, ref, result.front[split]["scenarios"])
+    ctrl = {c: plane.normalise(result.metrics[c], ref) for c in result.controllers if c != REFERENCE}
+    fam = family_gain(plane, ctrl, names)
+    return {"split": split, "runs": list(names), "aw_gain_pts": fam["aw_gain_pts"], "tyre_pct": fam["tyre_pct"],
+            "per_run_aw_gain_pts": {n: result.front_gains[split][n]["aw_gain_pts"]["mean"] for n in names},
+            "minus": fam["aw_gain_minus"]}
 
 
 def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
@@ -208,8 +206,9 @@ def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
     others = list(fg["minus"])
     runs = ", ".join(f"{n} {v:+.1f}" for n, v in fg["per_run_aw_gain_pts"].items())
     return ["", f"## a_w gain at equal tyre load vs the passive front, split {fg['split']} [pts]", "",
-            "The runs' mean per road (each against its own compared front point, held fixed here), then its "
-            "mean over the roads with a BCa 95 % interval; the differences are paired by road.", "",
+            "The mean of the runs' a_w gains, each at its own tyre load, and the family minus each controller; "
+            "95 % intervals from the benchmark's paired bootstrap over the roads (the same resamples as every "
+            "controller's gain, the front recomputed on each, the runs' mean taken on each).", "",
             "| policy | a_w gain | " + " | ".join(f"- {o}" for o in others) + " |",
             "|---|---:|" + "---:|" * len(others),
             f"| **{label}** | **{_ci(fg['aw_gain_pts'])}** | " + " | ".join(_ci(fg["minus"][o]) for o in others)

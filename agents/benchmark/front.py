@@ -230,22 +230,33 @@ def _percentile_interval(reps: np.ndarray, alpha: float) -> tuple[float, float]:
     return math.nan, math.nan
 
 
+def _resampled_fronts(plane: Plane, *, seed: int, n_resamples: int) -> tuple[np.ndarray, list]:
+    """The bootstrap's road resamples (rows of indices; none with fewer than two roads) and the
+    front recomputed on each."""
+    n = len(plane.scenarios)
+    idx = stats.resample_indices(n, seed=seed, n_resamples=n_resamples) if n >= 2 else np.zeros((0, n), int)
+    return idx, [plane.front(row) for row in idx]
+
+
+def _aw_gain_replicates(xs: np.ndarray, ys: np.ndarray, idx: np.ndarray, fronts: list) -> np.ndarray:
+    """A controller's a_w gain at equal tyre load on every resample, against that resample's front."""
+    return np.array([interpolate(bx, by, at_y=ys[row].mean()) - xs[row].mean()
+                     for row, (_, bx, by) in zip(idx, fronts)])
+
+
 def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]], *,
                 seed: int = stats.SEED, n_resamples: int = stats.N_RESAMPLES) -> dict[str, dict[str, Any]]:
     """Per controller: its point, both front-relative gains with paired-bootstrap intervals, the compared
     front points, travel and bump-stop flags (see the module docstring)."""
     n = len(plane.scenarios)
     f, fx, fy = plane.front()
-    idx = stats.resample_indices(n, seed=seed, n_resamples=n_resamples) if n >= 2 else np.zeros((0, n), int)
-    fronts = [plane.front(row) for row in idx]
+    idx, fronts = _resampled_fronts(plane, seed=seed, n_resamples=n_resamples)
     out: dict[str, dict[str, Any]] = {}
     alpha = 0.5 * (1.0 - stats.CONFIDENCE)
     reps_aw: dict[str, np.ndarray] = {}
     for name, (xs, ys, travel, bump) in controllers.items():
         xc, yc = float(xs.mean()), float(ys.mean())
-        rep_aw = np.array([interpolate(bx, by, at_y=ys[row].mean()) - xs[row].mean()
-                           for row, (_, bx, by) in zip(idx, fronts)])
-        reps_aw[name] = rep_aw
+        reps_aw[name] = rep_aw = _aw_gain_replicates(xs, ys, idx, fronts)
         rep_ty = np.array([interpolate(bx, by, at_x=xs[row].mean()) - ys[row].mean()
                            for row, (_, bx, by) in zip(idx, fronts)])
         entry: dict[str, Any] = {"aw_pct": stats.mean_ci(xs, seed=seed).as_dict(),
@@ -283,6 +294,37 @@ def front_gains(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
                                  method="paired bootstrap, front recomputed")
             out[a]["aw_gain_minus"][b] = {**est.as_dict(), "excludes_zero": est.excludes_zero}
     return out
+
+
+def family_gain(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+                members: Sequence[str], *, seed: int = stats.SEED,
+                n_resamples: int = stats.N_RESAMPLES) -> dict[str, Any]:
+    """The a_w gain at equal tyre load of a family of controllers (e.g. one config's training
+    seeds): the mean of its members' gains, each at its own tyre load, and the family minus each
+    other controller of ``controllers``. The intervals come from the same paired bootstrap as
+    :func:`front_gains` (same seed, same resamples of the roads, front recomputed on each), with the
+    members' mean taken on every resample. Averaging the members' points instead would compare a
+    point that no member rides at, where the front's curvature between their tyre loads counts."""
+    missing = [m for m in members if m not in controllers]
+    if not members or missing:
+        raise ValueError(f"members = {list(members)!r}: each must be one of {list(controllers)}")
+    f, fx, fy = plane.front()
+    idx, fronts = _resampled_fronts(plane, seed=seed, n_resamples=n_resamples)
+    alpha = 0.5 * (1.0 - stats.CONFIDENCE)
+    gain = {c: interpolate(fx, fy, at_y=float(ys.mean())) - float(xs.mean()) for c, (xs, ys, *_) in controllers.items()}
+    reps = {c: _aw_gain_replicates(xs, ys, idx, fronts) for c, (xs, ys, *_) in controllers.items()}
+    fam_gain = float(np.mean([gain[m] for m in members]))
+    fam_reps = np.mean([reps[m] for m in members], axis=0) if len(idx) else np.zeros(0)
+    n = len(plane.scenarios)
+    method = "paired bootstrap, front recomputed"
+    est = stats.Estimate(fam_gain, *_percentile_interval(fam_reps, alpha), n, method=method)
+    minus = {}
+    for c in controllers:
+        if c not in members:
+            d = stats.Estimate(fam_gain - gain[c], *_percentile_interval(fam_reps - reps[c], alpha), n, method=method)
+            minus[c] = {**d.as_dict(), "excludes_zero": d.excludes_zero}
+    return {"members": list(members), "aw_gain_pts": {**est.as_dict(), "excludes_zero": est.excludes_zero},
+            "tyre_pct": {m: float(controllers[m][1].mean()) for m in members}, "aw_gain_minus": minus}
 
 
 # --------------------------------------------------------------------------- cache

@@ -60,3 +60,24 @@ def test_shipped_results_are_reproduced(shipped, scenario):
     m = got.metrics[f"sb3_{name}"][scenario]
     for key in ("wk_rms_mps2", "tyre_load_rms_rel", "travel_peak_m"):
         assert m[key] == pytest.approx(expected[key], rel=1e-6), key
+
+
+SEED_SUMMARIES = sorted(str(p.parent.relative_to(ROOT)) for p in ROOT.glob("agents/policies/*/*/seeds.json"))
+
+
+@pytest.mark.parametrize("folder", SEED_SUMMARIES)
+def test_shipped_seed_summaries_follow_from_the_shipped_results(folder):
+    """Every shipped seeds.json (ppo, ppo_preview, sac; test and held-out cars) is the family gain
+    that ``shockenv evaluate`` computes from the results.json beside it."""
+    import types
+
+    from shockenv.agents.evaluate import _seed_split, seed_front_gains
+
+    d = ROOT / folder
+    res = json.loads((d / "results.json").read_text())
+    shipped_fg = json.loads((d / "seeds.json").read_text())
+    view = types.SimpleNamespace(metrics=res["metrics"], front_metrics=res["front_metrics"], front=res["passive_front"],
+                                 front_gains=res["front_gains"], controllers=tuple(res["controllers"]),
+                                 aggregates=res["aggregates"])
+    fg = seed_front_gains(view, shipped_fg["runs"], _seed_split(view))
+    assert json.loads(json.dumps(fg)) == shipped_fg  # the same resamples: the same numbers

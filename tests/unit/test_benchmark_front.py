@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from shockenv.agents.benchmark import FrontCache, FrontSpec, PassiveValves, interpolate, mean_ci, pareto_front
-from shockenv.agents.benchmark.front import Plane, front_gains
+from shockenv.agents.benchmark.front import Plane, family_gain, front_gains
 from shockenv.agents.benchmark.stats import resample_ci
 
 points = st.lists(st.tuples(st.floats(0, 100, allow_nan=False), st.floats(0, 100, allow_nan=False)),
@@ -102,6 +102,37 @@ def test_paired_gain_differences_are_antisymmetric_and_see_a_shared_road_effect(
     assert d["ci_lo"] == pytest.approx(-back["ci_hi"]) and d["excludes_zero"]
     width_alone = out["a"]["aw_gain_pts"]["ci_hi"] - out["a"]["aw_gain_pts"]["ci_lo"]
     assert d["ci_hi"] - d["ci_lo"] < 0.1 * width_alone
+
+
+def test_a_family_is_the_mean_of_its_members_gains_on_the_same_resamples() -> None:
+    """Two training seeds at different tyre loads (105 % and 120 %) and a law between them, all
+    sharing a large per-road effect: the family's gain is the mean of the seeds' gains, a family
+    of one seed is that seed (interval and all), and the family minus the law is the mean of the
+    seeds' paired differences with an interval as narrow as theirs."""
+    plane, _, _ = _plane(seed=7)
+    n = len(plane.scenarios)
+    road = np.random.default_rng(8).normal(0, 6, n)
+    travel, bump = np.full(n, 0.03), np.zeros(n)
+    ctrl = {"s0": (np.full(n, 70.0) + road, np.full(n, 105.0), travel, bump),
+            "s1": (np.full(n, 62.0) + road, np.full(n, 120.0), travel, bump),
+            "law": (np.full(n, 69.0) + road, np.full(n, 112.0), travel, bump)}
+    each = front_gains(plane, ctrl, n_resamples=400)
+    fam = family_gain(plane, ctrl, ["s0", "s1"], n_resamples=400)
+    mean = lambda key: 0.5 * (each["s0"][key]["mean"] + each["s1"][key]["mean"])  # noqa: E731
+    assert fam["aw_gain_pts"]["mean"] == pytest.approx(mean("aw_gain_pts"))
+    d = fam["aw_gain_minus"]["law"]
+    assert d["mean"] == pytest.approx(0.5 * (each["s0"]["aw_gain_minus"]["law"]["mean"]
+                                             + each["s1"]["aw_gain_minus"]["law"]["mean"]))
+    assert d["excludes_zero"] and d["ci_lo"] > 0
+    widths = [each[s]["aw_gain_minus"]["law"]["ci_hi"] - each[s]["aw_gain_minus"]["law"]["ci_lo"] for s in ("s0", "s1")]
+    assert d["ci_hi"] - d["ci_lo"] <= max(widths) + 1e-9
+    assert list(fam["aw_gain_minus"]) == ["law"] and fam["tyre_pct"] == pytest.approx({"s0": 105.0, "s1": 120.0})
+    one = family_gain(plane, ctrl, ["s0"], n_resamples=400)
+    for key in ("mean", "ci_lo", "ci_hi"):
+        assert one["aw_gain_pts"][key] == pytest.approx(each["s0"]["aw_gain_pts"][key])
+        assert one["aw_gain_minus"]["law"][key] == pytest.approx(each["s0"]["aw_gain_minus"]["law"][key])
+    with pytest.raises(ValueError, match="members"):
+        family_gain(plane, ctrl, ["s0", "s9"])
 
 
 def test_a_point_on_the_front_gains_nothing() -> None:
