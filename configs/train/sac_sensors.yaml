@@ -44,6 +44,16 @@
 # to 796 by 800k, sliding to softer settings (tyre load x1.22 of passive nominal on its
 # evaluation roads); with warm_start_bc_weight 0.5 as well it stayed at 760-823. Neither was
 # evaluated on `validation`: their own evaluation roads already show them below the 400k run.
+# Later screening from that last run (memory rows, oracle teacher, gamma 0.99, learning rate
+# 3e-5), seed 0, one change each: n-step returns (n_steps 5): the evaluation-road return fell from
+# 823 to 809 over 400k steps, firmer (the uncorrected n-step target leans to the noisy
+# demonstrations' actions); the same with 256-wide critics: falling alike by 160k, stopped;
+# batch_size 1024: the highest evaluation-road return yet (852 to 856, softer: tyre load x1.25),
+# but on `validation` +2.1 [+1.7, +2.5], -0.6 [-0.9, -0.3] against mixed_sh_add, weak on the
+# smooth roads (class A +0.8, B +1.3, where the law gives +2.1, +2.9; class D +2.7 against
+# +2.5): the evaluation roads (classes B to D) do not see it; batch_size 2048: the same
+# evaluation-road return as 1024, stopped at 360k; warm_start_bc_weight 0: 864 at 40k, then it
+# left the teacher and fell to 686-750.
 # Without preview SAC does not get past the best classic law; PPO does by +0.5 per seed
 # (ppo_sensors.yaml). The room is small (the oracle LQR bound, full true state: +3.5 [+2.8,
 # +4.4] pts on `test`, against mixed_sh_add's +2.4).
