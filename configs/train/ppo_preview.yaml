@@ -2,29 +2,40 @@
 # the noisy road preview of MonoShockPreview-v0 (shockenv.PREVIEW_OBSERVATION: road heights 0.5 to
 # 5 m ahead every 0.5 m, 2 mm noise), domain randomisation as configs/train/ppo_sensors.yaml.
 #   shockenv train --algo ppo --config configs/train/ppo_preview.yaml
-# Seed 2 of this file is shipped: agents/policies/ppo_preview/ (the seed chosen on `validation`;
+# Seed 0 of this file is shipped: agents/policies/ppo_preview/ (the seed chosen on `validation`;
 # its README has the results on `test` and on held-out cars).
 #
 # Warm start from a privileged teacher: the preview bound oracle_preview (agents/oracle.py: the
 # clipped LQR on the true car state with the true road 5 m ahead). The demonstration episodes are
 # driven by the teacher, and the actor is fitted to the teacher's commands *from this file's
 # observation*: the teacher reads what no car measures, the policy never does (its inputs are
-# the sensors, the noisy preview, the speed and the velocity estimates; signal classes
-# accelerometers, ride height, preview). The clone is poor (action mean squared error 0.32,
-# against 0.044 for a clone of skyhook_preview): the sensors cannot tell what the true state
-# tells the teacher. PPO starts from there and improves on it (the evaluation roads' return
-# rises from about 700 at 100k steps to 1100 at 3M).
-# Everything else is the former recipe's, below: the teacher was the one change.
+# the sensors, the noisy preview, the speed, the velocity estimates and the memory rows below;
+# signal classes accelerometers, ride height, preview). The clone is poor (action mean squared
+# error 0.32 without the memory rows, against 0.044 for a clone of skyhook_preview): the sensors
+# cannot tell what the true state tells the teacher. PPO starts from there and improves on it
+# (the evaluation roads' return rises from 805 at 100k steps to 1138 at 3M).
+# The memory rows of configs/train/ppo_sensors.yaml (observation.sensor_wk: the Wk filter's
+# states on the seen body accelerometer; observation.sensor_previous: every row one step
+# earlier, the preview rows too) bring the clone's error down to 0.25: the teacher runs the
+# same filter on the true acceleration, and the previous preview rows carry the road's slope.
+# Everything else is the former recipe's, below: the teacher, then the memory rows, were the
+# changes.
 # Chosen on `validation` (suite full, 72 ISO roads; shockenv evaluate RUN_s0 RUN_s1 RUN_s2 --suite
 # full --split validation --fidelity full --controllers passive_nominal,skyhook,mixed_sh_add,hybrid,skyhook_preview):
-# - the teacher, seed 0: +20.4 [+17.2, +21.4] pts, +8.2 [+5.1, +10.6] over skyhook_preview;
-# - then seeds 0/1/2: +20.4 / +20.2 / +20.5; as a family +20.4 [+19.5, +21.2], minus
-#   skyhook_preview +8.2 [+7.6, +8.8], minus mixed_sh_add +17.6 [+16.8, +18.3];
+# - the memory rows, seeds 0/1/2: +21.8 / +21.4 / +20.1 pts; as a family (the mean of the
+#   seeds' gains, agents.benchmark.front.family_gain) +21.1 [+19.6, +21.9], minus skyhook_preview
+#   +9.0 [+6.3, +11.6] (each seed +9.7 / +9.3 / +8.0, intervals above +5.3), minus mixed_sh_add
+#   +18.4 [+16.9, +19.3]. Seed 0, the highest, is shipped;
+# - without them (the teacher alone), seed 0: +20.4 [+17.2, +21.4] pts, +8.2 [+5.1, +10.6] over
+#   skyhook_preview; seeds 0/1/2: +20.4 / +20.2 / +20.5; as a family +20.4, minus
+#   skyhook_preview +8.2, minus mixed_sh_add +17.6 (intervals of the earlier per-road family
+#   statistic: [+19.5, +21.2], [+7.6, +8.8], [+16.8, +18.3]). Seed 2 was shipped; on `test` it
+#   gave +20.8 [+18.1, +24.8], its family +7.6 [+3.4, +11.7] over skyhook_preview;
 # - the former recipe, the same but warm-started from skyhook_preview (the law it has to beat,
 #   cloned to 0.044): seeds +14.8 / +16.0 / +15.6, family +15.5 [+14.7, +16.3], minus
 #   skyhook_preview +3.4 [+2.8, +3.9]. On `test` it gave +2.5 [+1.8, +3.3] over skyhook_preview.
-# Wall-clock per seed here: about 10.5 minutes (demonstrations and warm start 1 minute, 566 s of
-# PPO at 5,700 steps/s, two trainings at once on the 2 cores).
+# Wall-clock per seed here: about 10.5 minutes (demonstrations and warm start 1 to 2 minutes,
+# 562 s of PPO at 6,100 steps/s, two trainings at once on the 2 cores).
 # Tried before the teacher (warm start from skyhook_preview), on `validation`, not adopted:
 # - road_holding 2.5, the front-aligned weight at skyhook_preview's point (scripts/front_weight.py),
 #   with gamma 0.95, gae_lambda 0.9, a constant learning rate 3e-4 and log_std_init -1.0 (with
@@ -50,7 +61,8 @@ MonoShock-v0:
       gas_charge: [0.75, 1.0]
       valve_wear: [0.85, 1.1]
       entrained_air_fraction: [0.0, 0.02]
-    overrides: [observation.sensor_estimates=true, observation.sensor_speed=true, 
+    overrides: [observation.sensor_estimates=true, observation.sensor_wk=true, observation.sensor_previous=true,
+                observation.sensor_speed=true,
                 "observation.preview_distances_m=[0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0]",
                 observation.preview_noise_std_m=0.002, reward.normalise_by=passive, reward.relative_to_passive=true,
                 road.events_per_km=5.0, "road.class_weights=[0.25, 0.25, 0.25, 0.25]"]

@@ -1,9 +1,9 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-24 09:00
+# resolved training configuration, written by scripts/train.py on 2026-12-24 15:13
 train:
   algo: ppo
   total_timesteps: 3000000
   n_envs: 16
-  seed: 2
+  seed: 0
   policy: MlpPolicy
   normalize:
     enabled: true
@@ -34,6 +34,8 @@ train:
       - 0.02
     overrides:
     - observation.sensor_estimates=true
+    - observation.sensor_wk=true
+    - observation.sensor_previous=true
     - observation.sensor_speed=true
     - observation.preview_distances_m=[0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5,
       5.0]
@@ -236,6 +238,8 @@ env:
     sensor_valves: false
     sensor_estimates: true
     sensor_speed: true
+    sensor_wk: true
+    sensor_previous: true
     accel_noise_std_mps2: 0.0
     height_noise_std_m: 0.0
     pressure_noise_std_pa: 0.0
