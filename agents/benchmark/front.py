@@ -308,7 +308,7 @@ def family_gain(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
     missing = [m for m in members if m not in controllers]
     if not members or missing:
         raise ValueError(f"members = {list(members)!r}: each must be one of {list(controllers)}")
-    f, fx, fy = plane.front()
+    _, fx, fy = plane.front()
     idx, fronts = _resampled_fronts(plane, seed=seed, n_resamples=n_resamples)
     alpha = 0.5 * (1.0 - stats.CONFIDENCE)
     gain = {c: interpolate(fx, fy, at_y=float(ys.mean())) - float(xs.mean()) for c, (xs, ys, *_) in controllers.items()}
