@@ -53,7 +53,10 @@
 # smooth roads (class A +0.8, B +1.3, where the law gives +2.1, +2.9; class D +2.7 against
 # +2.5): the evaluation roads (classes B to D) do not see it; batch_size 2048: the same
 # evaluation-road return as 1024, stopped at 360k; warm_start_bc_weight 0: 864 at 40k, then it
-# left the teacher and fell to 686-750.
+# left the teacher and fell to 686-750; 256-unit layers for actor and critics (clone error 0.130
+# against 0.147, 510 steps/s): +2.8 [+2.3, +3.3], +0.0 [-0.2, +0.4] against mixed_sh_add, level
+# again, and again behind on the smooth roads (class A +1.3, B +1.9) and ahead on the rough ones
+# (C +2.9, D +3.3; the law +2.6, +2.5). Where SAC falls short is the smooth roads.
 # Without preview SAC does not get past the best classic law; PPO does by +0.5 per seed
 # (ppo_sensors.yaml). The room is small (the oracle LQR bound, full true state: +3.5 [+2.8,
 # +4.4] pts on `test`, against mixed_sh_add's +2.4).
