@@ -314,7 +314,7 @@ def family_gain(plane: Plane, controllers: Mapping[str, tuple[np.ndarray, np.nda
     gain = {c: interpolate(fx, fy, at_y=float(ys.mean())) - float(xs.mean()) for c, (xs, ys, *_) in controllers.items()}
     reps = {c: _aw_gain_replicates(xs, ys, idx, fronts) for c, (xs, ys, *_) in controllers.items()}
     fam_gain = float(np.mean([gain[m] for m in members]))
-    fam_reps = np.mean([reps[m] for m in members], axis=0) if len(idx) else np.zeros(0)
+    fam_reps = np.mean([reps[m] for m in members], axis=0)  # empty without resamples, as each member's
     n = len(plane.scenarios)
     method = "paired bootstrap, front recomputed"
     est = stats.Estimate(fam_gain, *_percentile_interval(fam_reps, alpha), n, method=method)
