@@ -8,8 +8,8 @@ With ``sensor_speed`` (sensors mode) a row reads the car's speed (its speedomete
 preview distance into a time ahead). With ``sensor_estimates`` (sensors mode) rows after those
 are velocity estimates made from what the agent sees (the delayed, noisy accelerometer and
 ride-height rows): body and wheel velocity by a leaky integrator of the accelerations, the
-stroke rate by a low-passed derivative of the ride height, the estimator the classic laws run on the same sensors
-(``shockenv.agents.estimators.VelocityEstimator``, whose filter gains are
+stroke rate by a low-passed derivative of the ride height, the estimator the classic laws run
+on the same sensors (``shockenv.agents.estimators.VelocityEstimator``, whose filter gains are
 :func:`velocity_filter_gains`). A policy without memory cannot integrate an acceleration
 itself; with these rows it reads what a production controller's observer would give it.
 
