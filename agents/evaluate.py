@@ -185,7 +185,8 @@ def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str,
     """The runs ``names`` as one policy family on the passive front of ``split``
     (:func:`agents.benchmark.front.family_gain`): the mean of the runs' a_w gains at equal tyre
     load, each run's own gain, and the family minus each other controller, with intervals from
-    the benchmark's paired bootstrap (front recomputed on every resample). None without a front."""
+    the benchmark's paired bootstrap (its recorded seed and resample count, the front recomputed
+    on every resample). None without a front."""
     from shockenv.agents.benchmark.front import Plane, family_gain
     from shockenv.agents.benchmark.lineup import REFERENCE
 
@@ -194,7 +195,7 @@ def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str,
     ref = result.metrics[REFERENCE]
     plane = Plane.build({**result.front_metrics, REFERENCE: ref}, ref, result.front[split]["scenarios"])
     ctrl = {c: plane.normalise(result.metrics[c], ref) for c in result.controllers if c != REFERENCE}
-    fam = family_gain(plane, ctrl, names)
+    fam = family_gain(plane, ctrl, names, **result.bootstrap)
     return {"split": split, "runs": list(names), "aw_gain_pts": fam["aw_gain_pts"], "tyre_pct": fam["tyre_pct"],
             "per_run_aw_gain_pts": {n: result.front_gains[split][n]["aw_gain_pts"]["mean"] for n in names},
             "minus": fam["aw_gain_minus"]}

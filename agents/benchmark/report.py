@@ -55,6 +55,7 @@ def to_dict(result: Any) -> dict[str, Any]:
         "passive_front": result.front,
         "passive_front_note": result.front_note,
         "front_gains": result.front_gains,
+        "bootstrap": result.bootstrap,
         "front_gains_by_class": result.class_gains,
         "vs_reference": result.vs_reference,
         "metrics": result.metrics,

@@ -35,7 +35,9 @@ class BenchmarkResult:
     nominal with its interval, :class:`.stats.Estimate` dicts), ``front[split]`` (the passive
     front on the split's ISO roads, :meth:`.front.Plane.to_dict`), ``front_gains[split][c]``
     (:func:`.front.front_gains`), ``class_gains[split][class][c]`` (the same on one ISO class),
-    ``signals[c]``, ``transmissibility[s][c]``, ``traces[s][c]``, ``failures[c][s]``.
+    ``signals[c]``, ``transmissibility[s][c]``, ``traces[s][c]``, ``failures[c][s]``;
+    ``bootstrap``: the seed and resample count of every interval (a later statistic on the same
+    result, such as a family of training seeds, must draw the same resamples to be paired).
     """
 
     suite: Suite
@@ -60,6 +62,7 @@ class BenchmarkResult:
     front_note: str = ""
     engine: str = "pool"
     cache_path: str | None = None
+    bootstrap: dict[str, int] = field(default_factory=lambda: {"seed": stats.SEED, "n_resamples": stats.N_RESAMPLES})
 
     @property
     def scenarios(self) -> tuple[Scenario, ...]:
@@ -216,7 +219,8 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
         workers=workers, elapsed_s=0.0, signals={c: controller_signals(v) for c, v in ctrls.items()},
         vs_reference=_vs_reference(relative, suite.scenarios, names), front_metrics=front_metrics,
         front_settings={p: d for p, (_, d) in settings.items()}, front_note=note, engine=engine,
-        cache_path=None if cache is None else str(cache.path))
+        cache_path=None if cache is None else str(cache.path),
+        bootstrap={"seed": seed, "n_resamples": n_resamples})
     if settings:
         _front_results(result, seed=seed, n_resamples=n_resamples)
     result.elapsed_s = time.perf_counter() - started

@@ -256,6 +256,7 @@ def test_outputs_are_written(runs, tmp_path: Path) -> None:
     assert set(doc["aggregates"]) == {"tuning", "validation", "test", "all"}
     # the passive front per split, the front-relative gains with intervals, the signal class of each row
     assert set(doc["passive_front"]) == {"tuning", "validation", "test"} and doc["report_split"] == "test"
+    assert doc["bootstrap"] == runs[0].bootstrap == {"seed": 12, "n_resamples": 300}  # the fixture's, not the default
     gain = doc["front_gains"]["test"]["skyhook_on_off"]["aw_gain_pts"]
     assert {"mean", "ci_lo", "ci_hi", "n", "compared", "travel_vs_compared_pct", "flag"} <= set(gain)
     assert gain["n"] == 2 and gain["ci_lo"] <= gain["mean"] <= gain["ci_hi"]

@@ -78,6 +78,8 @@ def test_shipped_seed_summaries_follow_from_the_shipped_results(folder):
     shipped_fg = json.loads((d / "seeds.json").read_text())
     view = types.SimpleNamespace(metrics=res["metrics"], front_metrics=res["front_metrics"], front=res["passive_front"],
                                  front_gains=res["front_gains"], controllers=tuple(res["controllers"]),
-                                 aggregates=res["aggregates"])
+                                 aggregates=res["aggregates"],
+                                 # results written before the benchmark recorded its bootstrap used the defaults
+                                 bootstrap=res.get("bootstrap", {"seed": 12, "n_resamples": 2000}))
     fg = seed_front_gains(view, shipped_fg["runs"], _seed_split(view))
     assert json.loads(json.dumps(fg)) == shipped_fg  # the same resamples: the same numbers

@@ -135,6 +135,40 @@ def test_a_family_is_the_mean_of_its_members_gains_on_the_same_resamples() -> No
         family_gain(plane, ctrl, ["s0", "s9"])
 
 
+def test_a_seed_family_read_from_a_result_uses_the_result_s_bootstrap() -> None:
+    """``shockenv evaluate``'s seeds.json is computed from a finished benchmark result: with the
+    seed and resample count the result records (300 here, not the default), a family of one run
+    reproduces that run's own gain and interval."""
+    import types
+
+    from shockenv.agents.benchmark.lineup import REFERENCE
+    from shockenv.agents.evaluate import seed_front_gains
+
+    rng = np.random.default_rng(5)
+    roads = [f"r{k}" for k in range(30)]
+    scale = rng.uniform(0.5, 2.0, len(roads))
+    base = {"soft": (60.0, 130.0), "mid": (100.0, 100.0), "firm": (140.0, 90.0)}
+    keys = lambda x, y: {"wk_rms_mps2": x, "tyre_load_rms_rel": y,  # noqa: E731
+                         "travel_peak_m": 0.03, "bump_stop_contacts_count": 0.0}
+    front = {p: {r: keys(bx / 100 * scale[k] * (1 + 0.02 * rng.standard_normal()),
+                         by / 100 * scale[k] * (1 + 0.02 * rng.standard_normal())) for k, r in enumerate(roads)}
+             for p, (bx, by) in base.items()}
+    metrics = {REFERENCE: {r: keys(scale[k], scale[k]) for k, r in enumerate(roads)},
+               "run": {r: keys(0.7 * scale[k] * (1 + 0.05 * rng.standard_normal()), 1.1 * scale[k])
+                       for k, r in enumerate(roads)}}
+    plane = Plane.build({**front, REFERENCE: metrics[REFERENCE]}, metrics[REFERENCE], roads)
+    own = front_gains(plane, {"run": plane.normalise(metrics["run"], metrics[REFERENCE])}, n_resamples=300)
+    result = types.SimpleNamespace(metrics=metrics, front_metrics=front, front={"test": {"scenarios": roads}},
+                                   front_gains={"test": own}, controllers=(REFERENCE, "run"),
+                                   bootstrap={"seed": 12, "n_resamples": 300})
+    fg = seed_front_gains(result, ["run"], "test")["aw_gain_pts"]
+    for k in ("mean", "ci_lo", "ci_hi"):
+        assert fg[k] == pytest.approx(own["run"]["aw_gain_pts"][k], rel=1e-12), k
+    # the default resamples give another interval: the recorded ones are what pairs them
+    other = front_gains(plane, {"run": plane.normalise(metrics["run"], metrics[REFERENCE])})["run"]["aw_gain_pts"]
+    assert (other["ci_lo"], other["ci_hi"]) != pytest.approx((fg["ci_lo"], fg["ci_hi"]), rel=1e-6)
+
+
 def test_a_point_on_the_front_gains_nothing() -> None:
     plane, _, _ = _plane(seed=3)
     i = plane.names.index("mid")
