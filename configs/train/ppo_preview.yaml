@@ -36,6 +36,11 @@
 #   skyhook_preview +3.4 [+2.8, +3.9]. On `test` it gave +2.5 [+1.8, +3.3] over skyhook_preview.
 # Wall-clock per seed here: about 10.5 minutes (demonstrations and warm start 1 to 2 minutes,
 # 562 s of PPO at 6,100 steps/s, two trainings at once on the 2 cores).
+# Tried since, not adopted: twice the steps (--total-timesteps 6000000, so the learning rate's
+# linear decay is half as steep), seed 0: the evaluation-road return levels off near 1020-1030
+# from 2M steps on and ends at 1028 (this file's seed 0: 1138 at 3M); on `validation` +18.0
+# [+13.5, +23.3] pts, +5.9 [+2.1, +10.1] over skyhook_preview (this file's seed 0: +21.8,
+# +9.7). 25 minutes; seed 1 levelled off alike and was stopped at 4.8M, seed 2 not run.
 # Tried before the teacher (warm start from skyhook_preview), on `validation`, not adopted:
 # - road_holding 2.5, the front-aligned weight at skyhook_preview's point (scripts/front_weight.py),
 #   with gamma 0.95, gae_lambda 0.9, a constant learning rate 3e-4 and log_std_init -1.0 (with
