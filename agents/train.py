@@ -11,10 +11,11 @@ recipe) is in RL Zoo's format, see
 The run directory ``<out>/<algo>_<YYYYmmdd-HHMMSS>_s<seed>/`` receives:
 
 * ``config.yaml``: the resolved TrainConfig (``train``) and EnvConfig (``env``);
-* ``model.zip``, ``vecnormalize.pkl``: the final policy and its observation statistics;
+* ``model.zip``, ``vecnormalize.pkl``: the final policy and its observation statistics (or the best
+  one, with the final in ``final/``: ``training.keep_checkpoint``);
 * ``best/``: the best policy by the EvalCallback (with its statistics), ``checkpoints/``;
 * ``monitor.csv`` (training episodes), ``eval/evaluations.npz`` (EvalCallback), ``tb/`` (TensorBoard);
-* ``eval.json``: the final policy on the evaluation roads (training.eval_scenarios) next to passive nominal and skyhook
+* ``eval.json``: the kept policy on the evaluation roads (training.eval_scenarios) next to passive nominal and skyhook
   (Wk r.m.s. body acceleration, r.m.s. dynamic tyre load, return, ratios to passive nominal);
 * ``learning_curve.png``: episode return, and Wk r.m.s. and tyre load vs passive nominal on the
   evaluation roads, against timesteps (``eval/metrics.npz``, ``eval/baselines.npz``).
@@ -30,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
 import time
 import warnings
@@ -318,6 +320,26 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
 
 
 # --------------------------------------------------------------------------- training
+def _keep_checkpoint(run_dir: Path, keep: str, normalized: bool) -> dict[str, Any]:
+    """Make ``model.zip`` (and its statistics) the policy ``keep`` names (RunSettings.keep_checkpoint):
+    for ``best``, the evaluation callback's best goes there and the last step's moves to ``final/``."""
+    if keep == "final":
+        return {"checkpoint": "final"}
+    if not (run_dir / "best" / "best_model.zip").is_file():  # stopped before its first evaluation
+        print("keep_checkpoint = 'best': no evaluation before the run ended; model.zip is the final policy",
+              file=sys.stderr)
+        return {"checkpoint": "final", "requested": "best", "reason": "no evaluation before the run ended"}
+    with np.load(run_dir / "eval" / "evaluations.npz") as e:  # EvalCallback saves on a strictly higher mean
+        means = e["results"].mean(axis=1)
+        best_step = int(e["timesteps"][int(np.argmax(means))])
+    files = [MODEL_FILE] + ([VECNORMALIZE_FILE] if normalized else [])
+    (run_dir / "final").mkdir()
+    for f in files:
+        os.replace(run_dir / f, run_dir / "final" / f)
+        shutil.copy2(run_dir / "best" / ("best_model.zip" if f == MODEL_FILE else f), run_dir / f)
+    return {"checkpoint": "best", "timesteps": best_step, "eval_mean_return": float(means.max())}
+
+
 def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = None,
         progress_bar: bool | None = None, extra_callbacks: Sequence[BaseCallback] = ()) -> Path:
     """Train ``config`` into a new run directory under ``out``; return the run directory."""
@@ -402,6 +424,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         venv.save(str(run_dir / VECNORMALIZE_FILE))
     venv.close()
     eval_env.close()
+    kept = _keep_checkpoint(run_dir, rs.keep_checkpoint, config.normalize.enabled)
 
     evaluation = evaluate_final(run_dir, config, baselines=baselines)
     _, train_returns = read_monitor(run_dir / "monitor.csv")
@@ -411,6 +434,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         "episodes": int(train_returns.size), "interrupted": interrupted,
         "last_episodes_mean_return": float(train_returns[-20:].mean()) if train_returns.size else None,
     }
+    evaluation["training"]["kept_checkpoint"] = kept
     if warm is not None:
         evaluation["training"]["warm_start"] = warm
     (run_dir / "eval.json").write_text(json.dumps(evaluation, indent=1) + "\n", encoding="utf-8")

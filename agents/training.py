@@ -227,6 +227,10 @@ class RunSettings:
     action is a correction on that law's command: the car gets ``clip(law + residual_scale x
     action, -1, 1)`` in training and when the policy is evaluated (``agents.residual``); with
     zero actions the agent drives the law itself, so it needs no warm start.
+    ``keep_checkpoint``: which policy the run's ``model.zip`` is: ``final`` (the last step's) or
+    ``best`` (the evaluation callback's best on ``eval_scenarios``; the last step's then stays in
+    ``final/``). A recipe that ships its best checkpoint says so here, so the command that trains
+    it gives the shipped policy.
     """
 
     eval_freq: int = 50_000
@@ -246,8 +250,13 @@ class RunSettings:
     warm_start_bc_weight: float = 0.0
     residual_controller: str = ""
     residual_scale: float = 0.5
+    keep_checkpoint: str = "final"
 
     def __post_init__(self) -> None:
+        if self.keep_checkpoint not in ("final", "best"):
+            raise ValueError(f"RunSettings.keep_checkpoint = {self.keep_checkpoint!r}: must be 'final' or 'best'")
+        if self.keep_checkpoint == "best" and self.eval_freq == 0:
+            raise ValueError("RunSettings.keep_checkpoint = 'best' needs evaluations (eval_freq > 0)")
         for name in ("eval_freq", "checkpoint_freq"):
             if getattr(self, name) < 0:
                 raise ValueError(f"RunSettings.{name} = {getattr(self, name)!r}: must be >= 0")

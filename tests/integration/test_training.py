@@ -130,6 +130,32 @@ def test_evaluation_metrics_during_training_are_those_of_the_best_model(trained)
     env.close()
 
 
+def test_a_run_can_keep_its_best_checkpoint(train_script, tmp_path):
+    """run.keep_checkpoint = best: model.zip and its statistics are the evaluation callback's best,
+    the last step's policy moves to final/, and eval.json evaluates the kept policy and says which."""
+    overrides = {**TINY, **TINY_ALGO["ppo"], "run.eval_freq": 500, "run.keep_checkpoint": "best"}
+    config = load_train_config(ORACLE["ppo"], algo="ppo", overrides=overrides, seed=4, n_envs=2,
+                               total_timesteps=2048, fidelity="reduced")
+    run_dir = train_script.run(config, tmp_path)
+    assert (run_dir / "model.zip").read_bytes() == (run_dir / "best" / "best_model.zip").read_bytes()
+    assert (run_dir / "vecnormalize.pkl").read_bytes() == (run_dir / "best" / "vecnormalize.pkl").read_bytes()
+    assert (run_dir / "final" / "model.zip").is_file() and (run_dir / "final" / "vecnormalize.pkl").is_file()
+    with np.load(run_dir / "eval" / "evaluations.npz") as e:
+        means, steps = e["results"].mean(axis=1), e["timesteps"]
+    assert means.size >= 2
+    ev = json.loads((run_dir / "eval.json").read_text())
+    kept = ev["training"]["kept_checkpoint"]
+    assert kept["checkpoint"] == "best" and kept["timesteps"] == int(steps[int(np.argmax(means))])
+    assert kept["eval_mean_return"] == pytest.approx(float(means.max()))
+    # eval.json's rollout is of the kept policy: its return on the evaluation roads is the best evaluation's
+    got = np.mean([row["return"] for row in ev["controllers"]["sb3_ppo"]["per_scenario"].values()])
+    assert got == pytest.approx(float(means.max()), rel=1e-4)
+    with pytest.raises(ValueError, match="keep_checkpoint = 'last'"):
+        load_train_config(ORACLE["ppo"], algo="ppo", overrides={"run.keep_checkpoint": "last"})
+    with pytest.raises(ValueError, match="needs evaluations"):
+        load_train_config(ORACLE["ppo"], algo="ppo", overrides={"run.keep_checkpoint": "best", "run.eval_freq": 0})
+
+
 def test_same_seed_trains_the_same_policy(trained, train_script, tmp_path):
     """A second run of the same config and seed gives bitwise the same parameters and statistics
     (what makes the shipped policy reproducible by its command)."""
