@@ -280,6 +280,11 @@ def plot_learning_curve(run_dir: Path, path: Path, evaluation: dict[str, Any] | 
                 continue
             ax.axhline(row["mean"]["return"], color=f"C{i + 1}", ls="--", lw=1.0,
                        label=f"{cname}, evaluation roads")
+        kept = evaluation.get("training", {}).get("kept_checkpoint", {})
+        if kept.get("checkpoint") == "best":  # the run's model.zip is this evaluation's policy
+            for a in axes:
+                a.axvline(kept["timesteps"], color="C0", ls=":", lw=1.2)
+            ax.plot([], [], color="C0", ls=":", label=f"kept policy (best, {kept['timesteps']:,} steps)")
     ax.set_ylabel("episode return")
     title = f"{name or run_dir.name}: learning curve"
     tr = (evaluation or {}).get("training", {})
