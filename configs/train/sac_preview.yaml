@@ -1,6 +1,7 @@
 # SAC on the road-preview task (issue 13, items 2 and 3): the env of configs/train/ppo_preview.yaml
 # (sensors, velocity estimates, speed, the road 0.5-5 m ahead with 2 mm noise, randomised cars),
-# the SAC warm start of configs/train/sac_sensors.yaml from the classic preview law. Read by
+# the SAC warm start that configs/train/sac_sensors.yaml used before its privileged teacher
+# (noisy demonstrations, critic-only TD phase, regulariser), from the classic preview law. Read by
 #   shockenv train --algo sac --config configs/train/sac_preview.yaml
 # NOT YET TUNED OR VALIDATED: no run of this file is shipped. What was tried, on `validation`
 # (suite full, full damper model, seed 0, 400k steps, 11-13 minutes each, a_w gain at equal tyre

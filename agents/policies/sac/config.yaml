@@ -1,4 +1,4 @@
-# resolved training configuration, written by scripts/train.py on 2026-12-23 14:30
+# resolved training configuration, written by scripts/train.py on 2026-12-24 18:29
 train:
   algo: sac
   total_timesteps: 400000
@@ -34,6 +34,8 @@ train:
       - 0.02
     overrides:
     - observation.sensor_estimates=true
+    - observation.sensor_wk=true
+    - observation.sensor_previous=true
     - observation.sensor_speed=true
     - observation.sensor_valves=true
     - reward.normalise_by=passive
@@ -41,12 +43,12 @@ train:
     - road.events_per_km=5.0
     - road.class_weights=[0.25, 0.25, 0.25, 0.25]
   hyperparams:
-    learning_rate: 0.0001
+    learning_rate: 3.0e-05
     buffer_size: 1000000
     learning_starts: 1000
     batch_size: 256
     tau: 0.005
-    gamma: 0.95
+    gamma: 0.99
     train_freq: 1
     gradient_steps: 1
     ent_coef: 0.001
@@ -55,6 +57,11 @@ train:
     eval_freq: 40000
     checkpoint_freq: 200000
     eval_scenarios:
+    - speed_mps: 30.0
+      road_class: A
+      road_seed: 1
+      name: iso_A_30mps_s1
+      kind: iso8608
     - speed_mps: 30.0
       road_class: B
       road_seed: 1
@@ -78,12 +85,15 @@ train:
     device: cpu
     progress_bar: true
     verbose: 0
-    warm_start_controller: mixed_sh_add
+    warm_start_controller: oracle
     warm_start_episodes: 64
     warm_start_epochs: 50
     warm_start_action_noise: 0.2
     warm_start_td_steps: 20000
     warm_start_bc_weight: 1.0
+    residual_controller: ''
+    residual_scale: 0.5
+    keep_checkpoint: best
 env:
   fidelity: reduced
   vehicle:
@@ -231,6 +241,8 @@ env:
     sensor_valves: true
     sensor_estimates: true
     sensor_speed: true
+    sensor_wk: true
+    sensor_previous: true
     accel_noise_std_mps2: 0.0
     height_noise_std_m: 0.0
     pressure_noise_std_pa: 0.0
@@ -266,5 +278,5 @@ env:
   control_rate_hz: 200.0
   physics_step_s: 0.00025
   solver_mode: adaptive
-  solver_rtol: 0.01
+  solver_rtol: 0.02
   episode_duration_s: 10.0
