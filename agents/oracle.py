@@ -51,7 +51,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg as sla
-from scipy import signal
 
 from shockenv.envs import kernel as kn
 from shockenv.metrics import iso2631
@@ -215,8 +214,7 @@ class Oracle:
         car = self._plan(env.config.vehicle, max(float(self._core.speeds[0]), 0.1), dt_s)
         nw = car.a.shape[0] - car.n_car
         # the Wk filter runs on the measured (step-mean) body acceleration: exact zero-order hold
-        aw_, bw_, cw_, dw_ = wk_state_space(self.wk_order)
-        ad, bd, *_ = signal.cont2discrete((aw_, bw_, cw_, dw_), dt_s, method="zoh")
+        ad, bd, *_ = iso2631.wk_state_space_zoh(self.wk_order, dt_s)  # in the coordinates of the LQR design
         self._wk_ad, self._wk_bd = ad, bd[:, 0]
         self._xw = np.zeros(nw)
         self._x = np.zeros(car.n_car + nw)

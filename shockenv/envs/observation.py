@@ -37,7 +37,6 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg as sla
 from numba import njit
-from scipy import signal
 
 from .. import road as roads
 from .._jit import NJIT
@@ -75,8 +74,7 @@ def wk_filter(dt_s: float, order: int = WK_OBS_ORDER) -> tuple[np.ndarray, np.nd
     a unit white input excites each state as much as the output sees it. ``x <- A x + B a``
     with ``a`` the body acceleration [m/s^2]; the states are in m/s^2, the weighted acceleration
     ``a_w = C x + D a``."""
-    a_c, b_c, c_c, d_c = iso2631.wk_state_space(order)
-    a, b, c, d, _ = signal.cont2discrete((a_c, b_c, c_c, d_c), dt_s, method="zoh")
+    a, b, c, d = iso2631.wk_state_space_zoh(order, dt_s)
     wc = sla.solve_discrete_lyapunov(a, b @ b.T)
     wo = sla.solve_discrete_lyapunov(a.T, c.T @ c)
     lc = sla.cholesky(wc, lower=True)

@@ -69,6 +69,8 @@ __all__ = [
     "wk_analog_factors",
     "wk_filter",
     "wk_sos",
+    "wk_state_space",
+    "wk_state_space_zoh",
 ]
 
 WkMethod = Literal["fit", "bilinear"]
@@ -517,4 +519,13 @@ def wk_state_space(order: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
         b = np.vstack([b, bi @ d])
         c = np.hstack([di @ c, ci])
         d = di @ d
+    return a, b, c, d
+
+
+def wk_state_space_zoh(order: int, dt_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of :func:`wk_state_space` sampled every ``dt_s`` [s] with a zero-order hold on
+    the input: exact for an acceleration held over each step (a sensor row that is the step's
+    mean). ``x <- A x + B a``, ``a_w = C x + D a``; B is ``(n, 1)``, C ``(1, n)``, D ``(1, 1)``."""
+    _checks.positive("dt_s", dt_s)
+    a, b, c, d, _ = signal.cont2discrete(wk_state_space(order), float(dt_s), method="zoh")
     return a, b, c, d

@@ -45,6 +45,30 @@ def test_wk_realisation_is_the_iso_weighting(order):
     assert np.max(np.linalg.eigvals(a).real) < 0
 
 
+def test_sampled_wk_holds_the_analog_response_for_a_held_input():
+    """The zero-order-hold realisation (the observation's sensor_wk and the oracle's filter): a
+    constant acceleration held for one step moves the states as the analog system does over
+    that step, and the sampled response matches the analog at frequencies well below Nyquist."""
+    from scipy import linalg as sla
+
+    from shockenv.metrics.iso2631 import wk_state_space_zoh
+
+    dt = 0.005
+    a, b, c, d = wk_state_space(4)
+    ad, bd, cd, dd = wk_state_space_zoh(4, dt)
+    n = a.shape[0]
+    blk = sla.expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * dt)  # [x; u]' = [A B; 0 0] [x; u]
+    assert np.allclose(ad, blk[:n, :n], rtol=1e-10, atol=1e-12) and np.allclose(bd, blk[:n, n:], rtol=1e-10)
+    assert np.array_equal(cd, c) and np.array_equal(dd, d)
+    f = np.geomspace(1.0, 10.0, 8)
+    z = np.exp(2j * np.pi * f * dt)
+    h = np.array([(cd @ np.linalg.solve(zi * np.eye(n) - ad, bd) + dd)[0, 0] for zi in z])
+    h_analog = np.array([(c @ np.linalg.solve(2j * np.pi * fi * np.eye(n) - a, b) + d)[0, 0] for fi in f])
+    assert np.max(np.abs(np.abs(h) / np.abs(h_analog) - 1)) < 0.02  # the hold's half-step delay aside
+    with pytest.raises(ValueError, match="dt_s"):
+        wk_state_space_zoh(4, 0.0)
+
+
 def test_lqr_gain_solves_the_riccati_equation(design):
     car, k, p = design
     q, n, rr = car.cz.T @ car.cz, car.cz.T @ car.dz, car.dz.T @ car.dz + R
