@@ -222,13 +222,15 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
         cache_path=None if cache is None else str(cache.path),
         bootstrap={"seed": seed, "n_resamples": n_resamples})
     if settings:
-        _front_results(result, seed=seed, n_resamples=n_resamples)
+        _front_results(result)
     result.elapsed_s = time.perf_counter() - started
     return result
 
 
-def _front_results(result: BenchmarkResult, *, seed: int, n_resamples: int) -> None:
-    """The front and the gains per split, and per ISO class within each split."""
+def _front_results(result: BenchmarkResult) -> None:
+    """The front and the gains per split, and per ISO class within each split, on the result's
+    bootstrap (``result.bootstrap``: seed and resample count)."""
+    seed, n_resamples = result.bootstrap["seed"], result.bootstrap["n_resamples"]
     fm = {**result.front_metrics, REFERENCE: result.metrics[REFERENCE]}
     ref = result.metrics[REFERENCE]
     for split in SPLITS:

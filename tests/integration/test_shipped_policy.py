@@ -71,6 +71,7 @@ def test_shipped_seed_summaries_follow_from_the_shipped_results(folder):
     that ``shockenv evaluate`` computes from the results.json beside it."""
     import types
 
+    from shockenv.agents.benchmark.stats import N_RESAMPLES, SEED
     from shockenv.agents.evaluate import _seed_split, seed_front_gains
 
     d = ROOT / folder
@@ -80,6 +81,6 @@ def test_shipped_seed_summaries_follow_from_the_shipped_results(folder):
                                  front_gains=res["front_gains"], controllers=tuple(res["controllers"]),
                                  aggregates=res["aggregates"],
                                  # results written before the benchmark recorded its bootstrap used the defaults
-                                 bootstrap=res.get("bootstrap", {"seed": 12, "n_resamples": 2000}))
+                                 bootstrap=res.get("bootstrap", {"seed": SEED, "n_resamples": N_RESAMPLES}))
     fg = seed_front_gains(view, shipped_fg["runs"], _seed_split(view))
     assert json.loads(json.dumps(fg)) == shipped_fg  # the same resamples: the same numbers
