@@ -78,7 +78,7 @@ def load_policy(run_dir: Path, checkpoint: str = "model.zip"):
 def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", split: str = "validation",
         scenarios: Sequence[Any] | None = None, controllers: Sequence[str] | Mapping[str, Any] = DEFAULT_BASELINES,
         fidelity: str | None = None, checkpoint: str = "model.zip", workers: int = 1, out: str | Path | None = None,
-        progress: bool = True, write: bool = True, front: bool = True):
+        progress: bool = True, write: bool = True, front: bool = True, law_fronts: Sequence[str] = ()):
     """Benchmark the run's policy against ``controllers`` and write the results; returns the
     ``shockenv.agents.benchmark.BenchmarkResult`` (the policy is the controller ``sb3_<algo>``,
     or ``rllib_<algo>`` for a run of ``shockenv train --engine rllib``: :func:`load_policy`).
@@ -94,6 +94,8 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
     processes, each loading the policy from the run directory. The environment is the first
     run's; the runs must share it. ``front``: measure against the passive Pareto front too (its
     settings' metrics are cached per physics configuration, see ``shockenv.agents.benchmark.front``).
+    ``law_fronts``: laws whose own front every controller is measured against too
+    (``shockenv.agents.benchmark.law_front``), as the runs' family in ``seeds.json``.
     """
     import torch
 
@@ -148,7 +150,7 @@ def run(run_dir: str | Path | Sequence[str | Path], *, suite: Any = "full", spli
         guard = _output.lock(out, "--out")
     with guard:
         result = run_benchmark(lineup, chosen, env_kwargs={"config": env_cfg}, workers=workers, progress=progress,
-                               front=front)
+                               front=front, law_fronts=law_fronts)
         if write:
             extra = {}
             if len(policies) > 1:
@@ -189,6 +191,7 @@ def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str,
     on every resample). None without a front."""
     from shockenv.agents.benchmark.front import Plane, family_gain
     from shockenv.agents.benchmark.lineup import REFERENCE
+    from shockenv.agents.benchmark.result import law_front_plane
 
     if not result.front_gains.get(split):
         return None
@@ -196,9 +199,19 @@ def seed_front_gains(result: Any, names: Sequence[str], split: str) -> dict[str,
     plane = Plane.build({**result.front_metrics, REFERENCE: ref}, ref, result.front[split]["scenarios"])
     ctrl = {c: plane.normalise(result.metrics[c], ref) for c in result.controllers if c != REFERENCE}
     fam = family_gain(plane, ctrl, names, **result.bootstrap)
-    return {"split": split, "runs": list(names), "aw_gain_pts": fam["aw_gain_pts"], "tyre_pct": fam["tyre_pct"],
-            "per_run_aw_gain_pts": {n: result.front_gains[split][n]["aw_gain_pts"]["mean"] for n in names},
-            "minus": fam["aw_gain_minus"]}
+    out = {"split": split, "runs": list(names), "aw_gain_pts": fam["aw_gain_pts"], "tyre_pct": fam["tyre_pct"],
+           "per_run_aw_gain_pts": {n: result.front_gains[split][n]["aw_gain_pts"]["mean"] for n in names},
+           "minus": fam["aw_gain_minus"]}
+    law_fronts = {}
+    for law, lf in result.law_fronts.get(split, {}).items():
+        law_plane = law_front_plane(result, law, lf["scenarios"])
+        law_ctrl = {c: law_plane.normalise(result.metrics[c], ref) for c in names}
+        law_fam = family_gain(law_plane, law_ctrl, names, **result.bootstrap)
+        law_fronts[law] = {"aw_gain_pts": law_fam["aw_gain_pts"],
+                           "per_run_aw_gain_pts": {n: lf["gains"][n]["aw_gain_pts"]["mean"] for n in names}}
+    if law_fronts:
+        out["law_fronts"] = law_fronts
+    return out
 
 
 def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
@@ -213,7 +226,20 @@ def _seed_front_lines(fg: dict[str, Any], label: str) -> list[str]:
             "| policy | a_w gain | " + " | ".join(f"- {o}" for o in others) + " |",
             "|---|---:|" + "---:|" * len(others),
             f"| **{label}** | **{_ci(fg['aw_gain_pts'])}** | " + " | ".join(_ci(fg["minus"][o]) for o in others)
-            + " |", "", f"Each run alone: {runs}."]
+            + " |", "", f"Each run alone: {runs}.", *_law_front_lines(fg, label)]
+
+
+def _law_front_lines(fg: dict[str, Any], label: str) -> list[str]:
+    from shockenv.agents.benchmark.report import _ci
+
+    lines = []
+    for law, lf in fg.get("law_fronts", {}).items():
+        runs = ", ".join(f"{n} {v:+.1f}" for n, v in lf["per_run_aw_gain_pts"].items())
+        lines += ["", f"## a_w gain at equal tyre load vs the front of `{law}`, split {fg['split']} [pts]", "",
+                  f"The same family statistic against the law's own front (the law at a grid of its gains; the "
+                  f"benchmark's summary.md lists its settings): {label} **{_ci(lf['aw_gain_pts'])}**. "
+                  f"Each run alone: {runs}."]
+    return lines
 
 
 def _seed_split(result: Any) -> str:
@@ -263,7 +289,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None = None) -> int:
     """``shockenv evaluate``: usage and file errors raise ``UsageError`` / ``ConfigError``
     (``shockenv.cli.main`` prints them as one line, exit 2) before any episode runs."""
-    from shockenv.cli import UsageError, _output_dir, _Parser, _positive_int
+    from shockenv.cli import UsageError, _add_law_front, _output_dir, _Parser, _positive_int
 
     p = _Parser(prog="shockenv evaluate", description=__doc__.split("\n\n")[0],
                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -282,6 +308,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", type=_output_dir, default=None,
                    help="output directory, replaced whole by this evaluation (default beside the run)")
     p.add_argument("--no-progress", action="store_true")
+    _add_law_front(p)
     args = p.parse_args(argv)
     if args.controllers == "all":
         from shockenv.agents.controllers import DEFAULT_CONTROLLERS
@@ -308,7 +335,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         raise UsageError(f"argument --split: {exc}") from None
     result = run(args.run_dir, suite=args.suite, split=args.split, controllers=names, fidelity=args.fidelity,
                  checkpoint="best/best_model.zip" if args.best else "model.zip", workers=args.workers,
-                 out=args.out, progress=not args.no_progress)
+                 out=args.out, progress=not args.no_progress, law_fronts=args.law_front)
     print(result.summary_markdown())
     if len(args.run_dir) > 1:
         names = [c for c in result.controllers if c.startswith(("sb3_", "rllib_"))]

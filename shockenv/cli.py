@@ -499,8 +499,19 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
                         "the user cache directory)")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the front cache")
     p.add_argument("--no-front", action="store_true", help="skip the passive front (vs-passive_nominal tables only)")
+    _add_law_front(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
     p.set_defaults(func=_run_benchmark)
+
+
+def _add_law_front(p: argparse.ArgumentParser) -> None:
+    """``--law-front LAW`` (benchmark and evaluate)."""
+    from shockenv.agents.benchmark.law_front import LAW_FRONT_SCALES
+
+    p.add_argument("--law-front", action="append", default=[], choices=sorted(LAW_FRONT_SCALES), metavar="LAW",
+                   help="also measure every controller against this law's own front (the law at a grid of its "
+                        "gains, on the ISO roads: the reference for a controller reading the same signals); "
+                        f"repeatable; laws: {', '.join(sorted(LAW_FRONT_SCALES))}")
 
 
 def _run_benchmark(args: argparse.Namespace) -> int:
@@ -542,6 +553,8 @@ def _run_benchmark(args: argparse.Namespace) -> int:
         suite = suite.select(args.split)
     except ValueError as exc:
         raise UsageError(f"argument --split: {exc}") from None
+    if args.law_front and args.no_front:
+        raise UsageError("argument --law-front: a law's front needs the passive front (drop --no-front)")
     try:
         controllers = resolve_controllers(lineup, gains=gains)  # bad gain files: ConfigError, exit 2
     except (ValueError, TypeError, SignalError) as exc:
@@ -555,7 +568,8 @@ def _run_benchmark(args: argparse.Namespace) -> int:
             env_kwargs = {"fidelity": args.fidelity, **({"obs_mode": args.obs_mode} if args.obs_mode else {})}
             result = run_benchmark(controllers, suite, env_kwargs=env_kwargs, workers=args.workers,
                                    progress=not args.quiet, front=not args.no_front, cache_dir=args.cache_dir,
-                                   use_cache=not args.no_cache, engine=args.engine, address=args.address)
+                                   use_cache=not args.no_cache, engine=args.engine, address=args.address,
+                                   law_fronts=args.law_front)
         except SignalError as exc:  # the signals contract: a controller that reads more than it declares
             raise UsageError(f"{exc}: controller rejected (declare the signal in its `signals`)") from None
         written = write_results(result, args.out)

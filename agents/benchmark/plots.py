@@ -40,8 +40,8 @@ def _label(result: Any, c: str) -> str:
 
 
 def plot_pareto(result: Any, path: str | Path, split: str = "test") -> Path:
-    """The (a_w, tyre load) plane in % of passive_nominal: every passive setting, the front, and each
-    controller with its 95 % CI cross (oracle rows as stars)."""
+    """The (a_w, tyre load) plane in % of passive_nominal: every passive setting, the front, each law
+    front (:mod:`.law_front`) and each controller with its 95 % CI cross (oracle rows as stars)."""
     fr = result.front[split]
     gains = result.front_gains[split]
     fig = _figure(9.5, 7.0)
@@ -57,6 +57,11 @@ def plot_pareto(result: Any, path: str | Path, split: str = "test") -> Path:
         ax.annotate("soft", sweep[0], textcoords="offset points", xytext=(5, 5), fontsize="small", color="0.35")
         ax.annotate("firm", sweep[-1], textcoords="offset points", xytext=(5, -12), fontsize="small", color="0.35")
     ax.plot(fr["front_aw_pct"], fr["front_tyre_pct"], "-", lw=2.2, color="k", label="passive Pareto front", zorder=3)
+    for (law, lf), style in zip(result.law_fronts.get(split, {}).items(), ("--", "-.", ":")):
+        pts = [(v["aw_pct"], v["tyre_pct"]) for v in lf["settings"].values()]
+        ax.scatter(*zip(*pts), s=10, marker=".", color="0.3", zorder=2)
+        ax.plot(lf["front_aw_pct"], lf["front_tyre_pct"], style, lw=1.6, color="0.2", zorder=3,
+                label=f"front of {law} ({len(pts)} settings of its gains: dots)")
     others = [c for c in result.controllers if not c.startswith("passive_")]
     for c, colour in zip(others, _colours(len(others))):
         g = gains[c]

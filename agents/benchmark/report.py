@@ -57,6 +57,9 @@ def to_dict(result: Any) -> dict[str, Any]:
         "front_gains": result.front_gains,
         "bootstrap": result.bootstrap,
         "front_gains_by_class": result.class_gains,
+        "law_fronts": result.law_fronts,
+        "law_front_settings": result.law_front_settings,
+        "law_front_metrics": result.law_front_metrics,
         "vs_reference": result.vs_reference,
         "metrics": result.metrics,
         "front_metrics": result.front_metrics,
@@ -166,8 +169,51 @@ def difference_table(result: Any, split: str) -> list[str]:
 
 
 def front_sections(result: Any, split: str) -> list[str]:
-    """The split's front-relative tables: gains, learned policies minus laws, gains per ISO class."""
-    return front_table(result, split) + difference_table(result, split) + class_table(result, split)
+    """The split's front-relative tables: gains, learned policies minus laws, gains against each
+    law's own front, gains per ISO class."""
+    return (front_table(result, split) + difference_table(result, split) + law_front_tables(result, split)
+            + class_table(result, split))
+
+
+def law_front_tables(result: Any, split: str) -> list[str]:
+    """Per law front (:mod:`.law_front`): every controller's a_w gain against the law's settings at
+    equal tyre load, and the law's front points."""
+    lines: list[str] = []
+    for law, lf in result.law_fronts.get(split, {}).items():
+        grid = ", ".join(f"{g} x {'/'.join(f'{f:g}' for f in fs)}"
+                         for g, fs in _law_scales(result.law_front_settings[law]).items())
+        lines += [f"## {split}: a_w gain vs the front of `{law}` at equal tyre load [pts] ({len(lf['settings'])} "
+                  f"settings of its gains: {grid}; the rest as tuned)", "",
+                  f"The law's non-dominated settings on the same {lf['n_scenarios']} roads, interpolated at each "
+                  f"controller's tyre load: `+` = less a_w than that front at the controller's tyre load. "
+                  "Same plane, bootstrap and clamping as the passive front; the grid's envelope on this split "
+                  "favours the law.", "",
+                  "| controller | signals | a_w gain at equal tyre load [pts] | tyre load [%] | compared settings "
+                  "| flags |", "|---|---|---:|---:|---|---|"]
+        for c in result.controllers:
+            a = lf["gains"][c]["aw_gain_pts"]
+            cmp = a["compared"]
+            near = " / ".join(dict.fromkeys(cmp["settings"]))
+            cell, flag = _ci(a), "beyond the front's end" if cmp["clamped"] else ""
+            if c.startswith(LEARNED_PREFIXES) and a.get("excludes_zero") and a["ci_lo"] > 0:
+                cell = f"**{cell}**"
+            lines.append(f"| {_label(result, c)} | {result.signals[c]['signal_class']} | {cell} "
+                         f"| {lf['gains'][c]['tyre_pct']['mean']:.1f} | {near} "
+                         f"| {flag} |")
+        pts = ", ".join(f"{n} ({x:.1f}, {y:.1f})" for n, x, y in
+                        zip(lf["front"], lf["front_aw_pct"], lf["front_tyre_pct"]))
+        lines += ["", f"Front of {law} on {split} (setting (a_w %, tyre load %) of passive_nominal): {pts}.", ""]
+    return lines
+
+
+def _law_scales(settings: Mapping[str, Mapping[str, Any]]) -> dict[str, list[float]]:
+    """The factors of each swept gain, from the settings' descriptions."""
+    out: dict[str, list[float]] = {}
+    for d in settings.values():
+        for g, f in d["factors"].items():
+            if f not in out.setdefault(g, []):
+                out[g].append(f)
+    return out
 
 
 def class_table(result: Any, split: str) -> list[str]:

@@ -16,6 +16,7 @@ from shockenv.scenario import SPLITS, Scenario
 
 from . import stats
 from .front import FrontCache, FrontSpec, Plane, front_gains
+from .law_front import LawFrontSpec, law_front_specs
 from .lineup import REFERENCE, controller_params, controller_signals, resolve_controllers
 from .metrics import KEY_METRICS, aggregate, relative_metrics, transmissibility
 from .runner import Job, env_summary, run_jobs
@@ -36,6 +37,9 @@ class BenchmarkResult:
     front on the split's ISO roads, :meth:`.front.Plane.to_dict`), ``front_gains[split][c]``
     (:func:`.front.front_gains`), ``class_gains[split][class][c]`` (the same on one ISO class),
     ``signals[c]``, ``transmissibility[s][c]``, ``traces[s][c]``, ``failures[c][s]``;
+    ``law_fronts[split][law]`` (a law's own front on the split's ISO roads, :mod:`.law_front`: its
+    plane and ``gains[c]``, every controller's gains against it), from ``law_front_metrics[law][p][s]``
+    and ``law_front_settings[law][p]``;
     ``bootstrap``: the seed and resample count of every interval (a later statistic on the same
     result, such as a family of training seeds, must draw the same resamples to be paired).
     """
@@ -62,6 +66,9 @@ class BenchmarkResult:
     front_note: str = ""
     engine: str = "pool"
     cache_path: str | None = None
+    law_fronts: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    law_front_metrics: dict[str, dict[str, dict[str, dict[str, float]]]] = field(default_factory=dict, repr=False)
+    law_front_settings: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
     bootstrap: dict[str, int] = field(default_factory=lambda: {"seed": stats.SEED, "n_resamples": stats.N_RESAMPLES})
 
     @property
@@ -114,7 +121,8 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
                   agents_dir: str | Path | None = None, front: FrontSpec | bool | None = True,
                   cache_dir: str | Path | None = None, use_cache: bool = True, engine: str = "pool",
                   address: str | None = None, gains: Mapping[str, Mapping[str, Any]] | None = None,
-                  seed: int = stats.SEED, n_resamples: int = stats.N_RESAMPLES) -> BenchmarkResult:
+                  seed: int = stats.SEED, n_resamples: int = stats.N_RESAMPLES,
+                  law_fronts: Sequence[str | LawFrontSpec] | None = None) -> BenchmarkResult:
     """Run every controller on every scenario of ``suite``, and the passive front on its ISO roads.
 
     Parameters
@@ -147,6 +155,9 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
         Per controller name or import path, keyword arguments (see ``resolve_controllers``).
     seed, n_resamples
         Of every bootstrap interval.
+    law_fronts : list of str or LawFrontSpec, optional
+        Laws whose own front (the law at a grid of its gains, :mod:`.law_front`) every controller
+        is also measured against, on the ISO roads; needs the passive front (its plane's roads).
     """
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
@@ -163,6 +174,10 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
     env_info = env_summary(kwargs)
     spec = FrontSpec() if front is True else (front or None)
     iso = [s for s in suite.scenarios if s.kind == "iso8608"]
+    laws = law_front_specs(law_fronts)
+    if laws and spec is None:
+        raise ValueError(f"law_fronts = {[s.law for s in laws]!r}: a law's front needs the passive front (front=True)")
+    law_settings = {s.law: s.settings(agents_dir) for s in laws} if iso else {}
 
     # ---- the passive settings of the front: cached per road, run where missing
     settings: dict[str, tuple[Any, dict[str, Any]]] = {}
@@ -188,6 +203,15 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
                 front_metrics[p][sc.name] = hit
             else:
                 jobs.append(Job(len(jobs), p, ctrl, sc, traces=False))
+    n_front = len(jobs)
+    law_jobs: list[tuple[str, str]] = []  # (law, setting) of each job after n_front
+    law_metrics: dict[str, dict[str, dict[str, dict[str, float]]]] = {
+        law: {p: {} for p in per} for law, per in law_settings.items()}
+    for law, per in law_settings.items():
+        for p, (ctrl, _) in per.items():
+            for sc in iso:
+                jobs.append(Job(len(jobs), p, ctrl, sc, traces=False))
+                law_jobs.append((law, p))
     outcomes = run_jobs(jobs, kwargs, workers=workers, engine=engine, address=address, progress=progress)
 
     names = list(ctrls)
@@ -201,6 +225,9 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
             metrics[job.controller_name][job.scenario.name] = m
             if out.traces is not None:
                 traces.setdefault(job.scenario.name, {})[job.controller_name] = out.traces
+        elif job.index >= n_front:
+            law, p = law_jobs[job.index - n_front]
+            law_metrics[law][p][job.scenario.name] = m
         else:
             front_metrics[job.controller_name][job.scenario.name] = m
             if cache is not None and out.metrics:
@@ -220,7 +247,8 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
         vs_reference=_vs_reference(relative, suite.scenarios, names), front_metrics=front_metrics,
         front_settings={p: d for p, (_, d) in settings.items()}, front_note=note, engine=engine,
         cache_path=None if cache is None else str(cache.path),
-        bootstrap={"seed": seed, "n_resamples": n_resamples})
+        bootstrap={"seed": seed, "n_resamples": n_resamples}, law_front_metrics=law_metrics,
+        law_front_settings={law: {p: d for p, (_, d) in per.items()} for law, per in law_settings.items()})
     if settings:
         _front_results(result)
     result.elapsed_s = time.perf_counter() - started
@@ -243,6 +271,11 @@ def _front_results(result: BenchmarkResult) -> None:
         result.front[split] = {**plane.to_dict(), "settings_spec": result.front_settings}
         ctrl = {c: plane.normalise(result.metrics[c], ref) for c in result.controllers}
         result.front_gains[split] = front_gains(plane, ctrl, seed=seed, n_resamples=n_resamples)
+        for law in result.law_front_metrics:
+            law_plane = law_front_plane(result, law, ok)
+            if law_plane is not None:
+                result.law_fronts.setdefault(split, {})[law] = {
+                    **law_plane.to_dict(), "gains": front_gains(law_plane, ctrl, seed=seed, n_resamples=n_resamples)}
         result.class_gains[split] = {}
         for cls in ISO_CLASSES:
             sub = [s.name for s in iso if s.road_class == cls and s.name in ok]
@@ -253,6 +286,16 @@ def _front_results(result: BenchmarkResult) -> None:
                             seed=seed, n_resamples=n_resamples)
             result.class_gains[split][cls] = {c: {"n": len(sub), "aw_gain_pts": _brief(v["aw_gain_pts"]),
                                                   "tyre_gain_pts": _brief(v["tyre_gain_pts"])} for c, v in g.items()}
+
+
+def law_front_plane(result: BenchmarkResult, law: str, scenarios: Sequence[str]) -> Plane | None:
+    """The plane of ``law``'s settings on ``scenarios`` (normalised by passive nominal), without the
+    settings that failed on one of them (their failures are in ``result.failures``); None if none is left."""
+    per = result.law_front_metrics[law]
+    fine = {p: m for p, m in per.items() if all(math.isfinite(m[s]["wk_rms_mps2"]) for s in scenarios)}
+    if not fine:
+        return None
+    return Plane.build(fine, result.metrics[REFERENCE], scenarios)
 
 
 def _brief(gain: Mapping[str, Any]) -> dict[str, Any]:

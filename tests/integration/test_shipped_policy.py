@@ -79,7 +79,8 @@ def test_shipped_seed_summaries_follow_from_the_shipped_results(folder):
     shipped_fg = json.loads((d / "seeds.json").read_text())
     view = types.SimpleNamespace(metrics=res["metrics"], front_metrics=res["front_metrics"], front=res["passive_front"],
                                  front_gains=res["front_gains"], controllers=tuple(res["controllers"]),
-                                 aggregates=res["aggregates"],
+                                 aggregates=res["aggregates"], law_fronts=res.get("law_fronts", {}),
+                                 law_front_metrics=res.get("law_front_metrics", {}),
                                  # results written before the benchmark recorded its bootstrap used the defaults
                                  bootstrap=res.get("bootstrap", {"seed": SEED, "n_resamples": N_RESAMPLES}))
     fg = seed_front_gains(view, shipped_fg["runs"], _seed_split(view))

@@ -160,7 +160,7 @@ def test_a_seed_family_read_from_a_result_uses_the_result_s_bootstrap() -> None:
     own = front_gains(plane, {"run": plane.normalise(metrics["run"], metrics[REFERENCE])}, n_resamples=300)
     result = types.SimpleNamespace(metrics=metrics, front_metrics=front, front={"test": {"scenarios": roads}},
                                    front_gains={"test": own}, controllers=(REFERENCE, "run"),
-                                   bootstrap={"seed": 12, "n_resamples": 300})
+                                   bootstrap={"seed": 12, "n_resamples": 300}, law_fronts={})
     fg = seed_front_gains(result, ["run"], "test")["aw_gain_pts"]
     for k in ("mean", "ci_lo", "ci_hi"):
         assert fg[k] == pytest.approx(own["run"]["aw_gain_pts"][k], rel=1e-12), k
