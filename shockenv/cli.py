@@ -506,12 +506,12 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
 
 def _add_law_front(p: argparse.ArgumentParser) -> None:
     """``--law-front LAW`` (benchmark and evaluate)."""
-    from shockenv.agents.benchmark.law_front import LAW_FRONT_SCALES
+    from shockenv.agents.benchmark.law_front import LAW_FRONT_GRIDS
 
-    p.add_argument("--law-front", action="append", default=[], choices=sorted(LAW_FRONT_SCALES), metavar="LAW",
+    p.add_argument("--law-front", action="append", default=[], choices=sorted(LAW_FRONT_GRIDS), metavar="LAW",
                    help="also measure every controller against this law's own front (the law at a grid of its "
                         "gains, on the ISO roads: the reference for a controller reading the same signals); "
-                        f"repeatable; laws: {', '.join(sorted(LAW_FRONT_SCALES))}")
+                        f"repeatable; laws: {', '.join(sorted(LAW_FRONT_GRIDS))}")
 
 
 def _run_benchmark(args: argparse.Namespace) -> int:

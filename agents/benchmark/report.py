@@ -180,8 +180,7 @@ def law_front_tables(result: Any, split: str) -> list[str]:
     equal tyre load, and the law's front points."""
     lines: list[str] = []
     for law, lf in result.law_fronts.get(split, {}).items():
-        grid = ", ".join(f"{g} x {'/'.join(f'{f:g}' for f in fs)}"
-                         for g, fs in _law_scales(result.law_front_settings[law]).items())
+        grid = _law_grid(result.law_front_settings[law])
         lines += [f"## {split}: a_w gain vs the front of `{law}` at equal tyre load [pts] ({len(lf['settings'])} "
                   f"settings of its gains: {grid}; the rest as tuned)", "",
                   f"The law's non-dominated settings on the same {lf['n_scenarios']} roads, interpolated at each "
@@ -206,14 +205,17 @@ def law_front_tables(result: Any, split: str) -> list[str]:
     return lines
 
 
-def _law_scales(settings: Mapping[str, Mapping[str, Any]]) -> dict[str, list[float]]:
-    """The factors of each swept gain, from the settings' descriptions."""
-    out: dict[str, list[float]] = {}
+def _law_grid(settings: Mapping[str, Mapping[str, Any]]) -> str:
+    """The levels of each swept gain, from the settings' descriptions: ``gain x f1/f2`` for factors of
+    the tuned value, ``gain = v1/v2`` for values."""
+    levels: dict[tuple[str, str], list[float]] = {}
     for d in settings.values():
-        for g, f in d["factors"].items():
-            if f not in out.setdefault(g, []):
-                out[g].append(f)
-    return out
+        for kind in ("factors", "values"):
+            for g, v in d.get(kind, {}).items():
+                if v not in levels.setdefault((g, kind), []):
+                    levels[(g, kind)].append(v)
+    return ", ".join(f"{g} {'x' if kind == 'factors' else '='} {'/'.join(f'{v:g}' for v in vs)}"
+                     for (g, kind), vs in levels.items())
 
 
 def class_table(result: Any, split: str) -> list[str]:

@@ -7,6 +7,7 @@ seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -14,7 +15,7 @@ import pytest
 
 from shockenv.agents.benchmark import FrontSpec, REFERENCE, run_benchmark, write_results
 from shockenv.agents.benchmark.front import interpolate
-from shockenv.agents.benchmark.law_front import LAW_FRONT_SCALES, LawFrontSpec
+from shockenv.agents.benchmark.law_front import LAW_FRONT_GRIDS, LawFrontSpec
 from shockenv.agents.benchmark.suite import Suite
 from shockenv.agents.controllers import make_controller
 from shockenv.agents.evaluate import seed_front_gains
@@ -49,10 +50,17 @@ def test_the_grid_is_every_combination_of_the_factors_on_the_tuned_gains() -> No
         assert ctrl.preview_lead_s == tuned.preview_lead_s and ctrl.env_overrides == tuned.env_overrides
     ones = [c for c, d in settings.values() if set(d["factors"].values()) == {1.0}]
     assert len(ones) == 1 and ones[0].c_sky_nspm == tuned.c_sky_nspm and ones[0].c_ff_nspm == tuned.c_ff_nspm
-    # the default grid holds the tuned law
     default = LawFrontSpec("skyhook_preview")
-    assert default.scales == LAW_FRONT_SCALES["skyhook_preview"]
-    assert any(set(d["factors"].values()) == {1.0} for _, d in default.settings().values())
+    assert default.scales == LAW_FRONT_GRIDS["skyhook_preview"]["scales"] and default.values == {}
+
+
+@pytest.mark.parametrize("law", sorted(LAW_FRONT_GRIDS))
+def test_every_default_grid_holds_the_tuned_law(law) -> None:
+    tuned = make_controller(law)
+    fields = [f.name for f in dataclasses.fields(tuned) if f.name != "name"]
+    same = [c for c, _ in LawFrontSpec(law).settings().values()
+            if all(getattr(c, f) == getattr(tuned, f) for f in fields)]  # factor 1: the same float
+    assert len(same) == 1
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -69,6 +77,19 @@ def test_a_bad_grid_is_refused(kwargs, match) -> None:
 def test_a_gain_that_is_not_the_law_s_is_refused() -> None:
     with pytest.raises(ValueError, match="c_nope"):
         LawFrontSpec("skyhook", {"c_nope": (1.0,)}).settings()
+    with pytest.raises(ValueError, match="both as scales and as values"):
+        LawFrontSpec("skyhook", {"c_sky_nspm": (1.0,)}, {"c_sky_nspm": (2000.0,)})
+
+
+def test_valued_gains_take_their_values_whatever_the_tuned_one() -> None:
+    spec = LawFrontSpec("mixed_sh_add", scales={"alpha_s": (1.0, 2.0)}, values={"min_firmness": (0.0, 0.2)})
+    settings = spec.settings()
+    tuned = make_controller("mixed_sh_add")
+    assert len(settings) == 4
+    got = sorted((c.alpha_s / tuned.alpha_s, c.min_firmness) for c, _ in settings.values())
+    assert got == pytest.approx([(1.0, 0.0), (1.0, 0.2), (2.0, 0.0), (2.0, 0.2)])
+    assert all(c.max_firmness == tuned.max_firmness for c, _ in settings.values())
+    assert "mixed_sh_add.alpha_sx2.min_firmness0.2" in settings
 
 
 def test_a_law_front_needs_the_passive_front() -> None:
