@@ -15,7 +15,7 @@ from shockenv.metrics import METRIC_KEYS
 from shockenv.scenario import SPLITS, Scenario
 
 from . import stats
-from .front import FrontCache, FrontSpec, Plane, front_gains
+from .front import FRONT_KEYS, FrontCache, FrontSpec, Plane, front_gains
 from .law_front import LawFrontSpec, law_front_specs
 from .lineup import REFERENCE, controller_params, controller_signals, resolve_controllers
 from .metrics import KEY_METRICS, aggregate, relative_metrics, transmissibility
@@ -227,9 +227,9 @@ def run_benchmark(controllers: Sequence[str] | Mapping[str, Any] | None, suite: 
                 traces.setdefault(job.scenario.name, {})[job.controller_name] = out.traces
         elif job.index >= n_front:
             law, p = law_jobs[job.index - n_front]
-            law_metrics[law][p][job.scenario.name] = m
-        else:
-            front_metrics[job.controller_name][job.scenario.name] = m
+            law_metrics[law][p][job.scenario.name] = {k: m[k] for k in FRONT_KEYS}
+        else:  # the cache's metric set, whether run now or read from it
+            front_metrics[job.controller_name][job.scenario.name] = {k: m[k] for k in FRONT_KEYS}
             if cache is not None and out.metrics:
                 cache.put(job.scenario, job.controller_name, m)
         if out.error:

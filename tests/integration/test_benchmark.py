@@ -315,9 +315,10 @@ def test_cli_runs_the_ci_suite(tmp_path: Path, capsys: pytest.CaptureFixture[str
     doc = json.loads((out / "results.json").read_text())
     assert len(doc["passive_front"]["test"]["settings"]) == 11 + 22 + 1
     assert len(list((tmp_path / "cache").glob("front-*.json"))) == 1
-    # a second run reads the front from the cache: the same numbers
+    # a second run reads the front from the cache: the same numbers, and the same results.json record
     assert main([*args, "--quiet"]) == 0
-    assert json.loads((out / "results.json").read_text())["front_gains"] == doc["front_gains"]
+    again = json.loads((out / "results.json").read_text())
+    assert again["front_gains"] == doc["front_gains"] and again["front_metrics"] == doc["front_metrics"]
 
 
 CUSTOM = """

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from shockenv.agents.benchmark import FrontSpec, REFERENCE, run_benchmark, write_results
-from shockenv.agents.benchmark.front import interpolate
+from shockenv.agents.benchmark.front import FRONT_KEYS, interpolate
 from shockenv.agents.benchmark.law_front import LAW_FRONT_GRIDS, LawFrontSpec
 from shockenv.agents.benchmark.suite import Suite
 from shockenv.agents.controllers import make_controller
@@ -103,7 +103,8 @@ def test_the_tuned_law_sits_on_or_behind_its_own_front(result) -> None:
     tuned = "skyhook.c_sky_nspmx1"
     # the grid's factor-1 setting is the line-up's skyhook, road by road (the same episodes)
     for s in lf["scenarios"]:
-        assert result.law_front_metrics["skyhook"][tuned][s] == result.metrics["skyhook"][s]
+        kept = result.law_front_metrics["skyhook"][tuned][s]
+        assert set(kept) == set(FRONT_KEYS) and kept == {k: result.metrics["skyhook"][s][k] for k in FRONT_KEYS}
     gain = lf["gains"]["skyhook"]["aw_gain_pts"]
     assert gain["mean"] <= 1e-9
     if tuned in lf["front"]:
