@@ -98,6 +98,9 @@ class LawFrontSpec:
         for combo in itertools.product(*levels):
             name = self.law + "".join(f".{g}{'x' if g in self.scales else ''}{v:g}" for g, v in zip(gains, combo))
             values = {g: v * getattr(tuned, g) if g in self.scales else v for g, v in zip(gains, combo)}
+            off = {g: v for g, v in values.items() if g.endswith("firmness") and not 0.0 <= v <= 1.0}
+            if off:
+                raise ValueError(f"law front {self.law!r}: setting {name!r}: {off} must be firmness values in [0, 1]")
             try:
                 ctrl = dataclasses.replace(tuned, name=name, **values)
             except ValueError as exc:

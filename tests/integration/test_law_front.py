@@ -77,6 +77,8 @@ def test_a_bad_grid_is_refused(kwargs, match) -> None:
 def test_a_gain_that_is_not_the_law_s_is_refused() -> None:
     with pytest.raises(ValueError, match="c_nope"):
         LawFrontSpec("skyhook", {"c_nope": (1.0,)}).settings()
+    with pytest.raises(ValueError, match=r"in \[0, 1\]"):
+        LawFrontSpec("mixed_sh_add", values={"max_firmness": (0.5, 1.5)}).settings()
     with pytest.raises(ValueError, match="both as scales and as values"):
         LawFrontSpec("skyhook", {"c_sky_nspm": (1.0,)}, {"c_sky_nspm": (2000.0,)})
 
