@@ -89,7 +89,7 @@ def test_valued_gains_take_their_values_whatever_the_tuned_one() -> None:
     tuned = make_controller("mixed_sh_add")
     assert len(settings) == 4
     got = sorted((c.alpha_s / tuned.alpha_s, c.min_firmness) for c, _ in settings.values())
-    assert got == pytest.approx([(1.0, 0.0), (1.0, 0.2), (2.0, 0.0), (2.0, 0.2)])
+    np.testing.assert_allclose(got, [(1.0, 0.0), (1.0, 0.2), (2.0, 0.0), (2.0, 0.2)], rtol=1e-12)
     assert all(c.max_firmness == tuned.max_firmness for c, _ in settings.values())
     assert "mixed_sh_add.alpha_sx2.min_firmness0.2" in settings
 
