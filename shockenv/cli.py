@@ -505,13 +505,21 @@ def _add_benchmark(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _add_law_front(p: argparse.ArgumentParser) -> None:
-    """``--law-front LAW`` (benchmark and evaluate)."""
-    from shockenv.agents.benchmark.law_front import LAW_FRONT_GRIDS
-
-    p.add_argument("--law-front", action="append", default=[], choices=sorted(LAW_FRONT_GRIDS), metavar="LAW",
+    """``--law-front LAW`` (benchmark and evaluate). The law is checked when the option is given, so
+    building the parser does not import the benchmark package (every ``shockenv`` command builds it)."""
+    p.add_argument("--law-front", action="append", default=[], type=_law_front_name, metavar="LAW",
                    help="also measure every controller against this law's own front (the law at a grid of its "
                         "gains, on the ISO roads: the reference for a controller reading the same signals); "
-                        f"repeatable; laws: {', '.join(sorted(LAW_FRONT_GRIDS))}")
+                        "repeatable; a law with a default grid (an unknown name lists them)")
+
+
+def _law_front_name(text: str) -> str:
+    from shockenv.agents.benchmark.law_front import LAW_FRONT_GRIDS
+
+    if text not in LAW_FRONT_GRIDS:
+        raise argparse.ArgumentTypeError(f"{text!r} has no default grid of gains; laws with one: "
+                                         f"{', '.join(sorted(LAW_FRONT_GRIDS))}")
+    return text
 
 
 def _run_benchmark(args: argparse.Namespace) -> int:

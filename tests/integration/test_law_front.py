@@ -148,3 +148,15 @@ def test_cli_refuses_a_law_front_without_the_passive_front(capsys) -> None:
     assert main(["benchmark", "--suite", "ci", "--no-front", "--law-front", "skyhook_preview", "--quiet"]) == 2
     assert "--law-front" in capsys.readouterr().err
     assert main(["benchmark", "--suite", "ci", "--law-front", "nope", "--quiet"]) == 2
+
+
+def test_building_the_cli_parser_does_not_import_the_benchmark() -> None:
+    """``--law-front`` checks its law when given: every ``shockenv`` command builds the parser, and
+    ``shockenv dyno`` should not pay for importing the benchmark package."""
+    import subprocess
+    import sys
+
+    code = ("import sys, shockenv.cli; shockenv.cli.build_parser(); "
+            "print(any(m.startswith('shockenv.agents') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
