@@ -92,22 +92,22 @@ class LawFrontSpec:
         unknown = sorted((set(self.scales) | set(self.values)) - known)
         if unknown:
             raise ValueError(f"law front {self.law!r}: {unknown} are not gains of {type(tuned).__name__}")
-        gains = [*self.scales, *self.values]
-        levels = [self.scales[g] if g in self.scales else self.values[g] for g in gains]
+        grid = {**self.scales, **self.values}  # disjoint (checked above)
         out: dict[str, tuple[Any, dict[str, Any]]] = {}
-        for combo in itertools.product(*levels):
-            name = self.law + "".join(f".{g}{'x' if g in self.scales else ''}{v:g}" for g, v in zip(gains, combo))
-            values = {g: v * getattr(tuned, g) if g in self.scales else v for g, v in zip(gains, combo)}
-            off = {g: v for g, v in values.items() if g.endswith("firmness") and not 0.0 <= v <= 1.0}
+        for combo in itertools.product(*grid.values()):
+            level = dict(zip(grid, combo))
+            name = self.law + "".join(f".{g}{'x' if g in self.scales else ''}{v:g}" for g, v in level.items())
+            gains = {g: v * getattr(tuned, g) if g in self.scales else v for g, v in level.items()}
+            off = {g: v for g, v in gains.items() if g.endswith("firmness") and not 0.0 <= v <= 1.0}
             if off:
                 raise ValueError(f"law front {self.law!r}: setting {name!r}: {off} must be firmness values in [0, 1]")
             try:
-                ctrl = dataclasses.replace(tuned, name=name, **values)
+                ctrl = dataclasses.replace(tuned, name=name, **gains)
             except ValueError as exc:
                 raise ValueError(f"law front {self.law!r}: setting {name!r}: {exc}") from None
             out[name] = (ctrl, {"kind": "law", "law": self.law,
-                                "factors": {g: v for g, v in zip(gains, combo) if g in self.scales},
-                                "values": {g: v for g, v in zip(gains, combo) if g in self.values}, "gains": values})
+                                "factors": {g: v for g, v in level.items() if g in self.scales},
+                                "values": {g: v for g, v in level.items() if g in self.values}, "gains": gains})
         return out
 
 
