@@ -7,6 +7,7 @@ control_rate_hz: 200.0          # production controllers update every 1-25 ms (d
 physics_step_s: 2.5e-4          # 20 ROS2 substeps per control step
 solver_mode: adaptive           # adaptive (error-controlled ROS2 within each physics step) | fixed (one step)
 solver_rtol: 2.0e-2             # relative tolerance of the adaptive mode (1e-6 .. 2e-2)
+solver_jacobian_reuse: 0        # adaptive steps that may reuse one factorised Jacobian (0 .. 64; 0: fresh each step)
 episode_duration_s: 10.0        # 2000 steps; episodes only truncate
 
 road:                           # drawn at every reset from the env's seeded generator

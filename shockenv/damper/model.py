@@ -615,6 +615,21 @@ def _oil_volume_weight(state: float, volume: float, volume0: float, air: float, 
 
 
 @njit(**NJIT)
+def has_entrained_air(p: np.ndarray) -> bool:
+    """Does either chamber carry entrained air (Eqs. 2.24-2.27)?"""
+    return p[I_AIR_R] != 0.0 or p[I_AIR_H] != 0.0
+
+
+@njit(**NJIT)
+def jacobian_reuse_allowed(p: np.ndarray) -> bool:
+    """May the fast solver reuse a factorised iteration matrix over steps (``fast.ros2_interval``)?
+    Not with entrained air: a chamber's compliance then changes by orders of magnitude with its
+    pressure near the vapour pressure (Eqs. 2.24-2.27), and a stale Jacobian let the aerated heavy
+    car's oil drift 3-5x more than fresh ones (tests/physics/test_solver_v2.py)."""
+    return not has_entrained_air(p)
+
+
+@njit(**NJIT)
 def weigh_chamber_errors(y: np.ndarray, y_new: np.ndarray, x: float, p: np.ndarray, err: np.ndarray) -> None:
     """Scale the error estimates ``err`` of the two chamber pressure states (the first two of
     the damper's states ``y`` -> ``y_new`` at stroke ``x``) to the oil volume they stand for
@@ -623,7 +638,7 @@ def weigh_chamber_errors(y: np.ndarray, y_new: np.ndarray, x: float, p: np.ndarr
     entrained air it changes nothing. Why: with a little air (0.06 %), a heavy car on a rough
     road lost ~50 cm^3 of oil per violent cycle at the pressure tolerance alone (rod side near
     the vapour pressure), until the floating piston reached the main piston (issue 11)."""
-    if p[I_AIR_R] == 0.0 and p[I_AIR_H] == 0.0:
+    if not has_entrained_air(p):
         return
     i_g = gas_index(y.shape[0], p)
     w_r, w_h = 1.0, 1.0

@@ -25,6 +25,7 @@ from ..config import ConfigError, apply_overrides, from_mapping, load_config, lo
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S
+from ..solvers.fast import MAX_JACOBIAN_REUSE
 from ..vehicle.params import VehicleParams
 from ..vehicle.quarter_car import check_compatible
 
@@ -361,6 +362,12 @@ class EnvConfig:
     physics_step_s: float = 2.5e-4
     solver_mode: Literal["adaptive", "fixed"] = "adaptive"
     solver_rtol: float = DEFAULT_RTOL
+    #: how many error-controlled steps may reuse one factorised iteration matrix (its Jacobian
+    #: taken at an earlier step of the same size, on the same side of every valve switch; cars
+    #: with entrained air take a fresh one every step): 0, a fresh Jacobian every step, as every
+    #: shipped result was computed; 16 ran the env step 1.16x faster within the same accuracy
+    #: bars (README, "Solvers")
+    solver_jacobian_reuse: int = 0
     episode_duration_s: float = 10.0
 
     def __post_init__(self) -> None:
@@ -383,6 +390,12 @@ class EnvConfig:
         if self.solver_mode not in ("adaptive", "fixed"):
             _fail(self, "solver_mode", "'adaptive' or 'fixed'")
         fields_in_range(self, *SOLVER_RTOL_RANGE, "solver_rtol")
+        reuse = self.solver_jacobian_reuse
+        if isinstance(reuse, bool) or not isinstance(reuse, int) or not 0 <= reuse <= MAX_JACOBIAN_REUSE:
+            _fail(self, "solver_jacobian_reuse", f"a whole number of steps from 0 to {MAX_JACOBIAN_REUSE}")
+        if self.solver_mode == "fixed" and reuse:
+            _fail(self, "solver_jacobian_reuse", "0 with solver_mode 'fixed' (a reused Jacobian needs the error "
+                  "control that rejects a step it spoils)")
         if self.solver_mode == "fixed" and self.physics_step_s > MAX_FIXED_STEP_S[self.fidelity] * (1 + 1e-9):
             _fail(self, "physics_step_s", f"at most {MAX_FIXED_STEP_S[self.fidelity]:g} s with solver_mode 'fixed' "
                   f"and the {self.fidelity} fidelity (larger fixed steps leave the 2 % accuracy bar; "

@@ -145,7 +145,7 @@ class SimCore:
         self.k1s, self.k2s, self.ytmps = np.zeros((n, ns)), np.zeros((n, ns)), np.zeros((n, ns))
         self.reports = np.zeros((n, kn.N_REPORT))
         self.solver_tol = kn.solver_tolerances(config)  # error control (or fixed steps), issue 11
-        self.inps = np.zeros((n, 2, 2))  # per-car scratch rows of the road input within a substep
+        self.inps = np.zeros((n, kn.SCRATCH_ROWS, kn.SCRATCH_WIDTH))  # per-car solver scratch (advance_one)
         self.status = np.zeros(n, dtype=np.int64)
         self.failed = np.zeros(n, dtype=bool)  # physics failure in the car's last step (failures="flag")
         # oil temperature per car (DamperParams.thermal; shockenv.damper.thermal), None when off

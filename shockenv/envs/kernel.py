@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from .._jit import NJIT
 from ..damper import model as dm
-from ..solvers.fast import OK, T_HMAX, T_RTOL, ros2_interval, ros2_step
+from ..solvers.fast import N_W_STATE, OK, T_HMAX, T_RTOL, reset_w_state, ros2_interval, ros2_step
 from ..vehicle import quarter_car as qc
 
 # report row layout
@@ -78,6 +78,9 @@ def _wk(a: float, sos: np.ndarray, z: np.ndarray) -> float:
     return x
 
 
+#: shape of a car's solver scratch ``inps`` (``advance_one``): two rows of road input, one ``w_state``
+SCRATCH_ROWS, SCRATCH_WIDTH = 3, max(2, N_W_STATE)
+
 #: typical magnitudes of the car's states (z_s [m], zdot_s [m/s], z_u [m], zdot_u [m/s]) for the
 #: absolute tolerances of the error control
 CAR_STATE_SCALES = np.array([1e-2, 1e-1, 1e-2, 1e-1])
@@ -85,13 +88,15 @@ CAR_STATE_SCALES = np.array([1e-2, 1e-1, 1e-2, 1e-1])
 
 def solver_tolerances(config) -> np.ndarray:
     """The ``tol`` vector of ``advance_one`` for an ``EnvConfig``: error control at
-    ``config.solver_rtol`` (absolute tolerances ``rtol`` times the state scales) when
-    ``config.solver_mode == "adaptive"``, all zero (fixed steps) when ``"fixed"``."""
+    ``config.solver_rtol`` (absolute tolerances ``rtol`` times the state scales) with
+    ``config.solver_jacobian_reuse`` when ``config.solver_mode == "adaptive"``, all zero (fixed
+    steps) when ``"fixed"``."""
     from ..damper import Damper
     from ..solvers import fast_tolerances
 
     damper = Damper(config.damper, config.fidelity)
-    tol = fast_tolerances(damper, config.solver_rtol, car_scales=CAR_STATE_SCALES)
+    tol = fast_tolerances(damper, config.solver_rtol, car_scales=CAR_STATE_SCALES,
+                          jacobian_reuse=config.solver_jacobian_reuse)
     tol[T_HMAX] = config.physics_step_s
     if config.solver_mode == "fixed":
         tol[:] = 0.0
@@ -108,14 +113,18 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
 
     ``tol`` selects the stepping (``shockenv.solvers.fast.tolerances``): with ``tol[T_RTOL] > 0``
     each physics substep ``h`` is covered by error-controlled ROS2 steps (``ros2_interval``, the
-    road linear within the substep, ``inps`` two scratch rows of the road's width), the car's
-    own step size carried from substep to substep within the control step; with
-    ``tol[T_RTOL] == 0`` every substep is one fixed ROS2 step.
+    road linear within the substep), the car's own step size and factorised iteration matrix (for
+    up to ``tol[T_REUSE]`` steps) carried from substep to substep within the control step; with
+    ``tol[T_RTOL] == 0`` every substep is one fixed ROS2 step. ``inps`` (``SCRATCH_ROWS`` x
+    ``SCRATCH_WIDTH``) is the car's solver scratch: two rows for the road input within a
+    substep (the road's width of them) and ``ros2_interval``'s ``w_state``.
     """
     adaptive = tol[T_RTOL] > 0.0
     h_try = h
     pv = p[:qc.N_VEHICLE]
     pd = p[qc.N_VEHICLE:]
+    w_state = inps[2]  # what w and piv hold (ros2_interval): nothing yet
+    reset_w_state(w_state, dm.jacobian_reuse_allowed(pd))
     n_last = road.shape[0] - 1
     pvap = pd[dm.I_PVAP]
     i_por, i_poc = qc.N_CAR + 4, qc.N_CAR + 5
@@ -134,13 +143,13 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         kb = min(k0 + j + 1, n_last)
         vs0 = y[1]
         if adaptive and full:
-            st, h_try, _, _ = ros2_interval(qc.car_rhs_full, qc.car_project_full, qc.car_branches_full, qc.car_weigh, y,
-                                            h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0],
-                                            inps[1], tol, h_try)
+            st, h_try, _, _, _ = ros2_interval(qc.car_rhs_full, qc.car_project_full, qc.car_branches_full,
+                                               qc.car_weigh, y, h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2,
+                                               ytmp, inps[0], inps[1], tol, h_try, w_state)
         elif adaptive:
-            st, h_try, _, _ = ros2_interval(qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced,
-                                            qc.car_weigh, y, h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2,
-                                            ytmp, inps[0], inps[1], tol, h_try)
+            st, h_try, _, _, _ = ros2_interval(qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced,
+                                               qc.car_weigh, y, h, road[ka], road[kb], p, u, f, jac, w, piv, k1, k2,
+                                               ytmp, inps[0], inps[1], tol, h_try, w_state)
         elif full:
             st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
                            k1, k2, ytmp)
@@ -230,8 +239,8 @@ def advance_batch(full: bool, active: np.ndarray, ys: np.ndarray, ks: np.ndarray
                   ytmps: np.ndarray, reports: np.ndarray, status: np.ndarray,
                   tol: np.ndarray, inps: np.ndarray) -> int:
     """One control step of every active car (``_advance_car``), in parallel over the cores: each car
-    with its own packed parameters ``ps[i]`` and command map ``cmd_maps[i]`` (``inps``: a pair of
-    scratch rows per car; each car keeps its own step size). Returns how many active cars failed
+    with its own packed parameters ``ps[i]`` and command map ``cmd_maps[i]`` (``inps``: the solver
+    scratch of each car, ``advance_one``; each car keeps its own step size). Returns how many active cars failed
     (solver or health guard; their ``status`` says why, their ``ks`` stay)."""
     for i in prange(ys.shape[0]):
         if active[i]:

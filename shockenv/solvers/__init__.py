@@ -84,9 +84,10 @@ def check_fixed_step(h_s: float, fidelity: str, what: str = "fixed step") -> Non
 
 
 def fast_tolerances(damper: Damper, rtol: float = DEFAULT_RTOL, atol_scale: float = DEFAULT_ATOL_SCALE,
-                    car_scales: np.ndarray | None = None) -> np.ndarray:
+                    car_scales: np.ndarray | None = None, jacobian_reuse: int = 0) -> np.ndarray:
     """The fast solver's packed error-control settings for ``damper`` (``fast.tolerances``);
-    ``car_scales`` prepends the scales of states a system adds in front of the damper's."""
+    ``car_scales`` prepends the scales of states a system adds in front of the damper's;
+    ``jacobian_reuse``: steps that may reuse one factorised iteration matrix (``fast.ros2_interval``)."""
     if not (isinstance(rtol, (int, float)) and 1e-8 <= rtol <= 1e-1):
         raise ValueError(f"rtol = {rtol!r}: must be in [1e-8, 0.1]")
     if not (isinstance(atol_scale, (int, float)) and atol_scale > 0):
@@ -97,7 +98,7 @@ def fast_tolerances(damper: Damper, rtol: float = DEFAULT_RTOL, atol_scale: floa
         own, rel = np.concatenate([own, extra]), np.concatenate([rel, np.ones(extra.size)])
     if car_scales is not None:
         own, rel = np.concatenate([car_scales, own]), np.concatenate([np.ones(len(car_scales)), rel])
-    return fast.tolerances(float(rtol), atol_scale * rtol * own, rel)
+    return fast.tolerances(float(rtol), atol_scale * rtol * own, rel, jacobian_reuse=jacobian_reuse)
 
 
 def _check_grid(t: np.ndarray) -> np.ndarray:
@@ -109,13 +110,16 @@ def _check_grid(t: np.ndarray) -> np.ndarray:
 
 def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
                y0: np.ndarray | None = None, mode: str = "adaptive", rtol: float = DEFAULT_RTOL,
-               atol_scale: float = DEFAULT_ATOL_SCALE, counts: np.ndarray | None = None) -> np.ndarray:
+               atol_scale: float = DEFAULT_ATOL_SCALE, counts: np.ndarray | None = None,
+               jacobian_reuse: int = 0) -> np.ndarray:
     """ROS2 on a uniform grid ``t``; ``inputs`` sampled on the grid, shape (len(t), 3).
 
     ``mode="adaptive"``: error-controlled steps within each grid interval (inputs linear in
-    between), tolerance ``rtol`` and ``atol = atol_scale * rtol * ERROR_SCALES``;
-    ``counts`` (int64, 2) receives the accepted and rejected steps. ``mode="fixed"``: the grid
-    spacing is the step, at most ``MAX_FIXED_STEP_S[fidelity]``.
+    between), tolerance ``rtol`` and ``atol = atol_scale * rtol * ERROR_SCALES``, up to
+    ``jacobian_reuse`` steps on one factorised iteration matrix (``fast.ros2_interval``; a damper
+    with entrained air takes a fresh one every step, ``model.jacobian_reuse_allowed``);
+    ``counts`` (int64, 2 or 3) receives the accepted and rejected steps (and the factorisations).
+    ``mode="fixed"``: the grid spacing is the step, at most ``MAX_FIXED_STEP_S[fidelity]``.
     """
     t = _check_grid(t)
     h = t[1] - t[0]
@@ -123,6 +127,13 @@ def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
         raise ValueError("the fast solver needs a uniform time grid t")
     if mode not in ("adaptive", "fixed"):
         raise ValueError(f"mode = {mode!r}: must be 'adaptive' or 'fixed'")
+    fast.check_jacobian_reuse(jacobian_reuse)
+    if mode == "fixed" and jacobian_reuse:
+        raise ValueError(f"jacobian_reuse = {jacobian_reuse!r}: must be 0 with mode 'fixed' (a reused Jacobian "
+                         f"needs the error control that rejects a step it spoils)")
+    if counts is not None and not (isinstance(counts, np.ndarray) and counts.dtype == np.int64
+                                   and counts.shape in ((2,), (3,))):
+        raise ValueError(f"counts = {counts!r}: must be an int64 array of 2 or 3 entries")
     inputs = np.ascontiguousarray(inputs, dtype=float)
     y = np.array(damper.initial_state() if y0 is None else y0, dtype=float)
     record = np.zeros((t.size, damper.n_states))
@@ -133,12 +144,13 @@ def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
         status, done = fast.integrate(damper.rhs, damper.project, y, h, inputs, damper.packed, u, record, ws.f,
                                       ws.jac, ws.w, ws.piv, ws.k1, ws.k2, ws.ytmp)
     else:
-        tol = fast_tolerances(damper, rtol, atol_scale)
+        tol = fast_tolerances(damper, rtol, atol_scale, jacobian_reuse=jacobian_reuse)
         branches = model.full_branches if damper.full else model.reduced_branches
         cnt = np.zeros(2, dtype=np.int64) if counts is None else counts
         status, done = fast.integrate_adaptive(damper.rhs, damper.project, branches, model.damper_weigh, y, h, inputs,
                                                damper.packed, u, record, ws.f, ws.jac, ws.w, ws.piv, ws.k1, ws.k2,
-                                               ws.ytmp, np.zeros(3), np.zeros(3), tol, cnt)
+                                               ws.ytmp, np.zeros(3), np.zeros(3), tol, cnt,
+                                               model.jacobian_reuse_allowed(damper.packed))
     if status != fast.OK:
         raise SolverError(_REASONS.get(status, f"status {status}"), t[done], y, damper.state_names)
     return record
@@ -155,9 +167,10 @@ def solve(damper: Damper, t: np.ndarray, inputs: InputFn, u: np.ndarray | None =
     """States of ``damper`` on the grid ``t`` under the kinematic input ``inputs(t)``."""
     u = damper.nominal_command() if u is None else np.asarray(u, dtype=float)
     if solver == "fast":
-        unknown = sorted(set(options) - {"mode", "rtol", "atol_scale", "counts"})
+        unknown = sorted(set(options) - {"mode", "rtol", "atol_scale", "counts", "jacobian_reuse"})
         if unknown:
-            raise ValueError(f"the fast solver takes the options mode, rtol, atol_scale and counts, got {unknown}")
+            raise ValueError(f"the fast solver takes the options mode, rtol, atol_scale, counts and jacobian_reuse, "
+                             f"got {unknown}")
         t = _check_grid(t)
         return solve_fast(damper, t, inputs(t), u, y0, **options)
     if solver == "reference":

@@ -29,21 +29,34 @@ GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 OK, NON_FINITE, BAD_VOLUME, SINGULAR, STEP_UNDERFLOW = 0, 1, 2, 3, 4
 
 # --- error-control settings: one flat float vector (``tolerances``) ---------------------------
-#: layout of the settings vector: relative tolerance, smallest step [s], largest step [s], then
-#: one absolute tolerance per state, then one weight per state of the relative part (0: the
-#: state's absolute level means nothing, e.g. a chamber pressure sitting on the gas charge)
-T_RTOL, T_HMIN, T_HMAX = range(3)
-N_TOL_HEAD = 3
+#: layout of the settings vector: relative tolerance, smallest step [s], largest step [s], how many
+#: steps may reuse one factorised iteration matrix (``ros2_interval``; 0: a fresh Jacobian every
+#: step), then one absolute tolerance per state, then one weight per state of the relative part
+#: (0: the state's absolute level means nothing, e.g. a chamber pressure sitting on the gas charge)
+T_RTOL, T_HMIN, T_HMAX, T_REUSE = range(4)
+N_TOL_HEAD = 4
 #: step-size controller: safety factor, largest growth and shrink per step (Hairer-Wanner II, IV.8)
 SAFETY, GROW_MAX, SHRINK_MIN = 0.9, 4.0, 0.2
 #: a step across a branch switch must meet tolerances this many times tighter
 SWITCH_GAIN = 4.0
+#: the most steps ``tolerances`` lets reuse one factorised iteration matrix
+MAX_JACOBIAN_REUSE = 64
+#: with reuse on, a step that the controller would grow by less than this factor keeps its size,
+#: so that the next step can reuse its factorisation (the rule of Hairer and Wanner's RADAU5)
+REUSE_HOLD = 1.2
+#: layout of ``ros2_interval``'s record of the factorised iteration matrix in ``w``/``piv``: its step
+#: size (0: none to reuse), the branch bitmask where its Jacobian was taken, the steps that reused it,
+#: and whether the system allows reuse at all (1, set by the caller; ``reset_w_state``)
+W_H, W_BRANCHES, W_USES, W_ALLOW = range(4)
+N_W_STATE = 4
 
 
 def tolerances(rtol: float, atol: np.ndarray, relative: np.ndarray | None = None, h_min_s: float = 1e-9,
-               h_max_s: float = 1.0) -> np.ndarray:
+               h_max_s: float = 1.0, jacobian_reuse: int = 0) -> np.ndarray:
     """Pack the error-control settings into the flat vector the compiled stepper reads: a state's
-    error is measured against ``atol_i + rtol * relative_i * |y_i|`` (``relative`` defaults to 1)."""
+    error is measured against ``atol_i + rtol * relative_i * |y_i|`` (``relative`` defaults to 1);
+    ``jacobian_reuse`` steps may follow each factorisation of the iteration matrix (``ros2_interval``)."""
+    check_jacobian_reuse(jacobian_reuse)
     atol = np.asarray(atol, dtype=float)
     rel = np.ones(atol.size) if relative is None else np.asarray(relative, dtype=float)
     if not (0.0 < rtol < 1.0) or not np.all(atol > 0.0) or not (0.0 < h_min_s < h_max_s) or rel.shape != atol.shape:
@@ -51,10 +64,29 @@ def tolerances(rtol: float, atol: np.ndarray, relative: np.ndarray | None = None
                          f"0 < h_min < h_max (got rtol={rtol!r}, h_min_s={h_min_s!r}, h_max_s={h_max_s!r})")
     n = atol.size
     out = np.empty(N_TOL_HEAD + 2 * n)
-    out[T_RTOL], out[T_HMIN], out[T_HMAX] = rtol, h_min_s, h_max_s
+    out[T_RTOL], out[T_HMIN], out[T_HMAX], out[T_REUSE] = rtol, h_min_s, h_max_s, jacobian_reuse
     out[N_TOL_HEAD:N_TOL_HEAD + n] = atol
     out[N_TOL_HEAD + n:] = rtol * rel
     return out
+
+
+def check_jacobian_reuse(value, name: str = "jacobian_reuse") -> int:
+    """``value`` if it is a whole number of steps in [0, ``MAX_JACOBIAN_REUSE``]; else ``ValueError``
+    naming ``name`` and the value."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= value <= MAX_JACOBIAN_REUSE:
+        raise ValueError(f"{name} = {value!r}: must be a whole number of steps from 0 (a fresh Jacobian every "
+                         f"step) to {MAX_JACOBIAN_REUSE}")
+    return int(value)
+
+
+@njit(**NJIT)
+def reset_w_state(w_state: np.ndarray, allow_reuse: bool) -> None:
+    """Set ``ros2_interval``'s ``w_state`` (``N_W_STATE`` entries) to nothing factorised yet, reuse
+    allowed or not. (The env kernel keeps it in a preallocated row: an array allocated in the
+    compiled control step made the whole step 13 % slower in paired rounds.)"""
+    for i in range(N_W_STATE):
+        w_state[i] = 0.0
+    w_state[W_ALLOW] = 1.0 if allow_reuse else 0.0
 
 
 @njit(inline="always", **NJIT)
@@ -187,23 +219,26 @@ class Workspace:
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                  u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
-                 k2: np.ndarray, ytmp: np.ndarray, have_jac: bool) -> int:
+                 k2: np.ndarray, ytmp: np.ndarray, have_jac: bool, reuse_w: bool = False) -> int:
     """The two stages of one ROS2 step of size ``h`` from ``y`` (untouched): the new state in
     ``ytmp`` (not yet projected), the stage increments in ``k1`` and ``k2``. Returns a status.
     ``f`` and ``jac`` are left holding the rate and Jacobian at ``(y, inp0)``; ``have_jac`` says
-    they already do (a retry of a rejected step from the same point), which saves evaluating them."""
+    they already do (a retry of a rejected step from the same point), which saves evaluating them.
+    ``reuse_w``: ``w`` and ``piv`` already hold ``I - gamma h J`` factorised for this ``h`` with a
+    Jacobian taken earlier; only the rate is evaluated (``jac`` is left as it was)."""
     n = y.shape[0]
-    if not have_jac:
-        st = rhs(y, inp0, p, u, f, jac, True)
+    if reuse_w or not have_jac:  # one call site: the right-hand side is inlined once per call site
+        st = rhs(y, inp0, p, u, f, jac, not reuse_w)
         if st != OK:
             return st
-    gh = GAMMA * h
-    for i in range(n):
-        for j in range(n):
-            w[i, j] = -gh * jac[i, j]
-        w[i, i] += 1.0
-    if lu_factor(w, piv) != OK:
-        return SINGULAR
+    if not reuse_w:
+        gh = GAMMA * h
+        for i in range(n):
+            for j in range(n):
+                w[i, j] = -gh * jac[i, j]
+            w[i, i] += 1.0
+        if lu_factor(w, piv) != OK:
+            return SINGULAR
     for i in range(n):
         k1[i] = f[i]
     lu_solve(w, piv, k1)
@@ -250,7 +285,8 @@ def ros2_step(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, inp1: np.ndarray, p: np.ndarray,
                u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray, k1: np.ndarray,
-               k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray, have_jac: bool) -> tuple[int, float]:
+               k2: np.ndarray, ytmp: np.ndarray, tol: np.ndarray, have_jac: bool,
+               reuse_w: bool = False) -> tuple[int, float]:
     """One ROS2 step of size ``h`` from ``y`` into ``ytmp`` (``y`` untouched) with its error.
 
     The embedded first-order solution is the linearly implicit Euler step ``y + h k1`` that
@@ -260,9 +296,10 @@ def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, i
     volume they stand for, ``model.weigh_chamber_errors``). Returned as its largest component
     scaled by ``atol_i + rtol_i max(|y_i|, |y_new_i|)`` (max norm: no state can hide in an
     average); ``err <= 1`` accepts the step. ``have_jac``: ``f`` and ``jac`` already hold the
-    rate and Jacobian at ``(y, inp0)`` (``_ros2_stages``). Returns ``(status, err)``.
+    rate and Jacobian at ``(y, inp0)``; ``reuse_w``: ``w`` and ``piv`` hold the iteration matrix
+    factorised for ``h`` (``_ros2_stages``). Returns ``(status, err)``.
     """
-    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, have_jac)
+    st = _ros2_stages(rhs, project, y, h, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, have_jac, reuse_w)
     if st != OK:
         return st, math.inf
     n = y.shape[0]
@@ -284,7 +321,7 @@ def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, i
 def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
                   p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
                   k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray, inp1: np.ndarray,
-                  tol: np.ndarray, h_try: float) -> tuple[int, float, int, int]:
+                  tol: np.ndarray, h_try: float, w_state: np.ndarray) -> tuple[int, float, int, int, int]:
     """Advance ``y`` in place over one output interval ``h_out`` with error-controlled ROS2 steps.
 
     The inputs vary linearly from ``inp_a`` to ``inp_b`` over the interval (``inp0``/``inp1``
@@ -295,14 +332,27 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
     tighter tolerances: the estimate of a step across a switch sees only the smooth parts on
     either side, so such steps are kept short. A step that fails (a chamber volume or a
     non-finite state at a trial point) is retried shorter. ``h_try`` is the first step tried.
-    Returns ``(status, next step to try, accepted steps, rejected steps)``; on a failure
-    (``STEP_UNDERFLOW`` below ``tol[T_HMIN]``) ``y`` holds the last accepted state.
+
+    Jacobian reuse (``tol[T_REUSE]`` > 0): ROS2 keeps its order with any approximation of the
+    Jacobian in ``W = I - gamma h J`` (a W-method, Verwer et al. 1999), so a step of the same size
+    on the same side of every switch may reuse the factorised ``W`` of an earlier step, up to
+    ``tol[T_REUSE]`` times: it evaluates the rate only (no Jacobian, no factorisation). A stale
+    ``W`` shows in the error estimate like any other error; a reusing step that is rejected or
+    fails is retried at the same size with a fresh Jacobian. A step the controller would grow by
+    less than ``REUSE_HOLD`` keeps its size instead, so that its factorisation can be reused.
+    ``w_state`` (``reset_w_state``: ``W_H``, ``W_BRANCHES``, ``W_USES``, ``W_ALLOW``) records what
+    ``w`` and ``piv`` hold, so the caller keeps it with them from interval to interval and zeroes
+    ``W_H`` when anything else writes them; ``W_ALLOW`` = 0 turns reuse off for this system.
+
+    Returns ``(status, next step to try, accepted steps, rejected steps, factorisations)``; on a
+    failure (``STEP_UNDERFLOW`` below ``tol[T_HMIN]``) ``y`` holds the last accepted state.
     """
     h_min, h_max = tol[T_HMIN], tol[T_HMAX]
+    max_uses = tol[T_REUSE] if w_state[W_ALLOW] > 0.0 else 0.0
     m = inp_a.shape[0]
     t = 0.0
     h = min(max(h_try, h_min), h_max, h_out)
-    n_acc, n_rej = 0, 0
+    n_acc, n_rej, n_lu = 0, 0, 0
     last_rejected = False
     have_jac = False  # f and jac hold the rate and Jacobian at (y, inp0): a retry reuses them
     b_now = branches(y, p, u)
@@ -315,8 +365,17 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
         for i in range(m):
             inp0[i] = inp_a[i] + th0 * (inp_b[i] - inp_a[i])
             inp1[i] = inp_a[i] + th1 * (inp_b[i] - inp_a[i])
+        reuse = (not have_jac and w_state[W_USES] < max_uses and w_state[W_H] == h_step
+                 and w_state[W_BRANCHES] == b_now)
         st, err = ros2_trial(rhs, project, weigh, y, h_step, inp0, inp1, p, u, f, jac, w, piv, k1, k2, ytmp, tol,
-                             have_jac)
+                             have_jac, reuse)
+        if reuse:
+            w_state[W_USES] += 1.0
+        else:
+            n_lu += 1
+            # a failed stage may have left w unfactorised (or holding an earlier step's W)
+            w_state[W_H] = h_step if st == OK else 0.0
+            w_state[W_BRANCHES], w_state[W_USES] = b_now, 0.0
         b_new = b_now
         if st == OK and err <= 1.0:
             b_new = branches(ytmp, p, u)
@@ -332,39 +391,51 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
                 fac = min(fac, 1.0)
             last_rejected = False
             have_jac = False
+            if max_uses > 0 and 1.0 <= fac <= REUSE_HOLD and w_state[W_H] == h_step:
+                fac = 1.0  # hold the size that has a factorisation
             if last:  # the next interval starts from the proposal, not a shortened final step
-                return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej
+                return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej, n_lu
             h_new = min(h_step * fac, h_max)
             t += h_step
             h = h_new
         else:
             n_rej += 1
             last_rejected = True
+            if reuse:  # the reused W may be to blame: the same step again with a fresh Jacobian
+                w_state[W_H] = 0.0
+                continue
             # a retry starts from the same state and inputs (t stays): the first stage's rate and
             # Jacobian are still valid unless that stage itself failed (its status is not OK then)
             have_jac = st == OK
             fac = SHRINK_MIN if st != OK else max(SHRINK_MIN, SAFETY / math.sqrt(err))
             h = h_step * fac
             if h < h_min:
-                return (st if st != OK else STEP_UNDERFLOW), h, n_acc, n_rej
+                return (st if st != OK else STEP_UNDERFLOW), h, n_acc, n_rej, n_lu
 
 
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def integrate_adaptive(rhs, project, branches, weigh, y: np.ndarray, h: float, inputs: np.ndarray, p: np.ndarray,
                        u: np.ndarray, record: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray,
                        piv: np.ndarray, k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray,
-                       inp1: np.ndarray, tol: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
+                       inp1: np.ndarray, tol: np.ndarray, counts: np.ndarray,
+                       allow_reuse: bool = True) -> tuple[int, int]:
     """``integrate`` with error control: the grid of ``inputs`` (spacing ``h``) is the output
     grid, each interval covered by ``ros2_interval`` (inputs linear in between). ``counts``
-    receives the accepted and rejected steps. Returns ``(status, intervals_done)``."""
+    receives the accepted and rejected steps and, if it has a third entry, the factorisations
+    of the iteration matrix; ``allow_reuse`` = False takes a fresh Jacobian every step whatever
+    ``tol[T_REUSE]`` says. Returns ``(status, intervals_done)``."""
     n_steps = inputs.shape[0] - 1
     record[0, :] = y
     h_try = h
+    w_state = np.empty(N_W_STATE)
+    reset_w_state(w_state, allow_reuse)
     for k in range(n_steps):
-        st, h_try, acc, rej = ros2_interval(rhs, project, branches, weigh, y, h, inputs[k], inputs[k + 1], p, u, f, jac,
-                                            w, piv, k1, k2, ytmp, inp0, inp1, tol, h_try)
+        st, h_try, acc, rej, lu = ros2_interval(rhs, project, branches, weigh, y, h, inputs[k], inputs[k + 1], p, u,
+                                                f, jac, w, piv, k1, k2, ytmp, inp0, inp1, tol, h_try, w_state)
         counts[0] += acc
         counts[1] += rej
+        if counts.shape[0] > 2:
+            counts[2] += lu
         if st != OK:
             return st, k
         record[k + 1, :] = y

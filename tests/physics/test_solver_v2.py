@@ -19,6 +19,7 @@ from shockenv.envs.config import SOLVER_RTOL_RANGE, EnvConfig
 from shockenv.rig import SineStroke, run_rig
 from shockenv.envs import kernel as kn
 from shockenv.solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S, SolverError, solve
+from shockenv.solvers.fast import MAX_JACOBIAN_REUSE
 
 ROOT = Path(__file__).resolve().parents[2]
 DYNO = [pytest.param(SineStroke(5.0, peak_velocity_mps=0.1), id="100mmps-5Hz"),
@@ -73,12 +74,14 @@ def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity,
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
 @pytest.mark.parametrize("stroke", DYNO)
 @pytest.mark.parametrize("rtol", sorted({DEFAULT_RTOL, SOLVER_RTOL_RANGE[1]}))
-def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, stroke, rtol):
+@pytest.mark.parametrize("reuse", [0, 8, MAX_JACOBIAN_REUSE])
+def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, stroke, rtol, reuse):
+    """... and every accepted Jacobian reuse: a stale iteration matrix may not cost accuracy."""
     damper = Damper(DamperParams(), fidelity)
     for dt in (2e-4, 1e-3):  # the rig's default output spacing and the env's largest physics step
-        r = run_rig(damper, stroke, dt_s=dt, rtol=rtol)
+        r = run_rig(damper, stroke, dt_s=dt, rtol=rtol, jacobian_reuse=reuse)
         err = nrmse(r.column("force_rig"), reference(fidelity, stroke, r.t_s))
-        assert err <= 0.02, (fidelity, dt, rtol, err)
+        assert err <= 0.02, (fidelity, dt, rtol, reuse, err)
 
 
 def test_unsafe_fixed_steps_are_refused():
@@ -139,12 +142,55 @@ def _bench_accuracy():
     return mod
 
 
-def test_env_kernel_matches_reference_on_a_road():
+@pytest.mark.parametrize("reuse", [0, MAX_JACOBIAN_REUSE])
+def test_env_kernel_matches_reference_on_a_road(reuse):
     """Default env (adaptive, rtol 2e-2) on ISO C at 20 m/s for 0.1 s against Radau (rtol 1e-9)
-    on the same quarter car + damper and road samples; measured 0.057 % force NRMSE (0.07 % at rtol 1e-2)."""
-    r = _bench_accuracy().env_case("C", 20.0, 0.1)
+    on the same quarter car + damper and road samples; measured 0.057 % force NRMSE (0.07 % at rtol 1e-2).
+    With the most Jacobian reuse the config accepts, the same bar."""
+    r = _bench_accuracy().env_case("C", 20.0, 0.1, **({"solver_jacobian_reuse": reuse} if reuse else {}))
     assert r["nrmse"] <= 0.005, r
     assert r["peak"] <= 0.01, r
+
+
+# --- Jacobian reuse -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_jacobian_reuse_saves_factorisations_not_steps(fidelity):
+    """Without reuse every trial step factorises its iteration matrix; with it most steps of a
+    dyno stroke reuse one (same step size, same branches) and take about as many steps."""
+    damper = Damper(DamperParams(), fidelity)
+    stroke = SineStroke(10.0, peak_velocity_mps=0.5)
+    fresh, reused = np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64)
+    run_rig(damper, stroke, dt_s=1e-3, counts=fresh)
+    run_rig(damper, stroke, dt_s=1e-3, counts=reused, jacobian_reuse=8)
+    assert fresh[2] == fresh[0] + fresh[1]
+    assert reused[2] < 0.7 * (reused[0] + reused[1]), reused
+    assert reused[0] == pytest.approx(fresh[0], rel=0.15), (fresh, reused)
+
+
+def test_jacobian_reuse_zero_is_the_fresh_jacobian_solver():
+    """``jacobian_reuse=0`` is the solver without reuse, bit for bit; a reusing run differs."""
+    damper = Damper()
+    stroke = SineStroke(10.0, peak_velocity_mps=0.5)
+    f0 = run_rig(damper, stroke).column("force_rig")
+    assert np.array_equal(run_rig(damper, stroke, jacobian_reuse=0).column("force_rig"), f0)
+    assert not np.array_equal(run_rig(damper, stroke, jacobian_reuse=8).column("force_rig"), f0)
+
+
+def test_jacobian_reuse_is_checked():
+    stroke = SineStroke(5.0, peak_velocity_mps=0.1)
+    for bad in (-1, MAX_JACOBIAN_REUSE + 1, 2.0, True):
+        with pytest.raises(ValueError, match=rf"EnvConfig.solver_jacobian_reuse = {bad!r}: must be a whole number"):
+            EnvConfig(solver_jacobian_reuse=bad)
+        with pytest.raises(ValueError, match=rf"jacobian_reuse = {bad!r}: must be a whole number"):
+            run_rig(Damper(), stroke, jacobian_reuse=bad)
+    with pytest.raises(ValueError, match="solver_jacobian_reuse = 4: must be 0 with solver_mode 'fixed'"):
+        EnvConfig(solver_jacobian_reuse=4, solver_mode="fixed")
+    with pytest.raises(ValueError, match="jacobian_reuse = 4: must be 0 with mode 'fixed'"):
+        run_rig(Damper(), stroke, mode="fixed", jacobian_reuse=4)
+    with pytest.raises(ValueError, match="counts = .*: must be an int64 array of 2 or 3 entries"):
+        run_rig(Damper(), stroke, counts=np.zeros(4, dtype=np.int64))
+    assert EnvConfig(solver_jacobian_reuse=np.int64(8)).solver_jacobian_reuse == 8
 
 
 # --- a rejected step's retry ------------------------------------------------------------------
@@ -334,6 +380,31 @@ def test_an_aerated_heavy_car_on_a_rough_road_keeps_its_oil(fidelity):
     # measured 1.5e-8 in the episode and 8.4e-9 in one step at the default rtol 2e-2 (9e-10 and
     # 4e-9 at 1e-2): the oil's balance follows the chamber pressures' tolerance
     assert abs(sum(oil)) < 3e-8 and max(map(abs, oil)) < 0.2 * kn.OIL_STEP_LIMIT_M3
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+def test_jacobian_reuse_leaves_an_aerated_car_to_fresh_jacobians(fidelity):
+    """With entrained air a reused Jacobian let this car's oil drift 3-5x more (8e-8 and 1e-7 m^3
+    over the episode against the 3e-8 bar above), so such a car takes a fresh one every step
+    (``model.jacobian_reuse_allowed``): bit for bit the run without reuse. The rig does the same."""
+    runs = []
+    for overrides in ((), [f"solver_jacobian_reuse={MAX_JACOBIAN_REUSE}"]):
+        env, passive = _aerated_heavy_car_on_class_d(fidelity, overrides)
+        core = env.unwrapped._core
+        states = []
+        for _ in range(200):
+            env.step(passive)
+            states.append(core.ys[0].copy())
+        runs.append(np.array(states))
+    assert np.array_equal(runs[0], runs[1])
+    params = DamperParams()
+    aerated = Damper(dataclasses.replace(params, fluid=dataclasses.replace(params.fluid, entrained_air_fraction=5e-4)),
+                     fidelity)
+    stroke = SineStroke(10.0, peak_velocity_mps=0.5)
+    counts = np.zeros(3, dtype=np.int64)
+    f = run_rig(aerated, stroke, counts=counts, jacobian_reuse=MAX_JACOBIAN_REUSE).column("force_rig")
+    assert np.array_equal(f, run_rig(aerated, stroke).column("force_rig"))
+    assert counts[2] == counts[0] + counts[1]
 
 
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
