@@ -3,6 +3,7 @@
     python scripts/bench_ab.py df7965c                  # full fidelity, 20 rounds of 1000 steps
     python scripts/bench_ab.py HEAD~3 --fidelity reduced --rounds 40
     python scripts/bench_ab.py df7965c --override solver_mode=fixed
+    python scripts/bench_ab.py HEAD --tree-override solver_jacobian_reuse=16   # a setting HEAD lacks
 
 On a shared machine two runs of the same code can differ by 10-20 %, so a speed-up is measured
 here as a ratio of paired rounds: the revision's package (``git archive`` into a temporary folder)
@@ -77,23 +78,24 @@ def answer(child: subprocess.Popen) -> dict:
             return json.loads(line)
 
 
-def start(tree: Path, args: argparse.Namespace) -> subprocess.Popen:
+def start(tree: Path, args: argparse.Namespace, extra: list[str] = ()) -> subprocess.Popen:
     """The measuring child of the package in ``tree``, ready. A first child compiles the kernels
     into numba's cache and exits, so the measured one loads them from there, as every run after
     a user's first does (a kernel loaded from the cache ran up to 1.2x slower than the same
     kernel right after compiling before the loop vectorizer was switched off, shockenv._jit:
-    timing one side fresh and the other cached measured the cache, not the change)."""
-    warm_up = _child(tree, args)
+    timing one side fresh and the other cached measured the cache, not the change). ``extra``:
+    overrides for this side alone, after ``--override``."""
+    warm_up = _child(tree, args, extra)
     warm_up.stdin.close()
     warm_up.wait()
-    return _child(tree, args)
+    return _child(tree, args, extra)
 
 
-def _child(tree: Path, args: argparse.Namespace) -> subprocess.Popen:
+def _child(tree: Path, args: argparse.Namespace, extra: list[str]) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1",
                OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     cmd = [sys.executable, str(Path(__file__).resolve()), "--_worker", "--fidelity", args.fidelity,
-           "--steps", str(args.steps)] + [f"--override={o}" for o in args.override]
+           "--steps", str(args.steps)] + [f"--override={o}" for o in [*args.override, *extra]]
     child = subprocess.Popen(cmd, env=env, cwd=tempfile.gettempdir(), stdin=subprocess.PIPE,
                              stdout=subprocess.PIPE, text=True)
     ready = answer(child)
@@ -110,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=1000, help="env steps per round")
     ap.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
                     help="EnvConfig override for both sides, e.g. solver_mode=fixed")
+    ap.add_argument("--tree-override", action="append", default=[], metavar="KEY=VALUE",
+                    help="EnvConfig override for the working tree alone (a setting the revision lacks)")
     ap.add_argument("--_worker", dest="worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -118,7 +122,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.rounds < 1 or args.steps < 1:
         ap.error("--rounds and --steps must be >= 1")
     with tempfile.TemporaryDirectory(prefix="shockenv-ab-") as tmp:
-        sides = {args.rev: start(export(args.rev, Path(tmp)), args), "working tree": start(REPO, args)}
+        sides = {args.rev: start(export(args.rev, Path(tmp)), args),
+                 "working tree": start(REPO, args, args.tree_override)}
         times: dict[str, list[float]] = {name: [] for name in sides}
         try:
             for k in range(args.rounds):
@@ -134,7 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     old, new = np.array(times[args.rev]), np.array(times["working tree"])
     ratio = old / new
     q1, q2, q3 = np.percentile(ratio, [25, 50, 75])
-    print(f"MonoShock-v0, {args.fidelity} fidelity, overrides {args.override or 'none'}: {args.rounds} rounds of "
+    print(f"MonoShock-v0, {args.fidelity} fidelity, overrides {args.override or 'none'}"
+          f"{f', working tree also {args.tree_override}' if args.tree_override else ''}: {args.rounds} rounds of "
           f"{args.steps} steps, one core each, CPU time")
     print(f"  {args.rev}: {np.median(old):.1f} us/step   working tree: {np.median(new):.1f} us/step")
     print(f"  {args.rev} / working tree per round: median {q2:.3f} [quartiles {q1:.3f}, {q3:.3f}]"

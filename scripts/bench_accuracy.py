@@ -14,6 +14,15 @@ Prints, each against scipy's Radau at rtol 1e-9 on the same equations:
     python scripts/bench_accuracy.py              # rig + env (~15 min of Radau)
     python scripts/bench_accuracy.py --quick      # fewer cases, shorter roads
     python scripts/bench_accuracy.py --fixed-sweep
+    python scripts/bench_accuracy.py --jacobian-reuse 8   # both parts with Jacobian reuse
+    python scripts/bench_accuracy.py --invariants --jacobian-reuse 16   # closures only (~1 min)
+
+``--jacobian-reuse N`` runs the rig and the env with up to N steps on one factorised iteration
+matrix (``run_rig(jacobian_reuse=N)``, ``EnvConfig.solver_jacobian_reuse``); the rig's ``LU/s``
+column counts the factorisations either way. ``--invariants`` prints instead the closures of the
+rig (output every 5e-5 s) that tests/physics/test_invariants.py and test_mount.py bound: the
+energy residual over the settled cycle and the whole damper's volume bookkeeping, plain and with
+a mount bushing, in both fidelities.
 """
 
 from __future__ import annotations
@@ -122,7 +131,7 @@ def env_case(road_class: str, speed_mps: float, duration_s: float, seed: int = 1
 def rig_case(stroke: SineStroke, fidelity: str = "full", **options) -> dict:
     """Default fast solver against the reference on one stroke, with counts and energy residual."""
     damper = Damper(DamperParams(), fidelity)
-    counts = np.zeros(2, dtype=np.int64)
+    counts = np.zeros(3, dtype=np.int64)
     fast = run_rig(damper, stroke, counts=counts, **options) if options.get("mode") != "fixed" else \
         run_rig(damper, stroke, **options)
     dt = fast.t_s[1] - fast.t_s[0]
@@ -130,9 +139,42 @@ def rig_case(stroke: SineStroke, fidelity: str = "full", **options) -> dict:
     f, fr = fast.column("force_rig"), ref.column("force_rig")
     return {"case": stroke.label if hasattr(stroke, "label") else str(stroke), "nrmse": nrmse(f, fr),
             "peak": peak_error(f, fr), "steps_per_s": counts[0] / stroke.duration_s,
-            "rejected_per_s": counts[1] / stroke.duration_s,
+            "rejected_per_s": counts[1] / stroke.duration_s, "lu_per_s": counts[2] / stroke.duration_s,
             "energy": fast.energy_balance().relative_residual,
             "cavitates": bool(fast.column("cavity_r").max() > 0 or fast.column("cavity_h").max() > 0)}
+
+
+INVARIANT_STROKES = [SineStroke(5.0, peak_velocity_mps=0.1, cycles=2.0),
+                     SineStroke(10.0, peak_velocity_mps=0.5, cycles=2.0),
+                     SineStroke(10.0, peak_velocity_mps=1.0, cycles=2.0)]
+
+
+def invariants(reuse: int) -> None:
+    """Energy residual and volume bookkeeping of the rig, the cases of the invariant tests."""
+    import dataclasses
+
+    from shockenv.damper.params import GasParams, MountParams
+
+    base = DamperParams()
+    cases = [(s.label, base, s) for s in INVARIANT_STROKES]
+    cases.append(("5 bar gas, 500 mm/s, 10 Hz", dataclasses.replace(base, gas=GasParams(pressure_pa=5e5)),
+                  INVARIANT_STROKES[1]))
+    print(f"rig closures, Jacobian reuse {reuse} (output every 5e-5 s; bars: energy 1e-2, with a mount 1e-3, "
+          f"volume 5e-5 of the swept volume)")
+    for fidelity in ("full", "reduced"):
+        for name, params, stroke in cases:
+            r = run_rig(Damper(params, fidelity), stroke, dt_s=5e-5, jacobian_reuse=reuse)
+            period = 1.0 / stroke.frequency_hz
+            energy = r.energy_balance(period, 2 * period).relative_residual
+            vb = r.volume_balance()
+            swept = float(np.sum(np.abs(np.diff(r.inputs[:, 0])))) * params.rod_side_area_m2
+            volume = (vb["stored_total"] - vb["gas_minus_rod"] - vb["swept_at_pressure"]) / swept
+            print(f"  {fidelity:8s} {name:34s} energy {energy:+.2e}   volume {volume:+.2e}")
+        for k in (1e5, 4e5, 2e6):
+            params = dataclasses.replace(base, mount=MountParams(stiffness_npm=k, damping_nspm=100.0))
+            r = run_rig(Damper(params, fidelity), INVARIANT_STROKES[1], dt_s=5e-5, jacobian_reuse=reuse)
+            print(f"  {fidelity:8s} {f'mount {k:.0e} N/m, 500 mm/s, 10 Hz':34s} energy "
+                  f"{r.energy_balance(0.1, 0.2).relative_residual:+.2e}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -141,7 +183,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fixed-sweep", action="store_true", help="fixed-step error on the dyno cases instead")
     ap.add_argument("--no-env", action="store_true", help="rig cases only")
     ap.add_argument("--no-rig", action="store_true", help="env cases only")
+    ap.add_argument("--invariants", action="store_true", help="the rig's energy and volume closures instead")
+    ap.add_argument("--jacobian-reuse", type=int, default=0, metavar="N",
+                    help="steps that may reuse one factorised iteration matrix (default 0: a fresh one every step)")
     args = ap.parse_args(argv)
+    reuse = args.jacobian_reuse
+    if args.invariants:
+        invariants(reuse)
+        return 0
     if args.fixed_sweep:
         print(f"fixed-step ROS2 on the dyno cases, force NRMSE / peak error (bound now {MAX_FIXED_STEP_S})")
         import shockenv.solvers as solvers
@@ -155,18 +204,21 @@ def main(argv: list[str] | None = None) -> int:
             solvers.MAX_FIXED_STEP_S[fidelity] = bound[fidelity]
         return 0
     if not args.no_rig:
-        print("rig, default fast solver (error-controlled ROS2) vs Radau rtol 1e-9")
-        print(f"  {'stroke':28s} {'NRMSE':>7s} {'peak':>7s} {'steps/s':>8s} {'rej/s':>7s} {'energy res.':>11s}")
+        print(f"rig, default fast solver (error-controlled ROS2, Jacobian reuse {reuse}) vs Radau rtol 1e-9")
+        print(f"  {'stroke':28s} {'NRMSE':>7s} {'peak':>7s} {'steps/s':>8s} {'rej/s':>7s} {'LU/s':>7s} "
+              f"{'energy res.':>11s}")
         for stroke in (SINES[1::2] if args.quick else SINES) + [HIGH]:
-            r = rig_case(stroke)
+            r = rig_case(stroke, jacobian_reuse=reuse)
             print(f"  {r['case']:28s} {r['nrmse']:7.3%} {r['peak']:7.3%} {r['steps_per_s']:8.0f} "
-                  f"{r['rejected_per_s']:7.0f} {r['energy']:11.2e}{'  (cavitates)' if r['cavitates'] else ''}")
+                  f"{r['rejected_per_s']:7.0f} {r['lu_per_s']:7.0f} {r['energy']:11.2e}"
+                  f"{'  (cavitates)' if r['cavitates'] else ''}")
     if not args.no_env:
         duration = 0.25 if args.quick else 0.5
-        print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol {EnvConfig().solver_rtol:g}), damper force vs Radau "
-              f"rtol 1e-9 on the same car and road, passive valves")
+        print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol {EnvConfig().solver_rtol:g}, Jacobian "
+              f"reuse {reuse}), damper force vs Radau rtol 1e-9 on the same car and road, passive valves")
+        config = {"solver_jacobian_reuse": reuse} if reuse else {}
         for road_class, speed in (ROADS[::3] if args.quick else ROADS):
-            r = env_case(road_class, speed, duration)
+            r = env_case(road_class, speed, duration, **config)
             print(f"  {r['case']:28s} NRMSE {r['nrmse']:7.3%}  peak {r['peak']:7.3%}  (range {r['range_n']:.0f} N)")
     return 0
 
