@@ -25,7 +25,7 @@ from ..config import ConfigError, apply_overrides, from_mapping, load_config, lo
 from ..damper.params import DamperParams
 from ..road.iso8608 import ISO8608_GD_N0
 from ..solvers import DEFAULT_RTOL, MAX_FIXED_STEP_S
-from ..solvers.fast import MAX_JACOBIAN_REUSE
+from ..solvers.fast import check_jacobian_reuse
 from ..vehicle.params import VehicleParams
 from ..vehicle.quarter_car import check_compatible
 
@@ -390,9 +390,7 @@ class EnvConfig:
         if self.solver_mode not in ("adaptive", "fixed"):
             _fail(self, "solver_mode", "'adaptive' or 'fixed'")
         fields_in_range(self, *SOLVER_RTOL_RANGE, "solver_rtol")
-        reuse = self.solver_jacobian_reuse
-        if isinstance(reuse, bool) or not isinstance(reuse, int) or not 0 <= reuse <= MAX_JACOBIAN_REUSE:
-            _fail(self, "solver_jacobian_reuse", f"a whole number of steps from 0 to {MAX_JACOBIAN_REUSE}")
+        reuse = check_jacobian_reuse(self.solver_jacobian_reuse, "EnvConfig.solver_jacobian_reuse")
         if self.solver_mode == "fixed" and reuse:
             _fail(self, "solver_jacobian_reuse", "0 with solver_mode 'fixed' (a reused Jacobian needs the error "
                   "control that rejects a step it spoils)")
