@@ -436,8 +436,8 @@ def run_rig(damper: Damper, stroke: Stroke, *, solver: SolverName = "fast", dt_s
         position unless ``y0`` is given).
     solver
         ``"fast"`` (ROS2, error-controlled by default; options ``mode="fixed"``, ``rtol``,
-        ``atol_scale``, ``counts``, ``jacobian_reuse``: ``shockenv.solvers.solve_fast``) or ``"reference"`` (``solve_ivp``, output
-        every ``dt_s``; options such as ``rtol`` pass through).
+        ``atol_scale``, ``counts``, ``jacobian_reuse``: ``shockenv.solvers.solve_fast``) or
+        ``"reference"`` (``solve_ivp``, output every ``dt_s``; options such as ``rtol`` pass through).
     dt_s
         Output spacing [s] (the fixed step with ``mode="fixed"``); default ``DEFAULT_STEP_S[fidelity]``.
     command

@@ -391,8 +391,8 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
                 fac = min(fac, 1.0)
             last_rejected = False
             have_jac = False
-            if max_uses > 0 and 1.0 <= fac <= REUSE_HOLD and w_state[W_H] == h_step:
-                fac = 1.0  # hold the size that has a factorisation
+            if max_uses > 0 and 1.0 <= fac <= REUSE_HOLD:
+                fac = 1.0  # hold the size that has a factorisation (an accepted step's W is for h_step)
             if last:  # the next interval starts from the proposal, not a shortened final step
                 return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej, n_lu
             h_new = min(h_step * fac, h_max)
