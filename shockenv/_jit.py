@@ -81,9 +81,10 @@ def kernel_cache_dir(py_file: Path, environ: MutableMapping[str, str] | None = N
 def invalidate_stale_kernels(package_dir: Path | None = None,
                              environ: MutableMapping[str, str] | None = None) -> bool:
     """Delete the package's cached kernels if any kernel source file (a ``.py`` file of the
-    package that uses ``njit``) changed since they were cached; True if it deleted them. The
-    digest of the sources is kept in :data:`DIGEST_FILE` in the package folder's cache folder.
-    Files that cannot be read or deleted are left (numba then decides, as without this)."""
+    package that uses ``njit`` or defines an ``@intrinsic``) changed since they were cached;
+    True if it deleted them. The digest of the sources is kept in :data:`DIGEST_FILE` in the
+    package folder's cache folder. Files that cannot be read or deleted are left (numba then
+    decides, as without this)."""
     package_dir = Path(__file__).resolve().parent if package_dir is None else Path(package_dir)
     sources = []
     for path in sorted(package_dir.rglob("*.py")):
@@ -91,7 +92,7 @@ def invalidate_stale_kernels(package_dir: Path | None = None,
             text = path.read_bytes()
         except OSError:
             continue
-        if b"njit" in text:
+        if b"njit" in text or b"@intrinsic" in text:  # compiled code, as kernels or inside them
             sources.append((path, text))
     digest = hashlib.sha256()
     for path, text in sources:

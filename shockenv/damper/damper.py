@@ -8,6 +8,7 @@ import numpy as np
 from numba import njit
 
 from .._jit import NJIT_UNCACHED
+from .._nrt import borrowed
 from . import model
 from .params import DamperParams
 
@@ -20,6 +21,8 @@ _STATE_SCALES = {
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
 def _eval_outputs(out_fn, states: np.ndarray, inputs: np.ndarray, p: np.ndarray, u: np.ndarray,
                   out: np.ndarray) -> None:
+    # the rows skip numba's reference counts (_nrt.borrowed)
+    states, inputs, p, u, out = borrowed(states), borrowed(inputs), borrowed(p), borrowed(u), borrowed(out)
     for k in range(states.shape[0]):
         out_fn(states[k], inputs[k], p, u[k], out[k])
 

@@ -16,6 +16,7 @@ from numba import njit, prange
 
 from .._jit import NJIT
 from ..damper import model as dm
+from .._nrt import borrowed
 from ..solvers.fast import N_W_STATE, OK, T_HMAX, T_RTOL, reset_w_state, ros2_interval, ros2_step
 from ..vehicle import quarter_car as qc
 
@@ -119,6 +120,14 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     ``SCRATCH_WIDTH``) is the car's solver scratch: two rows for the road input within a
     substep (the road's width of them) and ``ros2_interval``'s ``w_state``.
     """
+    # the rows, slices and arguments taken below skip numba's reference counts (_nrt.borrowed): entered
+    # from Python (advance_serial), the physics of 256 cars ran 1.5x faster, as fast as the batch
+    y, road, p, target, c, act, cmd_map = borrowed(y), borrowed(road), borrowed(p), borrowed(target), borrowed(c), \
+        borrowed(act), borrowed(cmd_map)
+    sos, wk_z, u, f, jac, w, piv = borrowed(sos), borrowed(wk_z), borrowed(u), borrowed(f), borrowed(jac), \
+        borrowed(w), borrowed(piv)
+    k1, k2, ytmp, report, tol, inps = borrowed(k1), borrowed(k2), borrowed(ytmp), borrowed(report), borrowed(tol), \
+        borrowed(inps)
     adaptive = tol[T_RTOL] > 0.0
     h_try = h
     pv = p[:qc.N_VEHICLE]

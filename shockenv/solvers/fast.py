@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from .._jit import NJIT, NJIT_UNCACHED
+from .._nrt import borrowed
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -424,6 +425,11 @@ def integrate_adaptive(rhs, project, branches, weigh, y: np.ndarray, h: float, i
     receives the accepted and rejected steps and, if it has a third entry, the factorisations
     of the iteration matrix; ``allow_reuse`` = False takes a fresh Jacobian every step whatever
     ``tol[T_REUSE]`` says. Returns ``(status, intervals_done)``."""
+    # the rows taken below skip numba's reference counts (_nrt.borrowed)
+    y, inputs, p, u, record, f, jac, w = borrowed(y), borrowed(inputs), borrowed(p), borrowed(u), borrowed(record), \
+        borrowed(f), borrowed(jac), borrowed(w)
+    piv, k1, k2, ytmp, inp0, inp1, tol = borrowed(piv), borrowed(k1), borrowed(k2), borrowed(ytmp), borrowed(inp0), \
+        borrowed(inp1), borrowed(tol)
     n_steps = inputs.shape[0] - 1
     record[0, :] = y
     h_try = h
@@ -451,6 +457,9 @@ def integrate(rhs, project, y: np.ndarray, h: float, inputs: np.ndarray, p: np.n
     Writes the state after every step into ``record[k]`` (``record[0]`` = initial state).
     Returns ``(status, steps_done)``; on failure ``y`` holds the last good state.
     """
+    y, inputs, p, u, record, f, jac, w = borrowed(y), borrowed(inputs), borrowed(p), borrowed(u), borrowed(record), \
+        borrowed(f), borrowed(jac), borrowed(w)
+    piv, k1, k2, ytmp = borrowed(piv), borrowed(k1), borrowed(k2), borrowed(ytmp)
     n_steps = inputs.shape[0] - 1
     record[0, :] = y
     for k in range(n_steps):

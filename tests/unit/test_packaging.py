@@ -122,6 +122,10 @@ def test_a_changed_kernel_source_deletes_the_cached_kernels(tmp_path: Path, user
     model.write_text("@njit\ndef f(x):\n    return 2 * x\n")
     assert _jit.invalidate_stale_kernels(pkg, environ)
     assert not any(f.exists() for f in files) and other.exists()
+    files = cache_files()
+    plain.write_text("@intrinsic\ndef i(typingctx, x):\n    pass\n")  # compiled into the kernels that call it
+    assert _jit.invalidate_stale_kernels(pkg, environ)
+    assert not any(f.exists() for f in files) and other.exists()
     if user_dir:
         assert not (pkg / "sub" / "__pycache__").exists()  # the user's folder, not the tree
 
