@@ -15,6 +15,7 @@ Prints, each against scipy's Radau at rtol 1e-9 on the same equations:
     python scripts/bench_accuracy.py --quick      # fewer cases, shorter roads
     python scripts/bench_accuracy.py --fixed-sweep
     python scripts/bench_accuracy.py --jacobian-reuse 8   # both parts with Jacobian reuse
+    python scripts/bench_accuracy.py --no-rig --override physics_step_s=5e-4   # the env at other settings
     python scripts/bench_accuracy.py --invariants --jacobian-reuse 16   # closures only (~1 min)
 
 ``--jacobian-reuse N`` runs the rig and the env with up to N steps on one factorised iteration
@@ -36,6 +37,7 @@ import numpy as np  # noqa: E402
 
 from shockenv.damper import Damper, DamperParams, model as dm  # noqa: E402
 from shockenv.envs import EnvConfig, kernel as kn  # noqa: E402
+from shockenv.envs.config import make_config  # noqa: E402
 from shockenv.envs.monoshock import MonoShockEnv  # noqa: E402
 from shockenv.rig import SineStroke, run_rig  # noqa: E402
 from shockenv.solvers import MAX_FIXED_STEP_S, SolverError, reference  # noqa: E402
@@ -102,9 +104,11 @@ class CarSystem:
         return float(self._f[3])
 
 
-def env_case(road_class: str, speed_mps: float, duration_s: float, seed: int = 1, **config) -> dict:
-    """The env kernel's damper force on one road against the Radau reference of the same car."""
-    env = MonoShockEnv(overrides=config) if config else MonoShockEnv()
+def env_case(road_class: str, speed_mps: float, duration_s: float, seed: int = 1, overrides: tuple[str, ...] = (),
+             **config) -> dict:
+    """The env kernel's damper force on one road against the Radau reference of the same car
+    (``overrides``: dotted ``key=value`` strings, then ``config``, on the default EnvConfig)."""
+    env = MonoShockEnv(make_config(overrides=list(overrides)), overrides=config or None)
     env.reset(seed=seed, options={"road_class": road_class, "speed_mps": speed_mps, "road_seed": seed})
     core = env._core
     action = 2.0 * core.nominal_normalised() - 1.0
@@ -186,6 +190,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--invariants", action="store_true", help="the rig's energy and volume closures instead")
     ap.add_argument("--jacobian-reuse", type=int, default=0, metavar="N",
                     help="steps that may reuse one factorised iteration matrix (default 0: a fresh one every step)")
+    ap.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
+                    help="EnvConfig override for the env cases (repeatable), e.g. physics_step_s=5e-4")
     args = ap.parse_args(argv)
     reuse = args.jacobian_reuse
     if args.invariants:
@@ -215,10 +221,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_env:
         duration = 0.25 if args.quick else 0.5
         print(f"env kernel (default EnvConfig: full fidelity, adaptive, rtol {EnvConfig().solver_rtol:g}, Jacobian "
-              f"reuse {reuse}), damper force vs Radau rtol 1e-9 on the same car and road, passive valves")
+              f"reuse {reuse}; overrides {args.override or 'none'}), damper force vs Radau rtol 1e-9 on the same car "
+              f"and road, passive valves")
         config = {"solver_jacobian_reuse": reuse} if reuse else {}
         for road_class, speed in (ROADS[::3] if args.quick else ROADS):
-            r = env_case(road_class, speed, duration, **config)
+            r = env_case(road_class, speed, duration, overrides=tuple(args.override), **config)
             print(f"  {r['case']:28s} NRMSE {r['nrmse']:7.3%}  peak {r['peak']:7.3%}  (range {r['range_n']:.0f} N)")
     return 0
 
