@@ -12,7 +12,9 @@ With ``gamma = 1 + 1/sqrt(2)`` and ``W = I - gamma h J``::
 
 Time-dependent inputs enter through the stage inputs at ``t_n`` and ``t_n + h`` (the method
 treated as a W-method of the autonomised system, with the time column of ``J`` dropped).
-All linear algebra is an in-place, allocation-free LU with partial pivoting.
+All linear algebra is an in-place, allocation-free LU: of the iteration matrix ``W`` without
+pivoting while its pivots stay near its diagonal (``factor_iteration_matrix``), else with partial
+pivoting.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from .._nrt import borrowed
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
 OK, NON_FINITE, BAD_VOLUME, SINGULAR, STEP_UNDERFLOW = 0, 1, 2, 3, 4
+#: ``_factor_w``'s answer that ``W`` needs partial pivoting (never returned by the solver)
+NEEDS_PIVOTING = -1
 
 # --- error-control settings: one flat float vector (``tolerances``) ---------------------------
 #: layout of the settings vector: relative tolerance, smallest step [s], largest step [s], how many
@@ -113,6 +117,48 @@ def _factor(a: np.ndarray, piv: np.ndarray, n: int) -> int:
     return OK
 
 
+#: the unpivoted factorisation of ``W`` is kept while every pivot stays within these factors of
+#: the diagonal entry it came from, else ``W`` is factorised again with partial pivoting. The
+#: factors' rounding error grows about as the pivot's departure (a pivot 1e6 x its entry carries
+#: ~1e-10 of relative error); the models' pivots stayed within 0.058 and 2.0e3 of theirs on the
+#: env's roads, events and entrained air at steps of 1e-7 to 1e-3 s (2e3: the floating piston's
+#: row at 1e-3 s, its inertia eliminated against the head-side oil)
+PIVOT_SHRINK, PIVOT_GROWTH = 1e-6, 1e6
+
+
+@njit(inline="always", **NJIT)
+def _build_w(jac: np.ndarray, gh: float, w: np.ndarray, n: int) -> None:
+    # the diagonal as one expression: with the size a constant (the loops unrolled) LLVM would
+    # otherwise fuse -gh J_ii and the + 1 into one multiply-add where the general loop rounds twice
+    for i in range(n):
+        for j in range(n):
+            w[i, j] = -gh * jac[i, j]
+        w[i, i] = 1.0 - gh * jac[i, i]
+
+
+@njit(inline="always", **NJIT)
+def _factor_w(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.ndarray, n: int) -> int:
+    # W = I - gh J in w, eliminated in its own order. Partial pivoting picks rows by the sizes of
+    # entries in mixed units (Pa, m, m^3/s), which says nothing about stability: a diagonal
+    # scaling of the states leaves this elimination (and each pivot) the same. A pivot that has
+    # left the range of its diagonal entry says the order is unsafe, and the caller pivots.
+    _build_w(jac, gh, w, n)
+    for k in range(n):
+        piv[k] = k
+    for k in range(n):
+        d, d0 = abs(w[k, k]), abs(1.0 - gh * jac[k, k])
+        if not (d > PIVOT_SHRINK * d0 and d < PIVOT_GROWTH * d0):  # NaN fails it too
+            return NEEDS_PIVOTING
+        inv = 1.0 / w[k, k]
+        for i in range(k + 1, n):
+            if w[i, k] != 0.0:
+                w[i, k] *= inv
+                lik = w[i, k]
+                for j in range(k + 1, n):
+                    w[i, j] -= lik * w[k, j]
+    return OK
+
+
 @njit(inline="always", **NJIT)
 def _solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray, n: int) -> None:
     # column by column: each solved entry updates those after it, independent updates instead
@@ -134,7 +180,7 @@ def _solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray, n: int) -> None:
 
 
 def _lu_kernels(n: int):
-    """``(factor, solve)`` of ``n x n`` systems: ``_factor`` and ``_solve`` compiled with the
+    """``(factor, solve, factor_w)`` of ``n x n`` systems: ``_factor``, ``_solve`` and ``_factor_w`` compiled with the
     size a constant, so LLVM unrolls their loops (a solve of the 12-state car took 205 ns with
     the size read at run time, 112 ns unrolled). The arithmetic and its order are the same.
 
@@ -150,19 +196,23 @@ def _lu_kernels(n: int):
     def solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         _solve(a, piv, b, n)
 
+    def factor_w(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.ndarray) -> int:
+        return _factor_w(jac, gh, w, piv, n)
+
     factor.__name__ = factor.__qualname__ = f"lu_factor_{n}"
     solve.__name__ = solve.__qualname__ = f"lu_solve_{n}"
-    return njit(**NJIT)(factor), njit(**NJIT)(solve)
+    factor_w.__name__ = factor_w.__qualname__ = f"factor_w_{n}"
+    return njit(**NJIT)(factor), njit(**NJIT)(solve), njit(**NJIT)(factor_w)
 
 
 # the models' state counts: the damper alone (reduced 4, full 8) and in the quarter car (+4),
 # each also with a mount bushing (+1); other sizes read their size at run time
-_factor_4, _solve_4 = _lu_kernels(4)
-_factor_5, _solve_5 = _lu_kernels(5)
-_factor_8, _solve_8 = _lu_kernels(8)
-_factor_9, _solve_9 = _lu_kernels(9)
-_factor_12, _solve_12 = _lu_kernels(12)
-_factor_13, _solve_13 = _lu_kernels(13)
+_factor_4, _solve_4, _factor_w_4 = _lu_kernels(4)
+_factor_5, _solve_5, _factor_w_5 = _lu_kernels(5)
+_factor_8, _solve_8, _factor_w_8 = _lu_kernels(8)
+_factor_9, _solve_9, _factor_w_9 = _lu_kernels(9)
+_factor_12, _solve_12, _factor_w_12 = _lu_kernels(12)
+_factor_13, _solve_13, _factor_w_13 = _lu_kernels(13)
 
 
 @njit(**NJIT)
@@ -182,6 +232,43 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     if n == 5:
         return _factor_5(a, piv)
     return _factor(a, piv, n)
+
+
+@njit(**NJIT)
+def _unpivoted_w(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.ndarray) -> int:
+    n = w.shape[0]
+    if n == 12:
+        return _factor_w_12(jac, gh, w, piv)
+    if n == 8:
+        return _factor_w_8(jac, gh, w, piv)
+    if n == 4:
+        return _factor_w_4(jac, gh, w, piv)
+    if n == 13:
+        return _factor_w_13(jac, gh, w, piv)
+    if n == 9:
+        return _factor_w_9(jac, gh, w, piv)
+    if n == 5:
+        return _factor_w_5(jac, gh, w, piv)
+    return _factor_w(jac, gh, w, piv, n)
+
+
+@njit(**NJIT)
+def factor_iteration_matrix(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.ndarray) -> int:
+    """``W = I - gh J`` factorised in place into ``w``/``piv`` for ``lu_solve``; returns OK or SINGULAR.
+
+    Eliminated without pivoting (``piv`` the identity) while every pivot stays within
+    ``PIVOT_SHRINK`` .. ``PIVOT_GROWTH`` of its diagonal entry, else rebuilt and factorised with
+    partial pivoting (``lu_factor``). The unpivoted factors of the models' ``W`` took half the time
+    of the pivoted ones, and with them each solve about 0.65 (no row exchange fills the
+    sparse pattern). A rounding error of the factors is the exact factorisation of a nearby ``W``,
+    i.e. of a nearby Jacobian, which ROS2, a W-method, tolerates at its full order.
+    """
+    st = _unpivoted_w(jac, gh, w, piv)
+    if st == OK:
+        return OK
+    n = w.shape[0]
+    _build_w(jac, gh, w, n)
+    return lu_factor(w, piv)
 
 
 @njit(**NJIT)
@@ -232,14 +319,8 @@ def _ros2_stages(rhs, project, y: np.ndarray, h: float, inp0: np.ndarray, inp1: 
         st = rhs(y, inp0, p, u, f, jac, not reuse_w)
         if st != OK:
             return st
-    if not reuse_w:
-        gh = GAMMA * h
-        for i in range(n):
-            for j in range(n):
-                w[i, j] = -gh * jac[i, j]
-            w[i, i] += 1.0
-        if lu_factor(w, piv) != OK:
-            return SINGULAR
+    if not reuse_w and factor_iteration_matrix(jac, GAMMA * h, w, piv) != OK:
+        return SINGULAR
     for i in range(n):
         k1[i] = f[i]
     lu_solve(w, piv, k1)

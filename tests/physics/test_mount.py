@@ -69,8 +69,12 @@ def test_off_in_the_thesis_and_production_sets_adds_no_state():
 #: (``shockenv._jit.FASTMATH``: fused multiply-adds, divisions as reciprocal products): states
 #: within 2.7e-14 of their range, forces within 1.3e-12 N of those bytes, measured against
 #: them; they were 430208f88cf4debd, d943917637f6def7, 9750cb25261c8a5a and 7c3685feef055136.
-RIG_BYTES = {("full", "adaptive"): "b37fbe27e72df989", ("full", "fixed"): "19fe63ffa5368563",
-             ("reduced", "adaptive"): "a043f1cd4e3a2866", ("reduced", "fixed"): "f5fdfd021d6c6714"}
+#: All four again when the iteration matrix came to be factorised without pivoting, its diagonal
+#: as one multiply-add (``fast.factor_iteration_matrix``): states within 7.7e-15 of their range,
+#: forces within 9.1e-13 N of those bytes, measured against them; they were b37fbe27e72df989,
+#: 19fe63ffa5368563, a043f1cd4e3a2866 and f5fdfd021d6c6714.
+RIG_BYTES = {("full", "adaptive"): "79a95bb88c649fbd", ("full", "fixed"): "e583c67339df2d00",
+             ("reduced", "adaptive"): "8e60b0a748b3f978", ("reduced", "fixed"): "72f5772a6a136307"}
 #: the error control's tolerance all the adaptive runs here were recorded at (the default until
 #: it became 2e-2): they pin the model, so they keep the tolerance they were recorded with
 RECORDED_RTOL = 1e-2
