@@ -258,9 +258,9 @@ def factor_iteration_matrix(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.n
 
     Eliminated without pivoting (``piv`` the identity) while every pivot stays within
     ``PIVOT_SHRINK`` .. ``PIVOT_GROWTH`` of its diagonal entry, else rebuilt and factorised with
-    partial pivoting (``lu_factor``). The unpivoted factors of the models' ``W`` took half the time
-    of the pivoted ones, and with them each solve about 0.65 (no row exchange fills the
-    sparse pattern). A rounding error of the factors is the exact factorisation of a nearby ``W``,
+    partial pivoting (``lu_factor``). The unpivoted factorisation of the models' ``W`` took about
+    half the time of the pivoted one (no row exchange fills the sparse pattern;
+    scripts/bench_trial.py). A rounding error of the factors is the exact factorisation of a nearby ``W``,
     i.e. of a nearby Jacobian, which ROS2, a W-method, tolerates at its full order.
     """
     st = _unpivoted_w(jac, gh, w, piv)
