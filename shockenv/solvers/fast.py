@@ -95,6 +95,19 @@ def reset_w_state(w_state: np.ndarray, allow_reuse: bool) -> None:
 
 
 @njit(inline="always", **NJIT)
+def _eliminate(a: np.ndarray, k: int, n: int) -> None:
+    # column k below its pivot a[k, k]: the multipliers, and the rows below updated with them
+    # (a row whose multiplier is zero is skipped: the models' W are sparse)
+    inv = 1.0 / a[k, k]
+    for i in range(k + 1, n):
+        if a[i, k] != 0.0:
+            a[i, k] *= inv
+            lik = a[i, k]
+            for j in range(k + 1, n):
+                a[i, j] -= lik * a[k, j]
+
+
+@njit(inline="always", **NJIT)
 def _factor(a: np.ndarray, piv: np.ndarray, n: int) -> int:
     for k in range(n):
         best, imax = abs(a[k, k]), k
@@ -107,13 +120,7 @@ def _factor(a: np.ndarray, piv: np.ndarray, n: int) -> int:
         if imax != k:
             for j in range(n):
                 a[k, j], a[imax, j] = a[imax, j], a[k, j]
-        inv = 1.0 / a[k, k]
-        for i in range(k + 1, n):
-            if a[i, k] != 0.0:
-                a[i, k] *= inv
-                lik = a[i, k]
-                for j in range(k + 1, n):
-                    a[i, j] -= lik * a[k, j]
+        _eliminate(a, k, n)
     return OK
 
 
@@ -149,13 +156,7 @@ def _factor_w(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.ndarray, n: int
         d, d0 = abs(w[k, k]), abs(1.0 - gh * jac[k, k])
         if not (d > PIVOT_SHRINK * d0 and d < PIVOT_GROWTH * d0):  # NaN fails it too
             return NEEDS_PIVOTING
-        inv = 1.0 / w[k, k]
-        for i in range(k + 1, n):
-            if w[i, k] != 0.0:
-                w[i, k] *= inv
-                lik = w[i, k]
-                for j in range(k + 1, n):
-                    w[i, j] -= lik * w[k, j]
+        _eliminate(w, k, n)
     return OK
 
 
@@ -260,8 +261,8 @@ def factor_iteration_matrix(jac: np.ndarray, gh: float, w: np.ndarray, piv: np.n
     ``PIVOT_SHRINK`` .. ``PIVOT_GROWTH`` of its diagonal entry, else rebuilt and factorised with
     partial pivoting (``lu_factor``). The unpivoted factorisation of the models' ``W`` took about
     half the time of the pivoted one (no row exchange fills the sparse pattern;
-    scripts/bench_trial.py). A rounding error of the factors is the exact factorisation of a nearby ``W``,
-    i.e. of a nearby Jacobian, which ROS2, a W-method, tolerates at its full order.
+    scripts/bench_trial.py). A rounding error of the factors is the exact factorisation of a
+    nearby ``W``, i.e. of a nearby Jacobian, which ROS2, a W-method, tolerates at its full order.
     """
     st = _unpivoted_w(jac, gh, w, piv)
     if st == OK:
