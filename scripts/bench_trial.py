@@ -77,10 +77,7 @@ def _factor_loop(jacs, gh, w, piv, pivoted, reps):
     for _ in range(reps):
         for k in range(jacs.shape[0]):
             if pivoted:
-                for i in range(n):
-                    for j in range(n):
-                        w[i, j] = -gh * jacs[k, i, j]
-                    w[i, i] = 1.0 - gh * jacs[k, i, i]
+                fast._build_w(jacs[k], gh, w, n)
                 fast.lu_factor(w, piv)
             else:
                 fast.factor_iteration_matrix(jacs[k], gh, w, piv)
@@ -136,7 +133,7 @@ def run(n_states: int = 500, reps: int = 3000, h: float = 2.5e-4) -> list[tuple[
             ws, pivs = np.zeros((len(ys), m, m)), np.zeros((len(ys), m), dtype=np.int64)
             for k in range(len(ys)):
                 if pivoted:
-                    ws[k] = np.eye(m) - gh * jacs[k]
+                    fast._build_w(jacs[k], gh, ws[k], m)
                     fast.lu_factor(ws[k], pivs[k])
                 else:
                     fast.factor_iteration_matrix(jacs[k], gh, ws[k], pivs[k])
