@@ -35,9 +35,10 @@ env resets on truncation inside the timed loop, the vector env autoresets itself
 Shared machines: with numba's OpenMP layer (GNU libgomp) and its default spin-waiting, other
 processes on the cores slow the parallel vector env down by up to two orders of magnitude at
 small N, and ``OMP_WAIT_POLICY`` only reaches a runtime loaded after it is set (torch loads its
-own at import). ``import shockenv`` therefore prefers numba's ``tbb`` or ``workqueue`` layer
-(blocking idle workers, no OpenMP) unless ``NUMBA_THREADING_LAYER`` is set. The footer prints
-the layer, the policy and the load average; compare ratios, not absolute figures.
+own at import). ``import shockenv`` therefore prefers numba's ``tbb`` layer (a dependency on
+x86-64) or its ``workqueue`` (blocking idle workers, no OpenMP) unless ``NUMBA_THREADING_LAYER``
+is set. The footer prints the layer, the policy and the load average; compare ratios, not
+absolute figures.
 """
 
 from __future__ import annotations

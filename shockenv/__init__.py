@@ -16,18 +16,53 @@ __version__ = "0.1.0"
 THREADING_LAYER_PRIORITY = ("tbb", "workqueue", "omp")
 
 
+#: the TBB runtime numba's tbb layer links by name, per platform (numba.np.ufunc.parallel)
+_TBB_LIBRARY = {"linux": "libtbb.so.12", "darwin": "libtbb.12.dylib", "win32": "tbb12.dll"}
+
+
+def _load_pip_tbb() -> None:
+    """Load the TBB runtime of the ``tbb`` package (a dependency on x86-64), if installed, by its path.
+
+    pip puts its libraries in the environment's ``lib`` (``Library/bin`` on Windows), where the
+    dynamic loader does not look, so in a virtualenv numba's tbb layer, which links the runtime
+    by name, fails to load and numba silently takes the next layer. A library already loaded
+    under that name is what the loader hands out, so loading it here first is enough."""
+    name = _TBB_LIBRARY.get(sys.platform)
+    if name is None:
+        return
+    from importlib import metadata
+
+    try:
+        files = metadata.distribution("tbb").files or ()
+    except metadata.PackageNotFoundError:
+        return
+    for f in files:
+        if f.name == name:
+            import ctypes
+
+            try:
+                ctypes.CDLL(str(f.locate()), mode=getattr(ctypes, "RTLD_GLOBAL", 0))
+            except OSError:  # another platform's build, or a broken install: numba falls back
+                pass
+            return
+
+
 def _choose_threading_layer() -> None:
     """The batched env runs numba's parallel loops. On numba's OpenMP layer idle workers spin by
     default, and ``OMP_WAIT_POLICY`` only counts if set before the OpenMP runtime loads, which
     torch does at its own import: a policy set here depended on import order (torch first: the
-    env 4-12x slower on a busy machine). So shockenv prefers numba's own layers, ``tbb`` if
-    installed, else ``workqueue`` (idle workers block; no OpenMP runtime, no environment, no
-    import order), unless the user set ``NUMBA_THREADING_LAYER`` or
-    ``NUMBA_THREADING_LAYER_PRIORITY``. numba reads it at its first parallel launch; if numba
-    is already imported its config is set too. ``workqueue`` may not be entered by two threads at
-    once: shockenv serialises its own launches (``shockenv.envs.core``)."""
+    env 4-12x slower on a busy machine). So shockenv prefers numba's own layers, ``tbb`` (the
+    ``tbb`` package, a dependency on x86-64; loaded by ``_load_pip_tbb``), else ``workqueue``
+    (idle workers block; no OpenMP runtime, no environment, no import order), unless the user
+    set ``NUMBA_THREADING_LAYER`` or ``NUMBA_THREADING_LAYER_PRIORITY``. numba reads it at its
+    first parallel launch; if numba is already imported its config is set too. ``workqueue`` may
+    not be entered by two threads at once: shockenv serialises its own launches
+    (``shockenv.envs.core``)."""
     if os.environ.get("NUMBA_THREADING_LAYER") or os.environ.get("NUMBA_THREADING_LAYER_PRIORITY"):
+        if os.environ.get("NUMBA_THREADING_LAYER") == "tbb":
+            _load_pip_tbb()
         return
+    _load_pip_tbb()
     os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = " ".join(THREADING_LAYER_PRIORITY)
     numba = sys.modules.get("numba")
     if numba is not None and getattr(numba.config, "THREADING_LAYER", "default") == "default":

@@ -78,8 +78,8 @@ def command_map(config: EnvConfig) -> np.ndarray:
     return m
 
 
-#: numba's workqueue threading layer (shockenv's default, see shockenv/__init__.py) aborts if two
-#: threads launch parallel code at once: shockenv's parallel launches take turns
+#: numba's workqueue threading layer (shockenv's choice where tbb is missing, see shockenv/__init__.py)
+#: aborts if two threads launch parallel code at once: shockenv's parallel launches take turns
 _PARALLEL_LOCK = threading.Lock()
 
 

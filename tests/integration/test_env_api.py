@@ -1088,8 +1088,8 @@ print(numba.threading_layer())
 
 @pytest.mark.parametrize("first", ["", "import numba", "import torch"])
 def test_threading_layer_is_chosen_whatever_the_import_order_and_threads_may_share_it(first):
-    """shockenv picks tbb or workqueue (no OpenMP wait policy to depend on) with numba or torch
-    imported first; three vector envs stepped from three threads at once do not abort (the
+    """shockenv picks tbb (workqueue without the tbb package; no OpenMP wait policy to depend on)
+    with numba or torch imported first; three vector envs stepped from three threads at once do not abort (the
     workqueue layer aborts the process on concurrent launches: shockenv's launches take turns)."""
     if first == "import torch":
         pytest.importorskip("torch")
@@ -1097,7 +1097,30 @@ def test_threading_layer_is_chosen_whatever_the_import_order_and_threads_may_sha
     res = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT.format(first=first)], capture_output=True, text=True,
                          env=env, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]
-    assert res.stdout.strip().splitlines()[-1] in ("tbb", "workqueue")
+    assert res.stdout.strip().splitlines()[-1] == _EXPECTED_LAYER
+
+
+def _tbb_installed() -> bool:
+    from importlib import metadata
+
+    try:
+        metadata.distribution("tbb")
+    except metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+#: tbb where its package is installed (a dependency on x86-64): in a virtualenv numba alone does not
+#: find pip's TBB runtime and quietly takes workqueue (shockenv._load_pip_tbb); workqueue otherwise
+_EXPECTED_LAYER = "tbb" if _tbb_installed() else "workqueue"
+
+
+def test_tbb_is_a_dependency_where_its_wheels_exist():
+    """On x86-64 (the only machines pip's tbb has wheels for) the tbb layer must be there to choose."""
+    import platform
+
+    if platform.machine() in ("x86_64", "AMD64"):
+        assert _tbb_installed()
 
 
 def test_one_car_vector_env_autoresets_like_sync_vector_env():
