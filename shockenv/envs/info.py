@@ -1,10 +1,10 @@
 """The ``info`` of MonoShock-v0: one flat layout for reset and step, single and vector env.
 
-Every entry is a scalar (Python ``float`` or ``bool`` in the single env) except
-``valve_position`` (float64, one entry per action entry) and ``failure_reason`` (``str``);
-the vector env holds the same keys as arrays with the cars along the first axis (``object``
-for ``failure_reason``, as Gymnasium's SyncVectorEnv makes of strings), each with its
-Gymnasium ``_key`` mask. The reward terms are ``reward_<term>`` (zero after a reset: no step
+Every entry is a scalar (Python ``float``, ``bool`` or, for the solver's counts, ``int`` in the
+single env) except ``valve_position`` (float64, one entry per action entry) and
+``failure_reason`` (``str``); the vector env holds the same keys as arrays with the cars along
+the first axis (``object`` for ``failure_reason``, as Gymnasium's SyncVectorEnv makes of
+strings), each with its Gymnasium ``_key`` mask. The reward terms are ``reward_<term>`` (zero after a reset: no step
 has been taken). Every float is finite (the health guard, ``shockenv.envs.core``).
 
 | key | unit | meaning |
@@ -20,6 +20,8 @@ has been taken). Every float is finite (the health guard, ``shockenv.envs.core``
 | ``wk_acc_*``, ``acc_sq_mean_m2ps4``, ``tyre_load_rel_sq_mean`` | | sums over the step's substeps |
 | ``damper_work_j``, ``peak_pressure_pa`` | J, Pa | over the step |
 | ``cavitation``, ``bump_stop``, ``lift_off`` | bool | happened in the step |
+| ``solver_steps``, ``solver_rejected_steps`` | 1 (int) | the physics' ROS2 steps in the step, accepted, rejected |
+| ``solver_factorisations`` | 1 (int) | iteration matrices factorised (fewer than the trials with Jacobian reuse) |
 | ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
 | ``car_sprung_mass_kg``, ``car_tyre_stiffness_npm``, ``car_gas_pressure_pa`` | kg, N/m, Pa | the episode's car (``EnvConfig.randomisation`` or a pinned ``Scenario.car``; the configured car otherwise) |
 | ``car_entrained_air_fraction``, ``car_valve_wear``, ``car_static_tyre_force_n`` | 1, 1, N | its damper's air, valve wear factor, static tyre load |
@@ -57,11 +59,14 @@ REPORT_FLOATS = {
 #: bool entries read from the report row (set when > 0)
 REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": kn.R_BO_C,
                 "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
+#: int entries read from the report row (the solver's work in the step)
+REPORT_COUNTS = {"solver_steps": kn.R_N_STEPS, "solver_rejected_steps": kn.R_N_REJECTED,
+                 "solver_factorisations": kn.R_N_FACTORS}
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
 FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order
-KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, "speed_mps", *REWARD_KEYS, *CAR_KEYS,
-        *FAILURE_KEYS)
+KEYS = ("time_s", *REPORT_FLOATS, "valve_position", *REPORT_FLAGS, *REPORT_COUNTS, "speed_mps", *REWARD_KEYS,
+        *CAR_KEYS, *FAILURE_KEYS)
 
 
 def car_info(core: SimCore, i: int) -> dict[str, Any]:
@@ -100,7 +105,8 @@ def _info_builder():
     value tuple and grows the dict's table as it fills (measured for the single env's step,
     whose whole Python part is ~20 us)."""
     stores = ["time_s"] + [f"row[{col}]" for col in REPORT_FLOATS.values()] + ["valves"]
-    stores += [f"row[{col}] > 0.0" for col in REPORT_FLAGS.values()] + ["speed"]
+    stores += [f"row[{col}] > 0.0" for col in REPORT_FLAGS.values()]
+    stores += [f"int(row[{col}])" for col in REPORT_COUNTS.values()] + ["speed"]
     stores += [f"terms[{j}]" for j in range(len(REWARD_KEYS))] + [f"car[{j}]" for j in range(len(CAR_KEYS))]
     stores += ["failed", "reason"]
     assert len(stores) == len(KEYS)
@@ -125,6 +131,8 @@ def batch_info(core: SimCore, mask: np.ndarray) -> dict[str, Any]:
     values["valve_position"] = core.cs.copy()
     for key, col in REPORT_FLAGS.items():
         values[key] = r[:, col] > 0
+    for key, col in REPORT_COUNTS.items():
+        values[key] = r[:, col].astype(np.int64)
     values["speed_mps"] = core.speeds.copy()
     for j, key in enumerate(REWARD_KEYS):
         values[key] = core.reward_model.terms[:, j].copy()

@@ -47,7 +47,8 @@ VARIANTS = [
 DOCUMENTED_INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "valve_command_blow_off_rebound_pa",
                         "valve_command_blow_off_compression_pa", "valve_command_bleed_area_rebound_m2",
                         "valve_command_bleed_area_compression_m2", "valve_position", "blowoff_open_rebound",
-                        "blowoff_open_compression", "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off")
+                        "blowoff_open_compression", "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off",
+                        "solver_steps", "solver_rejected_steps", "solver_factorisations")
 REWARD_TERMS = ("comfort", "road_holding", "travel", "action_rate")
 
 
@@ -373,7 +374,7 @@ def _layout(info: dict) -> dict[str, tuple[str, tuple[int, ...]]]:
     """key -> (dtype, shape) of a single env's info; nested containers fail."""
     out = {}
     for key, value in info.items():
-        assert isinstance(value, (bool, float, str, np.ndarray)), (key, type(value))
+        assert isinstance(value, (bool, int, float, str, np.ndarray)), (key, type(value))
         out[key] = ("str", ()) if isinstance(value, str) else (np.asarray(value).dtype.str, np.shape(value))
     return out
 
@@ -398,6 +399,38 @@ def test_info_is_flat_with_the_same_keys_dtypes_and_shapes_at_reset_and_step(kwa
         *_, truncated, info = env.step(a)
         assert _layout(info) == layout
     assert info["reward_comfort"] > 0.0
+    env.close()
+
+
+@pytest.mark.parametrize("overrides", [[], ["fidelity=reduced"], ["solver_mode=fixed"],
+                                       ["solver_jacobian_reuse=16"]], ids=["default", "reduced", "fixed", "reuse"])
+def test_info_counts_the_solvers_steps_rejections_and_factorisations(overrides):
+    """Fixed steps: one accepted step and one factorisation per physics substep, none rejected.
+    Error-controlled: at least one step per substep (each ends on one); every trial factorises
+    W unless it reuses an earlier one, so fresh factors count steps + rejections and reuse fewer.
+    A reset reports no work."""
+    env = make(road_classes=["D"], overrides=overrides)
+    substeps = env.unwrapped.config.substeps
+    _, info = env.reset(seed=3)
+    assert (info["solver_steps"], info["solver_rejected_steps"], info["solver_factorisations"]) == (0, 0, 0)
+    totals = np.zeros(3, dtype=np.int64)
+    for a in actions_for(200, (2,), seed=3):
+        *_, info = env.step(a)
+        steps, rejected, factors = info["solver_steps"], info["solver_rejected_steps"], info["solver_factorisations"]
+        assert all(type(c) is int for c in (steps, rejected, factors))
+        if "solver_mode=fixed" in overrides:
+            assert (steps, rejected, factors) == (substeps, 0, substeps)
+        else:
+            assert steps >= substeps and rejected >= 0
+            if "solver_jacobian_reuse=16" in overrides:
+                assert 1 <= factors <= steps + rejected
+            else:
+                assert factors == steps + rejected
+        totals += (steps, rejected, factors)
+    if "solver_jacobian_reuse=16" in overrides:
+        assert totals[2] < 0.5 * (totals[0] + totals[1])  # most steps reuse on a class-D road
+    elif "solver_mode=fixed" not in overrides:
+        assert totals[1] > 0  # class D rejects some steps: the counts are live, not a constant
     env.close()
 
 
