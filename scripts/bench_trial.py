@@ -6,10 +6,13 @@ car's states and valve commands along an episode of random actions, then times e
 them in a compiled loop on one core: the right-hand side with and without the Jacobian, ``W``
 built and factorised without pivoting (``fast.factor_iteration_matrix``, the solver's) and with
 partial pivoting (``fast.lu_factor``), and one solve with either's factors. Nanoseconds per call;
-the figures of one run are comparable with each other, not across machines.
+the figures of one run are comparable with each other, not across machines. It also prints how
+many trials the episode's control steps took (the info's ``solver_*`` counts): parts times
+trials is the physics' share of a control step.
 
     python scripts/bench_trial.py             # both fidelities
     python scripts/bench_trial.py --quick
+    python scripts/bench_trial.py --override physics_step_s=5e-4   # the episode's steps at another setting
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from typing import Sequence
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -33,17 +37,21 @@ from shockenv.vehicle import quarter_car as qc  # noqa: E402
 RHS = {"full": qc.car_rhs_full, "reduced": qc.car_rhs_reduced}
 
 
-def episode_states(fidelity: str, n: int, seed: int = 0) -> tuple[np.ndarray, ...]:
-    """States, road inputs, valve commands and Jacobians along ``n`` control steps of random actions."""
-    env = gym.make("MonoShock-v0", fidelity=fidelity)
+def episode_states(fidelity: str, n: int, seed: int = 0, overrides: Sequence[str] = ()) -> tuple[np.ndarray, ...]:
+    """States, road inputs, valve commands and Jacobians along ``n`` control steps of random
+    actions, the packed car, and the solver's work per control step there (accepted steps,
+    rejected steps, factorisations: the mean of the info's counts)."""
+    env = gym.make("MonoShock-v0", fidelity=fidelity, overrides=list(overrides))
     env.reset(seed=seed)
     env.action_space.seed(seed)
     core = env.unwrapped._core
     m = core.n_states
     ys, inps, us, jacs = [], [], [], []
     u, f, jac = np.zeros(4), np.zeros(m), np.zeros((m, m))
+    work = np.zeros(3)
     for k in range(n):
-        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        work += (info["solver_steps"], info["solver_rejected_steps"], info["solver_factorisations"])
         if terminated or truncated:
             env.reset()
         kn._command(core.cs[0], core.cmd_map, u)
@@ -53,7 +61,7 @@ def episode_states(fidelity: str, n: int, seed: int = 0) -> tuple[np.ndarray, ..
         ys.append(y), inps.append(inp), us.append(u.copy()), jacs.append(jac.copy())
     p = core.p.copy()
     env.close()
-    return np.array(ys), np.array(inps), np.array(us), np.array(jacs), p
+    return np.array(ys), np.array(inps), np.array(us), np.array(jacs), p, work / n
 
 
 def _rhs_loop(rhs):
@@ -113,11 +121,14 @@ def _per_call(fn, args, calls: int, reps: int) -> float:
 N_TIMED = 32
 
 
-def run(n_states: int = 500, reps: int = 3000, h: float = 2.5e-4) -> list[tuple[str, str, float]]:
-    rows = []
+def run(n_states: int = 500, reps: int = 3000, h: float = 2.5e-4,
+        overrides: Sequence[str] = ()) -> tuple[list[tuple[str, str, float]], dict]:
+    """The parts' nanoseconds per call, ``(fidelity, part, ns)``, and each fidelity's solver work
+    per control step along the recorded episode (``episode_states``)."""
+    rows, work = [], {}
     gh = fast.GAMMA * h
     for fidelity in ("full", "reduced"):
-        ys, inps, us, jacs, p = episode_states(fidelity, n_states)
+        ys, inps, us, jacs, p, work[fidelity] = episode_states(fidelity, n_states, overrides=overrides)
         pick = np.linspace(0, n_states - 1, N_TIMED).astype(int)
         ys, inps, us, jacs = ys[pick], inps[pick], us[pick], jacs[pick]
         m = ys.shape[1]
@@ -139,19 +150,26 @@ def run(n_states: int = 500, reps: int = 3000, h: float = 2.5e-4) -> list[tuple[
                     fast.factor_iteration_matrix(jacs[k], gh, ws[k], pivs[k])
             rows.append((fidelity, f"one solve, {name} factors",
                          _per_call(_solve_loop, (ws, pivs, np.zeros(m)), len(ys), reps)))
-    return rows
+    return rows, work
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 states, fewer repetitions")
     ap.add_argument("--step", type=float, default=2.5e-4, help="step size h of W [s] (default 2.5e-4)")
+    ap.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
+                    help="an EnvConfig override for the recorded episode, e.g. physics_step_s=5e-4 (repeatable)")
     args = ap.parse_args(argv)
-    rows = run(100 if args.quick else 500, 500 if args.quick else 3000, args.step)
+    n_states = 100 if args.quick else 500
+    rows, work = run(n_states, 500 if args.quick else 3000, args.step, args.override)
     print(f"one ROS2 trial's parts on the env's quarter car, h = {args.step:g} s, {N_TIMED} states along an "
           "episode of random actions, one core (best of three)")
     for fidelity, part, ns in rows:
         print(f"  {fidelity:8s} {part:40s} {ns:7.1f} ns")
+    print(f"the solver's work per control step of that episode ({n_states} steps; info's solver_* counts; "
+          f"overrides {args.override or 'none'}):")
+    for fidelity, (steps, rejected, factors) in work.items():
+        print(f"  {fidelity:8s} {steps:5.2f} steps accepted, {rejected:4.2f} rejected, {factors:5.2f} factorisations")
     return 0
 
 
