@@ -58,11 +58,10 @@ def _choose_threading_layer() -> None:
     first parallel launch; if numba is already imported its config is set too. ``workqueue`` may
     not be entered by two threads at once: shockenv serialises its own launches
     (``shockenv.envs.core``)."""
+    if os.environ.get("NUMBA_THREADING_LAYER") not in ("omp", "workqueue"):
+        _load_pip_tbb()  # numba may pick tbb (shockenv's priority, the user's, or "safe"): let it find it
     if os.environ.get("NUMBA_THREADING_LAYER") or os.environ.get("NUMBA_THREADING_LAYER_PRIORITY"):
-        if os.environ.get("NUMBA_THREADING_LAYER") == "tbb":
-            _load_pip_tbb()
         return
-    _load_pip_tbb()
     os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = " ".join(THREADING_LAYER_PRIORITY)
     numba = sys.modules.get("numba")
     if numba is not None and getattr(numba.config, "THREADING_LAYER", "default") == "default":
