@@ -4,8 +4,9 @@ Every entry is a scalar (Python ``float``, ``bool`` or, for the solver's counts,
 single env) except ``valve_position`` (float64, one entry per action entry) and
 ``failure_reason`` (``str``); the vector env holds the same keys as arrays with the cars along
 the first axis (``object`` for ``failure_reason``, as Gymnasium's SyncVectorEnv makes of
-strings), each with its Gymnasium ``_key`` mask. The reward terms are ``reward_<term>`` (zero after a reset: no step
-has been taken). Every float is finite (the health guard, ``shockenv.envs.core``).
+strings), each with its Gymnasium ``_key`` mask. The reward terms are ``reward_<term>`` (zero
+after a reset: no step has been taken). Every float is finite (the health guard,
+``shockenv.envs.core``).
 
 | key | unit | meaning |
 |---|---|---|

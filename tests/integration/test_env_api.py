@@ -1122,8 +1122,9 @@ print(numba.threading_layer())
 @pytest.mark.parametrize("first", ["", "import numba", "import torch"])
 def test_threading_layer_is_chosen_whatever_the_import_order_and_threads_may_share_it(first):
     """shockenv picks tbb (workqueue without the tbb package; no OpenMP wait policy to depend on)
-    with numba or torch imported first; three vector envs stepped from three threads at once do not abort (the
-    workqueue layer aborts the process on concurrent launches: shockenv's launches take turns)."""
+    with numba or torch imported first; three vector envs stepped from three threads at once do
+    not abort (the workqueue layer aborts the process on concurrent launches: shockenv's launches
+    take turns)."""
     if first == "import torch":
         pytest.importorskip("torch")
     env = {k: v for k, v in __import__("os").environ.items() if not k.startswith("NUMBA_THREADING_LAYER")}
