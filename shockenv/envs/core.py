@@ -541,8 +541,6 @@ class SimCore:
             return "numerical blow-up: a substep gave a non-finite state (step rejected)"
         if st == fast_solver.SINGULAR:
             return "step rejected: singular iteration matrix (numerical blow-up)"
-        if st == getattr(fast_solver, "STEP_UNDERFLOW", None):
-            return "step rejected: the error control needed a step below its minimum"
         return f"solver status {st}"
 
     def _volume_reason(self, i: int, y: np.ndarray, where: str) -> str:

@@ -23,6 +23,7 @@ after a reset: no step has been taken). Every float is finite (the health guard,
 | ``cavitation``, ``bump_stop``, ``lift_off`` | bool | happened in the step |
 | ``solver_steps``, ``solver_rejected_steps`` | 1 (int) | the physics' ROS2 steps in the step, accepted, rejected |
 | ``solver_factorisations`` | 1 (int) | iteration matrices factorised (fewer than the trials with Jacobian reuse) |
+| ``solver_steps_at_minimum`` | 1 (int) | steps of the smallest size (1e-9 s) taken over the tolerance (0 but at tight tolerances) |
 | ``reward_comfort``, ``reward_road_holding``, ``reward_travel``, ``reward_action_rate`` | 1 | the reward terms |
 | ``car_sprung_mass_kg``, ``car_tyre_stiffness_npm``, ``car_gas_pressure_pa`` | kg, N/m, Pa | the episode's car (``EnvConfig.randomisation`` or a pinned ``Scenario.car``; the configured car otherwise) |
 | ``car_entrained_air_fraction``, ``car_valve_wear``, ``car_static_tyre_force_n`` | 1, 1, N | its damper's air, valve wear factor, static tyre load |
@@ -62,7 +63,7 @@ REPORT_FLAGS = {"blowoff_open_rebound": kn.R_BO_R, "blowoff_open_compression": k
                 "cavitation": kn.R_ANY_CAV, "bump_stop": kn.R_ANY_BUMP, "lift_off": kn.R_ANY_LIFT}
 #: int entries read from the report row (the solver's work in the step)
 REPORT_COUNTS = {"solver_steps": kn.R_N_STEPS, "solver_rejected_steps": kn.R_N_REJECTED,
-                 "solver_factorisations": kn.R_N_FACTORS}
+                 "solver_factorisations": kn.R_N_FACTORS, "solver_steps_at_minimum": kn.R_N_AT_MIN}
 REWARD_KEYS = tuple(f"reward_{t}" for t in TERMS)
 FAILURE_KEYS = ("physics_failure", "failure_reason")
 #: every info key, in order

@@ -20,11 +20,11 @@ from .._nrt import borrowed
 from ..solvers.fast import N_W_STATE, OK, T_HMAX, T_RTOL, reset_w_state, ros2_interval, ros2_step
 from ..vehicle import quarter_car as qc
 
-# report row layout (the last three: the solver's work in the control step, as counts)
+# report row layout (the last four: the solver's work in the control step, as counts)
 (R_ZS, R_VS, R_ZU, R_VU, R_X, R_V, R_AS, R_AU, R_PR, R_PH, R_PG, R_FD, R_FT, R_U0, R_U1, R_U2, R_U3,
  R_AW2, R_AS2, R_TYRE2, R_BUMP2, R_ANY_BUMP, R_ANY_LIFT, R_ANY_CAV, R_ZR, R_BO_R, R_BO_C, R_POR, R_POC,
- R_PEAK_P, R_AW4, R_AWPEAK, R_EDISS, R_OIL, R_N_STEPS, R_N_REJECTED, R_N_FACTORS) = range(37)
-N_REPORT = 37
+ R_PEAK_P, R_AW4, R_AWPEAK, R_EDISS, R_OIL, R_N_STEPS, R_N_REJECTED, R_N_FACTORS, R_N_AT_MIN) = range(38)
+N_REPORT = 38
 
 # actuator parameter layout
 A_TAU_UP, A_TAU_DOWN, A_RATE = range(3)
@@ -141,7 +141,8 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     any_bump = any_lift = any_cav = 0.0
     bo_r = bo_c = 0.0
     peak_p = 0.0
-    n_steps = n_rejected = n_factors = 0  # accepted ROS2 steps, rejected trials, W factorised
+    # accepted ROS2 steps, rejected trials, W factorised, steps taken at the minimum over the tolerance
+    n_steps = n_rejected = n_factors = n_at_min = 0
     vs_start, vu_start = y[1], y[3]
     oil_start = qc.car_chamber_oil(y, p)
     gain_up = 1.0 - math.exp(-h / act[A_TAU_UP])
@@ -152,27 +153,27 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
         ka = min(k0 + j, n_last)
         kb = min(k0 + j + 1, n_last)
         vs0 = y[1]
+        n_acc, n_rej, n_lu, n_min = 1, 0, 1, 0  # a fixed step; the error-controlled ones count their own
         if adaptive and full:
-            st, h_try, n_acc, n_rej, n_lu = ros2_interval(
+            st, h_try, n_acc, n_rej, n_lu, n_min = ros2_interval(
                 qc.car_rhs_full, qc.car_project_full, qc.car_branches_full, qc.car_weigh, y, h, road[ka],
                 road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0], inps[1], tol, h_try, w_state)
         elif adaptive:
-            st, h_try, n_acc, n_rej, n_lu = ros2_interval(
+            st, h_try, n_acc, n_rej, n_lu, n_min = ros2_interval(
                 qc.car_rhs_reduced, qc.car_project_reduced, qc.car_branches_reduced, qc.car_weigh, y, h, road[ka],
                 road[kb], p, u, f, jac, w, piv, k1, k2, ytmp, inps[0], inps[1], tol, h_try, w_state)
         elif full:
             st = ros2_step(qc.car_rhs_full, qc.car_project_full, y, h, road[ka], road[kb], p, u, f, jac, w, piv,
                            k1, k2, ytmp)
-            n_acc, n_rej, n_lu = 1, 0, 1
         else:
             st = ros2_step(qc.car_rhs_reduced, qc.car_project_reduced, y, h, road[ka], road[kb], p, u, f, jac, w,
                            piv, k1, k2, ytmp)
-            n_acc, n_rej, n_lu = 1, 0, 1
         if st != OK:
             return st
         n_steps += n_acc
         n_rejected += n_rej
         n_factors += n_lu
+        n_at_min += n_min
         acc_sub = (y[1] - vs0) / h  # mean body acceleration over the substep
         aw = _wk(acc_sub, sos, wk_z)
         aw2 += aw * aw
@@ -226,6 +227,7 @@ def advance_one(full: bool, y: np.ndarray, k0: int, n_sub: int, h: float, road: 
     report[R_AW4], report[R_AWPEAK], report[R_EDISS] = aw4 * inv, aw_peak, e_diss
     report[R_OIL] = qc.car_chamber_oil(y, p) - oil_start  # zero but for solver error (car_health)
     report[R_N_STEPS], report[R_N_REJECTED], report[R_N_FACTORS] = n_steps, n_rejected, n_factors
+    report[R_N_AT_MIN] = n_at_min
     return OK
 
 

@@ -71,7 +71,6 @@ _REASONS = {
     fast.NON_FINITE: "non-finite state",
     fast.BAD_VOLUME: "a chamber or gas volume reached zero (stroke outside the damper)",
     fast.SINGULAR: "singular iteration matrix",
-    fast.STEP_UNDERFLOW: "error control failed: the step fell below its minimum",
 }
 
 
@@ -118,7 +117,8 @@ def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
     between), tolerance ``rtol`` and ``atol = atol_scale * rtol * ERROR_SCALES``, up to
     ``jacobian_reuse`` steps on one factorised iteration matrix (``fast.ros2_interval``; a damper
     with entrained air takes a fresh one every step, ``model.jacobian_reuse_allowed``);
-    ``counts`` (int64, 2 or 3) receives the accepted and rejected steps (and the factorisations).
+    ``counts`` (int64, 2, 3 or 4) receives the accepted and rejected steps (and the factorisations,
+    and the steps taken at the smallest step over the tolerance: ``fast.ros2_interval``).
     ``mode="fixed"``: the grid spacing is the step, at most ``MAX_FIXED_STEP_S[fidelity]``.
     """
     t = _check_grid(t)
@@ -132,8 +132,8 @@ def solve_fast(damper: Damper, t: np.ndarray, inputs: np.ndarray, u: np.ndarray,
         raise ValueError(f"jacobian_reuse = {jacobian_reuse!r}: must be 0 with mode 'fixed' (a reused Jacobian "
                          f"needs the error control that rejects a step it spoils)")
     if counts is not None and not (isinstance(counts, np.ndarray) and counts.dtype == np.int64
-                                   and counts.shape in ((2,), (3,))):
-        raise ValueError(f"counts = {counts!r}: must be an int64 array of 2 or 3 entries")
+                                   and counts.shape in ((2,), (3,), (4,))):
+        raise ValueError(f"counts = {counts!r}: must be an int64 array of 2, 3 or 4 entries")
     inputs = np.ascontiguousarray(inputs, dtype=float)
     y = np.array(damper.initial_state() if y0 is None else y0, dtype=float)
     record = np.zeros((t.size, damper.n_states))

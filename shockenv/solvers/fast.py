@@ -29,7 +29,7 @@ from .._nrt import borrowed
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
-OK, NON_FINITE, BAD_VOLUME, SINGULAR, STEP_UNDERFLOW = 0, 1, 2, 3, 4
+OK, NON_FINITE, BAD_VOLUME, SINGULAR = 0, 1, 2, 3
 #: ``_factor_w``'s answer that ``W`` needs partial pivoting (never returned by the solver)
 NEEDS_PIVOTING = -1
 
@@ -44,6 +44,8 @@ N_TOL_HEAD = 4
 SAFETY, GROW_MAX, SHRINK_MIN = 0.9, 4.0, 0.2
 #: a step across a branch switch must meet tolerances this many times tighter
 SWITCH_GAIN = 4.0
+#: a step within this factor of the smallest (``tol[T_HMIN]``) counts as the smallest (rounding)
+MIN_STEP_SLACK = 1.0 + 1e-9
 #: the most steps ``tolerances`` lets reuse one factorised iteration matrix
 MAX_JACOBIAN_REUSE = 64
 #: with reuse on, a step that the controller would grow by less than this factor keeps its size,
@@ -404,7 +406,7 @@ def ros2_trial(rhs, project, weigh, y: np.ndarray, h: float, inp0: np.ndarray, i
 def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, inp_a: np.ndarray, inp_b: np.ndarray,
                   p: np.ndarray, u: np.ndarray, f: np.ndarray, jac: np.ndarray, w: np.ndarray, piv: np.ndarray,
                   k1: np.ndarray, k2: np.ndarray, ytmp: np.ndarray, inp0: np.ndarray, inp1: np.ndarray,
-                  tol: np.ndarray, h_try: float, w_state: np.ndarray) -> tuple[int, float, int, int, int]:
+                  tol: np.ndarray, h_try: float, w_state: np.ndarray) -> tuple[int, float, int, int, int, int]:
     """Advance ``y`` in place over one output interval ``h_out`` with error-controlled ROS2 steps.
 
     The inputs vary linearly from ``inp_a`` to ``inp_b`` over the interval (``inp0``/``inp1``
@@ -415,6 +417,15 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
     tighter tolerances: the estimate of a step across a switch sees only the smooth parts on
     either side, so such steps are kept short. A step that fails (a chamber volume or a
     non-finite state at a trial point) is retried shorter. ``h_try`` is the first step tried.
+
+    The smallest step ``tol[T_HMIN]`` is the resolution of the control: a step it would shorten
+    below that is tried at ``tol[T_HMIN]``, and a trial of that size that succeeds is taken
+    whatever its estimate (and counted); the interval fails only if it does not succeed. At the
+    model's non-smooth points the rate itself jumps (a valve's compliance as its disk lifts:
+    1.4e9 against 2.8e8 Pa/s on either side of a blow-off; Coulomb friction at rest; a check valve
+    closing), so the estimate of a step across one is of the order of the step times the jump,
+    not of its square: at tight tolerances (rtol ~1e-6) no step above the minimum meets it, and a
+    1e-9 s step across the blow-off moves its valve pressure by about 1 Pa.
 
     Jacobian reuse (``tol[T_REUSE]`` > 0): ROS2 keeps its order with any approximation of the
     Jacobian in ``W = I - gamma h J`` (a W-method, Verwer et al. 1999), so a step of the same size
@@ -427,15 +438,17 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
     ``w`` and ``piv`` hold, so the caller keeps it with them from interval to interval and zeroes
     ``W_H`` when anything else writes them; ``W_ALLOW`` = 0 turns reuse off for this system.
 
-    Returns ``(status, next step to try, accepted steps, rejected steps, factorisations)``; on a
-    failure (``STEP_UNDERFLOW`` below ``tol[T_HMIN]``) ``y`` holds the last accepted state.
+    Returns ``(status, next step to try, accepted steps, rejected steps, factorisations, steps
+    taken at the minimum over the tolerance)``; on a failure (the status of a trial of the
+    smallest step that failed: a chamber volume or a non-finite state at a trial point, a singular
+    ``W``) ``y`` holds the last accepted state.
     """
     h_min, h_max = tol[T_HMIN], tol[T_HMAX]
     max_uses = tol[T_REUSE] if w_state[W_ALLOW] > 0.0 else 0.0
     m = inp_a.shape[0]
     t = 0.0
     h = min(max(h_try, h_min), h_max, h_out)
-    n_acc, n_rej, n_lu = 0, 0, 0
+    n_acc, n_rej, n_lu, n_min = 0, 0, 0, 0
     last_rejected = False
     have_jac = False  # f and jac hold the rate and Jacobian at (y, inp0): a retry reuses them
     b_now = branches(y, p, u)
@@ -464,7 +477,11 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
             b_new = branches(ytmp, p, u)
             if b_new != b_now:
                 err *= SWITCH_GAIN  # a switch inside the step: hold it to tighter tolerances (see above)
-        if st == OK and err <= 1.0:
+        at_min = st == OK and err > 1.0 and not reuse and h_step <= h_min * MIN_STEP_SLACK
+        if at_min:  # the smallest step, over the tolerance: taken (see above)
+            b_new = branches(ytmp, p, u)
+            n_min += 1
+        if st == OK and (err <= 1.0 or at_min):
             b_now = b_new
             for i in range(y.shape[0]):
                 y[i] = ytmp[i]
@@ -472,12 +489,14 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
             fac = GROW_MAX if err == 0.0 else min(GROW_MAX, max(SHRINK_MIN, SAFETY / math.sqrt(err)))
             if last_rejected:
                 fac = min(fac, 1.0)
+            if at_min:
+                fac = 1.0  # its estimate says nothing of the next step's: that starts from the smallest
             last_rejected = False
             have_jac = False
             if max_uses > 0 and 1.0 <= fac <= REUSE_HOLD:
                 fac = 1.0  # hold the size that has a factorisation (an accepted step's W is for h_step)
             if last:  # the next interval starts from the proposal, not a shortened final step
-                return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej, n_lu
+                return OK, min(h if h_step < h else h_step * fac, h_max), n_acc, n_rej, n_lu, n_min
             h_new = min(h_step * fac, h_max)
             t += h_step
             h = h_new
@@ -493,7 +512,10 @@ def ros2_interval(rhs, project, branches, weigh, y: np.ndarray, h_out: float, in
             fac = SHRINK_MIN if st != OK else max(SHRINK_MIN, SAFETY / math.sqrt(err))
             h = h_step * fac
             if h < h_min:
-                return (st if st != OK else STEP_UNDERFLOW), h, n_acc, n_rej, n_lu
+                # a trial of the smallest step that got here failed (st != OK): one that succeeded was taken
+                if h_step <= h_min * MIN_STEP_SLACK:
+                    return st, h, n_acc, n_rej, n_lu, n_min
+                h = h_min  # the smallest step gets its trial before the interval fails
 
 
 @njit(**NJIT_UNCACHED)  # takes compiled functions as arguments: numba cannot cache those
@@ -505,7 +527,8 @@ def integrate_adaptive(rhs, project, branches, weigh, y: np.ndarray, h: float, i
     """``integrate`` with error control: the grid of ``inputs`` (spacing ``h``) is the output
     grid, each interval covered by ``ros2_interval`` (inputs linear in between). ``counts``
     receives the accepted and rejected steps and, if it has a third entry, the factorisations
-    of the iteration matrix; ``allow_reuse`` = False takes a fresh Jacobian every step whatever
+    of the iteration matrix, a fourth, the steps taken at the minimum over the tolerance
+    (``ros2_interval``); ``allow_reuse`` = False takes a fresh Jacobian every step whatever
     ``tol[T_REUSE]`` says. Returns ``(status, intervals_done)``."""
     # the rows taken below skip numba's reference counts (_nrt.borrowed)
     y, inputs, p, u, record, f, jac, w = borrowed(y), borrowed(inputs), borrowed(p), borrowed(u), borrowed(record), \
@@ -518,12 +541,15 @@ def integrate_adaptive(rhs, project, branches, weigh, y: np.ndarray, h: float, i
     w_state = np.empty(N_W_STATE)
     reset_w_state(w_state, allow_reuse)
     for k in range(n_steps):
-        st, h_try, acc, rej, lu = ros2_interval(rhs, project, branches, weigh, y, h, inputs[k], inputs[k + 1], p, u,
-                                                f, jac, w, piv, k1, k2, ytmp, inp0, inp1, tol, h_try, w_state)
+        st, h_try, acc, rej, lu, at_min = ros2_interval(rhs, project, branches, weigh, y, h, inputs[k],
+                                                        inputs[k + 1], p, u, f, jac, w, piv, k1, k2, ytmp, inp0,
+                                                        inp1, tol, h_try, w_state)
         counts[0] += acc
         counts[1] += rej
         if counts.shape[0] > 2:
             counts[2] += lu
+        if counts.shape[0] > 3:
+            counts[3] += at_min
         if st != OK:
             return st, k
         record[k + 1, :] = y

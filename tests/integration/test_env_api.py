@@ -48,7 +48,7 @@ DOCUMENTED_INFO_KEYS = ("damper_force_n", "p_rod_pa", "p_head_pa", "p_gas_pa", "
                         "valve_command_blow_off_compression_pa", "valve_command_bleed_area_rebound_m2",
                         "valve_command_bleed_area_compression_m2", "valve_position", "blowoff_open_rebound",
                         "blowoff_open_compression", "tyre_force_n", "travel_m", "cavitation", "bump_stop", "lift_off",
-                        "solver_steps", "solver_rejected_steps", "solver_factorisations")
+                        "solver_steps", "solver_rejected_steps", "solver_factorisations", "solver_steps_at_minimum")
 REWARD_TERMS = ("comfort", "road_holding", "travel", "action_rate")
 
 

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from shockenv.damper import Damper, DamperParams, model
 from shockenv.envs.config import SOLVER_RTOL_RANGE, EnvConfig
@@ -73,7 +75,7 @@ def test_every_accepted_fixed_step_stays_within_two_percent(reference, fidelity,
 
 @pytest.mark.parametrize("fidelity", ["full", "reduced"])
 @pytest.mark.parametrize("stroke", DYNO)
-@pytest.mark.parametrize("rtol", sorted({DEFAULT_RTOL, SOLVER_RTOL_RANGE[1]}))
+@pytest.mark.parametrize("rtol", sorted({DEFAULT_RTOL, *SOLVER_RTOL_RANGE}))
 @pytest.mark.parametrize("reuse", [0, 8, MAX_JACOBIAN_REUSE])
 def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, stroke, rtol, reuse):
     """... and every accepted Jacobian reuse: a stale iteration matrix may not cost accuracy."""
@@ -82,6 +84,111 @@ def test_every_accepted_tolerance_stays_within_two_percent(reference, fidelity, 
         r = run_rig(damper, stroke, dt_s=dt, rtol=rtol, jacobian_reuse=reuse)
         err = nrmse(r.column("force_rig"), reference(fidelity, stroke, r.t_s))
         assert err <= 0.02, (fidelity, dt, rtol, reuse, err)
+
+
+@pytest.mark.parametrize("fidelity", ["full", "reduced"])
+@pytest.mark.parametrize("stroke", DYNO)
+def test_the_rigs_tightest_tolerance_runs_and_matches_the_reference(reference, fidelity, stroke):
+    """At rtol 1e-8 (``fast_tolerances``' least) the rig raised "the step fell below its minimum"
+    at a blow-off valve opening or closing: the valve chamber's compliance jumps there, so does
+    the rate, and a crossing step's estimate is its size times the jump. The smallest step
+    (1e-9 s) now crosses and is counted; measured 4.3e-6 force NRMSE against Radau."""
+    counts = np.zeros(4, dtype=np.int64)
+    r = run_rig(Damper(DamperParams(), fidelity), stroke, dt_s=1e-3, rtol=1e-8, counts=counts)
+    assert nrmse(r.column("force_rig"), reference(fidelity, stroke, r.t_s)) <= 1e-4
+    assert 0 < counts[3] < 1e-3 * counts[0], counts  # a few crossings at the minimum, not a habit
+
+
+def _rate_jump_system():
+    """``y' = -1`` above ``y = 0.5`` and ``-0.2`` below: the rate jumps at the switch (as at a
+    blow-off valve), each side is linear in time, so ROS2 is exact on either side and only the
+    step across the switch errs: by at most its size times the jump."""
+    from numba import njit
+
+    @njit
+    def rhs(y, inp, p, u, f, jac, want_jac):
+        f[0] = -1.0 if y[0] > 0.5 else -0.2
+        if want_jac:
+            jac[0, 0] = 0.0
+        return 0
+
+    @njit
+    def project(y_old, y):
+        pass
+
+    @njit
+    def branches(y, p, u):
+        return 1 if y[0] > 0.5 else 0
+
+    @njit
+    def weigh(y, y_new, inp, p, err):
+        pass
+
+    return rhs, project, branches, weigh
+
+
+def test_a_jump_in_the_rate_is_crossed_at_the_smallest_step():
+    from shockenv.solvers import fast
+
+    rhs, project, branches, weigh = _rate_jump_system()
+    tol = fast.tolerances(1e-12, np.array([1e-12]), h_max_s=1.0)  # no step above 1e-9 s meets it
+    h_min = tol[fast.T_HMIN]
+    y, z = np.array([1.0]), np.zeros(1)
+    w_state = np.zeros(fast.N_W_STATE)
+    fast.reset_w_state(w_state, False)
+    st, _, n_acc, n_rej, n_lu, n_min = fast.ros2_interval(
+        rhs, project, branches, weigh, y, 1.0, z, z, z, z, np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1)),
+        np.zeros(1, dtype=np.int64), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), tol, 0.1,
+        w_state)
+    assert st == fast.OK
+    # the crossing, taken at the minimum: one step, or two if the first one's stage alone crossed
+    assert 1 <= n_min <= 2 and n_lu == n_acc + n_rej
+    # the exact solution crosses at t = 0.5 and ends at 0.5 - 0.2 * 0.5; each step at the minimum
+    # errs by at most its size times the jump
+    assert abs(y[0] - 0.4) <= n_min * h_min * (1.0 - 0.2) * (1.0 + 1e-6) + 1e-15
+
+
+def test_the_env_runs_at_its_tightest_tolerance():
+    """The env at ``solver_rtol`` 1e-6 (the least it accepts) raised "the error control needed a
+    step below its minimum" at the seventh control step of this episode (a blow-off valve opening,
+    ``test_a_jump_in_the_rate_is_crossed_at_the_smallest_step``); it now runs and agrees with 1e-5."""
+    import gymnasium as gym
+
+    forces, at_min = {}, 0
+    for rtol in (SOLVER_RTOL_RANGE[0], 1e-5):
+        env = gym.make("MonoShock-v0", overrides=[f"solver_rtol={rtol}"])
+        env.reset(seed=0)
+        f = []
+        for a in np.random.default_rng(0).uniform(-1.0, 1.0, (30, 2)).astype(np.float32):
+            *_, info = env.step(a)
+            f.append(info["damper_force_n"])
+            if rtol == SOLVER_RTOL_RANGE[0]:
+                at_min += info["solver_steps_at_minimum"]
+        forces[rtol] = np.array(f)
+        env.close()
+    assert at_min > 0
+    # measured 0.071 N at most, over a force range of 832 N (mostly the 1e-5 run's own error)
+    assert np.max(np.abs(forces[SOLVER_RTOL_RANGE[0]] - forces[1e-5])) <= 0.2  # N
+
+
+@settings(max_examples=12, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(log_rtol=st.floats(np.log10(SOLVER_RTOL_RANGE[0]), np.log10(SOLVER_RTOL_RANGE[1])),
+       fidelity=st.sampled_from(["full", "reduced"]), road=st.sampled_from("ABCDEFGH"),
+       speed=st.floats(5.0, 40.0), seed=st.integers(0, 2**16))
+def test_every_accepted_tolerance_runs_on_any_road(log_rtol, fidelity, road, speed, seed):
+    """Bang-bang valve commands for 50 ms: no accepted tolerance raises, the observations stay
+    finite (before the smallest step was taken, tolerances under ~1e-5 raised on most roads)."""
+    import gymnasium as gym
+
+    rtol = min(max(10.0 ** log_rtol, SOLVER_RTOL_RANGE[0]), SOLVER_RTOL_RANGE[1])  # 10 ** log10(2e-2) > 2e-2
+    env = gym.make("MonoShock-v0", fidelity=fidelity, overrides=[f"solver_rtol={rtol!r}"])
+    obs, _ = env.reset(seed=seed, options={"road_class": road, "speed_mps": speed})
+    signs = np.random.default_rng(seed).choice([-1.0, 1.0], (10, 2)).astype(np.float32)
+    for a in signs:
+        obs, reward, *_, info = env.step(a)
+        assert np.isfinite(obs).all() and np.isfinite(reward) and info["solver_steps_at_minimum"] >= 0
+    env.close()
 
 
 def test_unsafe_fixed_steps_are_refused():
@@ -188,8 +295,8 @@ def test_jacobian_reuse_is_checked():
         EnvConfig(solver_jacobian_reuse=4, solver_mode="fixed")
     with pytest.raises(ValueError, match="jacobian_reuse = 4: must be 0 with mode 'fixed'"):
         run_rig(Damper(), stroke, mode="fixed", jacobian_reuse=4)
-    with pytest.raises(ValueError, match="counts = .*: must be an int64 array of 2 or 3 entries"):
-        run_rig(Damper(), stroke, counts=np.zeros(4, dtype=np.int64))
+    with pytest.raises(ValueError, match="counts = .*: must be an int64 array of 2, 3 or 4 entries"):
+        run_rig(Damper(), stroke, counts=np.zeros(5, dtype=np.int64))
     assert EnvConfig(solver_jacobian_reuse=np.int64(8)).solver_jacobian_reuse == 8
 
 
