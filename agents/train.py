@@ -84,6 +84,19 @@ class FixedScenarioVecEnv(MonoShockSB3VecEnv):
         return obs, rewards, dones, infos
 
 
+class ForgetLogDir(BaseCallback):
+    """Once ``learn`` has opened its TensorBoard writer, clear the model's ``tensorboard_log``, so
+    that no saved model (final, best, checkpoints) carries that absolute path: it points into the
+    run's ``.partial`` directory, gone once the run is renamed, and into this machine's disk in a
+    shipped policy (a resumed ``learn`` would recreate it there)."""
+
+    def _on_training_start(self) -> None:
+        self.model.tensorboard_log = None
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class SaveVecNormalizeOnBest(BaseCallback):
     """Save the training env's VecNormalize statistics next to EvalCallback's best model."""
 
@@ -388,7 +401,7 @@ def run(config: TrainConfig, out: str | Path = "runs", *, name: str | None = Non
         warm = {"controller": rs.warm_start_controller, **warm, "elapsed_s": round(time.perf_counter() - started, 2)}
         print(f"warm start from {rs.warm_start_controller}: {warm}", file=sys.stderr)
 
-    callbacks: list[BaseCallback] = []
+    callbacks: list[BaseCallback] = [ForgetLogDir()]
     baselines = None
     if rs.eval_freq > 0:
         ref_env = MonoShockEnv(config=env_cfg)

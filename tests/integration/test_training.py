@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +40,12 @@ def _script(name: str):
     return module
 
 
+def saved_data(model_zip: Path) -> dict:
+    """The attributes an SB3 model zip stores as JSON (its ``data`` entry)."""
+    with zipfile.ZipFile(model_zip) as z:
+        return json.loads(z.read("data"))
+
+
 @pytest.fixture(scope="module")
 def train_script():
     return _script("train")
@@ -63,6 +70,10 @@ def test_run_directory(trained):
     assert any((run_dir / "checkpoints").glob("*.zip"))
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
     assert (run_dir / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # TensorBoard logged, yet no saved model names its directory (inside the run's .partial one)
+    saved = [run_dir / "model.zip", run_dir / "best" / "best_model.zip", *(run_dir / "checkpoints").glob("*.zip")]
+    for zipped in saved:
+        assert saved_data(zipped)["tensorboard_log"] is None, zipped
 
     train_cfg, env_cfg = load_run_config(run_dir)
     assert train_cfg == config

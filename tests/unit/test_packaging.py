@@ -3,8 +3,10 @@ and numba's cache location chosen so that a read-only install with no writable H
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -147,3 +149,14 @@ def test_kernel_cache_dir_is_where_numba_caches_the_kernels() -> None:
     assert list(folder.glob("kernel.*.nbi")), f"no cached kernels of {kernel.__file__} in {folder}"
     marker = _jit.kernel_cache_dir(Path(shockenv.__file__)) / _jit.DIGEST_FILE
     assert marker.is_file()
+
+
+@pytest.mark.parametrize("name", ["ppo", "ppo_preview", "sac"])
+def test_shipped_models_name_no_directory_of_the_machine_they_were_trained_on(name):
+    """An SB3 zip stores its attributes as JSON; its TensorBoard directory was an absolute path
+    into the training run's temporary folder (agents/train.py's ForgetLogDir clears it now)."""
+    with zipfile.ZipFile(policy_dir(name) / "model.zip") as z:
+        data = json.loads(z.read("data"))
+    assert data["tensorboard_log"] is None
+    for key, value in data.items():
+        assert not (isinstance(value, str) and value.startswith(("/", "~"))), key
