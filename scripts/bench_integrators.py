@@ -162,11 +162,14 @@ class Rodas3:
                 if st != OK:
                     raise RuntimeError(f"Rodas3: right-hand side failed at the step's start (status {st})")
             st, y_new, err = self.trial(y, h_step, inp0, inp1, p, u, f0)
-            if st == OK and err <= 1.0 and self.branches(y_new, p, u) != b_now:
-                err *= SWITCH_GAIN
+            b_new = b_now
+            if st == OK and err <= 1.0:
+                b_new = self.branches(y_new, p, u)
+                if b_new != b_now:
+                    err *= SWITCH_GAIN
             if st == OK and err <= 1.0:
                 self.counts["accepted"] += 1
-                b_now = self.branches(y_new, p, u)
+                b_now = b_new
                 y[:] = y_new
                 f0 = None
                 fac = GROW_MAX if err == 0.0 else min(GROW_MAX, max(SHRINK_MIN, SAFETY / err ** (1.0 / 3.0)))
